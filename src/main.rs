@@ -1,3 +1,3 @@
-fn main() {
-    println!("signmotion (being written)");
+fn main() -> std::process::ExitCode {
+    signmotion::cli::main()
 }

@@ -227,3 +227,35 @@ pub enum RetargetError {
     #[error("internal error: {0}")]
     Internal(String),
 }
+
+/// Options of a run. Every field has a documented default; unknown fields are rejected.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Options {
+    /// The method.
+    pub method: Method,
+    /// Number of path points the demonstration is resampled to (the authors used 50).
+    pub points: usize,
+    /// Rounds of the three-step loop before giving up (the best round is kept).
+    pub max_rounds: usize,
+    /// Largest number of frames a demonstration may have.
+    pub max_frames: usize,
+    /// Safety margin of the collision potential (m).
+    pub safety_margin: f64,
+    /// Overrides where the demonstrator's torso frame sits in the robot's base frame.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub placement: Option<crate::demo::Placement>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            method: Method::Dmp,
+            points: 50,
+            max_rounds: 10,
+            max_frames: 20_000,
+            safety_margin: 0.01,
+            placement: None,
+        }
+    }
+}

@@ -1,0 +1,19 @@
+//! The `signmotion` command. Each subcommand lives in its own module.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Debug, Parser)]
+#[command(name = "signmotion", version, about = "Teach robots to sign: retarget sign-language demonstrations to a dual-arm robot")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {}
+
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {}
+}
