@@ -1,0 +1,710 @@
+//! Collision geometry: primitives per link, the pairs that must be checked, signed distances with
+//! witness points, normals and joint gradients, and the dense segment check.
+//!
+//! Capsule-capsule pairs (and spheres, which are capsules of zero length) use a closed-form
+//! segment-segment distance; pairs involving boxes or cylinders go through parry3d. A bounding sphere
+//! per link prunes pairs farther than the cutoff before any exact query.
+
+use super::urdf::{Primitive, UrdfTree};
+use super::{LinkId, LinkKin, Motion, Robot, RobotError};
+use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use parry3d_f64::query::{self, ClosestPoints};
+use parry3d_f64::shape::{Capsule, Cuboid, Cylinder, Shape};
+use serde::Serialize;
+use std::collections::{HashMap, HashSet};
+
+/// What a checked pair is (for reports and the view).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PairKind {
+    /// Left arm link vs right arm link.
+    ArmArm,
+    /// An arm link vs a body link.
+    ArmBody,
+    /// An arm link vs a hand link (the other arm's hand, or its own hand beyond the adjacent links).
+    ArmHand,
+    /// Left hand vs right hand, at least one of them the palm.
+    HandHand,
+    /// A finger link of the left hand vs one of the right hand.
+    FingerFinger,
+    /// A hand link vs a body link.
+    HandBody,
+}
+
+/// Which part of the robot a link belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Part {
+    Body,
+    Arm(usize),
+    /// Hand of a side; `true` for links moved by a hand joint (fingers, thumb).
+    Hand(usize, bool),
+}
+
+/// The robot's collision model (link frames).
+#[derive(Debug, Clone)]
+pub(crate) struct Geometry {
+    /// All primitives, grouped by link.
+    pub prims: Vec<Primitive>,
+    /// Per link: range into `prims`.
+    pub link_prims: Vec<(usize, usize)>,
+    /// Per link: bounding sphere (centre in the link frame, radius); radius 0 without geometry.
+    pub sphere: Vec<(Point3<f64>, f64)>,
+    /// Per link: farthest point of its geometry from the link origin.
+    pub link_reach: Vec<f64>,
+    /// Checked pairs (a < b).
+    pub pairs: Vec<(LinkId, LinkId)>,
+    pub pair_kind: Vec<PairKind>,
+}
+
+/// A primitive in the base frame.
+#[derive(Debug, Clone)]
+pub(crate) enum WorldPrim {
+    Capsule {
+        a: Vector3<f64>,
+        b: Vector3<f64>,
+        r: f64,
+    },
+    Cuboid {
+        iso: Isometry3<f64>,
+        shape: Cuboid,
+    },
+    Cylinder {
+        iso: Isometry3<f64>,
+        shape: Cylinder,
+    },
+}
+
+/// World-frame copies of the primitives and bounding spheres for one configuration.
+#[derive(Debug, Clone)]
+pub struct WorldCache {
+    pub(crate) centers: Vec<Vector3<f64>>,
+    pub(crate) prims: Vec<WorldPrim>,
+}
+
+impl WorldCache {
+    pub(crate) fn new(g: &Geometry) -> WorldCache {
+        WorldCache {
+            centers: vec![Vector3::zeros(); g.sphere.len()],
+            prims: vec![
+                WorldPrim::Capsule {
+                    a: Vector3::zeros(),
+                    b: Vector3::zeros(),
+                    r: 0.0
+                };
+                g.prims.len()
+            ],
+        }
+    }
+}
+
+/// Signed distance of one checked pair.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairDistance {
+    /// Index into [`Robot::pairs`] (`usize::MAX` when there is no pair at all).
+    pub pair: usize,
+    pub a: LinkId,
+    pub b: LinkId,
+    /// Signed distance (m); negative = penetration depth.
+    pub distance: f64,
+    /// Witness point on link a's surface (base frame).
+    pub point_a: Vector3<f64>,
+    /// Witness point on link b's surface.
+    pub point_b: Vector3<f64>,
+    /// Unit normal from a to b (the direction that increases the distance when b moves along it).
+    pub normal: Vector3<f64>,
+}
+
+/// Result of the dense check between two configurations.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SegmentCheck {
+    /// Some pair penetrates (distance < 0) somewhere on the segment (deeper than the margin, for sure).
+    pub collides: bool,
+    /// Smallest distance found over the evaluated configurations (the first penetration when
+    /// `collides`).
+    pub min_distance: f64,
+    /// The pair of `min_distance`.
+    pub pair: Option<(LinkId, LinkId)>,
+    /// Where, as the interpolation parameter in [0, 1].
+    pub at: f64,
+    /// Number of configurations evaluated.
+    pub configurations: usize,
+}
+
+fn prim_points(p: &Primitive) -> (Vec<Point3<f64>>, f64) {
+    match p {
+        Primitive::Capsule { a, b, radius } => (vec![*a, *b], *radius),
+        Primitive::Cuboid { pose, half } => (corners(pose, half), 0.0),
+        Primitive::Cylinder {
+            pose,
+            half_height,
+            radius,
+        } => (
+            corners(pose, &Vector3::new(*radius, *radius, *half_height)),
+            0.0,
+        ),
+    }
+}
+
+fn corners(pose: &Isometry3<f64>, h: &Vector3<f64>) -> Vec<Point3<f64>> {
+    let mut v = Vec::with_capacity(8);
+    for sx in [-1.0, 1.0] {
+        for sy in [-1.0, 1.0] {
+            for sz in [-1.0, 1.0] {
+                v.push(pose * Point3::new(sx * h.x, sy * h.y, sz * h.z));
+            }
+        }
+    }
+    v
+}
+
+impl Geometry {
+    /// Build the collision model and the pair list.
+    ///
+    /// `arm_root[s]`: the child link of the arm's first joint; `wrist[s]`: the wrist link.
+    pub(crate) fn build(
+        tree: &UrdfTree,
+        kin: &[LinkKin],
+        arm_root: [LinkId; 2],
+        wrist: [LinkId; 2],
+        never_collide: &[[String; 2]],
+    ) -> Result<Geometry, RobotError> {
+        let n = tree.links.len();
+        let mut prims = Vec::new();
+        let mut link_prims = Vec::with_capacity(n);
+        let mut sphere = Vec::with_capacity(n);
+        let mut link_reach = Vec::with_capacity(n);
+        for l in &tree.links {
+            let start = prims.len();
+            let mut pts = Vec::new();
+            for p in &l.shapes {
+                let (ps, r) = prim_points(p);
+                pts.extend(ps.into_iter().map(|x| (x, r)));
+                prims.push(p.clone());
+            }
+            link_prims.push((start, prims.len()));
+            if pts.is_empty() {
+                sphere.push((Point3::origin(), 0.0));
+                link_reach.push(0.0);
+                continue;
+            }
+            let mut lo = Vector3::repeat(f64::INFINITY);
+            let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+            for (p, r) in &pts {
+                lo = lo.inf(&(p.coords - Vector3::repeat(*r)));
+                hi = hi.sup(&(p.coords + Vector3::repeat(*r)));
+            }
+            let c = Point3::from((lo + hi) * 0.5);
+            let rad = pts
+                .iter()
+                .map(|(p, r)| (p - c).norm() + r)
+                .fold(0.0, f64::max);
+            sphere.push((c, rad));
+            link_reach.push(
+                pts.iter()
+                    .map(|(p, r)| p.coords.norm() + r)
+                    .fold(0.0, f64::max),
+            );
+        }
+
+        let ancestor = |anc: usize, mut l: usize| -> bool {
+            loop {
+                if l == anc {
+                    return true;
+                }
+                if kin[l].parent == usize::MAX {
+                    return false;
+                }
+                l = kin[l].parent;
+            }
+        };
+        // Parts.
+        let mut part = vec![Part::Body; n];
+        for (l, p) in part.iter_mut().enumerate() {
+            for s in 0..2 {
+                if l != wrist[s] && ancestor(wrist[s], l) {
+                    // A finger if a movable joint lies between the wrist and the link.
+                    let mut moved = false;
+                    let mut k = l;
+                    while k != wrist[s] {
+                        moved |= !matches!(kin[k].motion, Motion::Fixed);
+                        k = kin[k].parent;
+                    }
+                    *p = Part::Hand(s, moved);
+                } else if ancestor(arm_root[s], l) {
+                    *p = Part::Arm(s);
+                }
+            }
+        }
+        // Adjacency: a link and its nearest ancestor with geometry.
+        let has_geom = |l: usize| link_prims[l].1 > link_prims[l].0;
+        let geom_parent = |l: usize| -> Option<usize> {
+            let mut k = l;
+            while kin[k].parent != usize::MAX {
+                k = kin[k].parent;
+                if has_geom(k) {
+                    return Some(k);
+                }
+            }
+            None
+        };
+        let names: HashMap<&str, usize> = tree
+            .links
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (l.name.as_str(), i))
+            .collect();
+        let mut skip: HashSet<(usize, usize)> = HashSet::new();
+        for (i, [x, y]) in never_collide.iter().enumerate() {
+            let field = format!("never_collide[{i}]");
+            let a = *names.get(x.as_str()).ok_or_else(|| {
+                RobotError::field(&field, format!("link '{x}' is not in the URDF"))
+            })?;
+            let b = *names.get(y.as_str()).ok_or_else(|| {
+                RobotError::field(&field, format!("link '{y}' is not in the URDF"))
+            })?;
+            skip.insert((a.min(b), a.max(b)));
+        }
+        let mut pairs = Vec::new();
+        let mut pair_kind = Vec::new();
+        for a in 0..n {
+            if !has_geom(a) {
+                continue;
+            }
+            for b in a + 1..n {
+                if !has_geom(b)
+                    || skip.contains(&(a, b))
+                    || geom_parent(a) == Some(b)
+                    || geom_parent(b) == Some(a)
+                {
+                    continue;
+                }
+                let kind = match (part[a], part[b]) {
+                    (Part::Body, Part::Body) => None,
+                    (Part::Body, Part::Arm(_)) | (Part::Arm(_), Part::Body) => {
+                        Some(PairKind::ArmBody)
+                    }
+                    (Part::Body, Part::Hand(..)) | (Part::Hand(..), Part::Body) => {
+                        Some(PairKind::HandBody)
+                    }
+                    (Part::Arm(s), Part::Arm(t)) => (s != t).then_some(PairKind::ArmArm),
+                    (Part::Hand(s, fa), Part::Hand(t, fb)) => (s != t).then_some(if fa && fb {
+                        PairKind::FingerFinger
+                    } else {
+                        PairKind::HandHand
+                    }),
+                    (Part::Arm(_), Part::Hand(..)) | (Part::Hand(..), Part::Arm(_)) => {
+                        Some(PairKind::ArmHand)
+                    }
+                };
+                if let Some(k) = kind {
+                    pairs.push((a, b));
+                    pair_kind.push(k);
+                }
+            }
+        }
+        Ok(Geometry {
+            prims,
+            link_prims,
+            sphere,
+            link_reach,
+            pairs,
+            pair_kind,
+        })
+    }
+}
+
+/// Closest points of segments p1-q1 and p2-q2 (Ericson, Real-Time Collision Detection, 5.1.9).
+#[inline]
+pub(crate) fn closest_segments(
+    p1: &Vector3<f64>,
+    q1: &Vector3<f64>,
+    p2: &Vector3<f64>,
+    q2: &Vector3<f64>,
+) -> (Vector3<f64>, Vector3<f64>) {
+    const EPS: f64 = 1e-18;
+    let d1 = q1 - p1;
+    let d2 = q2 - p2;
+    let r = p1 - p2;
+    let a = d1.dot(&d1);
+    let e = d2.dot(&d2);
+    let f = d2.dot(&r);
+    let (s, t);
+    if a <= EPS && e <= EPS {
+        s = 0.0;
+        t = 0.0;
+    } else if a <= EPS {
+        s = 0.0;
+        t = (f / e).clamp(0.0, 1.0);
+    } else {
+        let c = d1.dot(&r);
+        if e <= EPS {
+            t = 0.0;
+            s = (-c / a).clamp(0.0, 1.0);
+        } else {
+            let b = d1.dot(&d2);
+            let denom = a * e - b * b;
+            let mut ss = if denom > EPS * a * e {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let mut tt = (b * ss + f) / e;
+            if tt < 0.0 {
+                tt = 0.0;
+                ss = (-c / a).clamp(0.0, 1.0);
+            } else if tt > 1.0 {
+                tt = 1.0;
+                ss = ((b - c) / a).clamp(0.0, 1.0);
+            }
+            s = ss;
+            t = tt;
+        }
+    }
+    (p1 + d1 * s, p2 + d2 * t)
+}
+
+/// (signed distance, point on a, point on b, unit normal from a to b).
+type Witness = (f64, Vector3<f64>, Vector3<f64>, Vector3<f64>);
+
+/// A unit vector perpendicular to `v` (any).
+fn perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
+    let t = if v.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let c = v.cross(&t);
+    let n = c.norm();
+    if n > 1e-300 {
+        c / n
+    } else {
+        Vector3::z()
+    }
+}
+
+/// Distance of two world primitives: (signed distance, point on a, point on b, normal a to b), or
+/// None when certainly farther than `max_dist`.
+fn prim_distance(pa: &WorldPrim, pb: &WorldPrim, max_dist: f64) -> Option<Witness> {
+    if let (
+        WorldPrim::Capsule {
+            a: a1,
+            b: b1,
+            r: r1,
+        },
+        WorldPrim::Capsule {
+            a: a2,
+            b: b2,
+            r: r2,
+        },
+    ) = (pa, pb)
+    {
+        let (c1, c2) = closest_segments(a1, b1, a2, b2);
+        let d = c2 - c1;
+        let dn = d.norm();
+        let n = if dn > 1e-12 {
+            d / dn
+        } else {
+            // Axes intersect: any direction perpendicular to both.
+            let c = (b1 - a1).cross(&(b2 - a2));
+            if c.norm() > 1e-12 {
+                c.normalize()
+            } else {
+                perpendicular(&(b1 - a1))
+            }
+        };
+        let dist = dn - r1 - r2;
+        return Some((dist, c1 + n * *r1, c2 - n * *r2, n));
+    }
+    let cap;
+    let id = Isometry3::identity();
+    let (ia, sa): (&Isometry3<f64>, &dyn Shape) = match pa {
+        WorldPrim::Capsule { a, b, r } => {
+            cap = Capsule::new(Point3::from(*a), Point3::from(*b), *r);
+            (&id, &cap)
+        }
+        WorldPrim::Cuboid { iso, shape } => (iso, shape),
+        WorldPrim::Cylinder { iso, shape } => (iso, shape),
+    };
+    let capb;
+    let (ib, sb): (&Isometry3<f64>, &dyn Shape) = match pb {
+        WorldPrim::Capsule { a, b, r } => {
+            capb = Capsule::new(Point3::from(*a), Point3::from(*b), *r);
+            (&id, &capb)
+        }
+        WorldPrim::Cuboid { iso, shape } => (iso, shape),
+        WorldPrim::Cylinder { iso, shape } => (iso, shape),
+    };
+    match query::closest_points(ia, sa, ib, sb, max_dist.min(1e6)).ok()? {
+        ClosestPoints::WithinMargin(p1, p2) => {
+            let d = p2 - p1;
+            let dn = d.norm();
+            if dn > 1e-12 {
+                return Some((dn, p1.coords, p2.coords, d / dn));
+            }
+            contact(ia, sa, ib, sb)
+        }
+        ClosestPoints::Intersecting => contact(ia, sa, ib, sb),
+        ClosestPoints::Disjoint => None,
+    }
+}
+
+fn contact(
+    ia: &Isometry3<f64>,
+    sa: &dyn Shape,
+    ib: &Isometry3<f64>,
+    sb: &dyn Shape,
+) -> Option<Witness> {
+    let c = query::contact(ia, sa, ib, sb, 0.0).ok()??;
+    Some((
+        c.dist,
+        c.point1.coords,
+        c.point2.coords,
+        c.normal1.into_inner(),
+    ))
+}
+
+impl Robot {
+    /// Every pair that must be checked (a < b).
+    pub fn pairs(&self) -> &[(LinkId, LinkId)] {
+        &self.geom.pairs
+    }
+
+    /// What each checked pair is (parallel to [`Robot::pairs`]).
+    pub fn pair_kinds(&self) -> &[PairKind] {
+        &self.geom.pair_kind
+    }
+
+    fn ensure_world(&self, st: &super::KinState) {
+        if st.world_valid.get() {
+            return;
+        }
+        let mut w = st.world.borrow_mut();
+        for (l, (c, r)) in self.geom.sphere.iter().enumerate() {
+            if *r > 0.0 {
+                w.centers[l] = st.poses[l] * c.coords;
+                let pose = &st.poses[l];
+                let (a, b) = self.geom.link_prims[l];
+                for i in a..b {
+                    w.prims[i] = match &self.geom.prims[i] {
+                        Primitive::Capsule { a, b, radius } => WorldPrim::Capsule {
+                            a: (pose * a).coords,
+                            b: (pose * b).coords,
+                            r: *radius,
+                        },
+                        Primitive::Cuboid { pose: lp, half } => WorldPrim::Cuboid {
+                            iso: pose * lp,
+                            shape: Cuboid::new(*half),
+                        },
+                        Primitive::Cylinder {
+                            pose: lp,
+                            half_height,
+                            radius,
+                        } => WorldPrim::Cylinder {
+                            // parry's cylinders run along y; URDF's along z.
+                            iso: pose
+                                * lp
+                                * UnitQuaternion::from_axis_angle(
+                                    &Vector3::x_axis(),
+                                    std::f64::consts::FRAC_PI_2,
+                                ),
+                            shape: Cylinder::new(*half_height, *radius),
+                        },
+                    };
+                }
+            }
+        }
+        st.world_valid.set(true);
+    }
+
+    /// Lower bound of the distance of a pair from the bounding spheres.
+    #[inline]
+    fn pair_lower_bound(&self, w: &WorldCache, a: LinkId, b: LinkId) -> f64 {
+        (w.centers[a] - w.centers[b]).norm() - self.geom.sphere[a].1 - self.geom.sphere[b].1
+    }
+
+    /// Exact distance of a pair (minimum over its primitive pairs), None if farther than `max_dist`.
+    fn pair_exact(&self, w: &WorldCache, pair: usize, max_dist: f64) -> Option<PairDistance> {
+        let (a, b) = self.geom.pairs[pair];
+        let (a0, a1) = self.geom.link_prims[a];
+        let (b0, b1) = self.geom.link_prims[b];
+        let mut best: Option<PairDistance> = None;
+        let mut bound = max_dist;
+        for i in a0..a1 {
+            for j in b0..b1 {
+                if let Some((d, pa, pb, n)) = prim_distance(&w.prims[i], &w.prims[j], bound) {
+                    if d < best.as_ref().map_or(f64::INFINITY, |x| x.distance) {
+                        bound = bound.min(d.max(0.0));
+                        best = Some(PairDistance {
+                            pair,
+                            a,
+                            b,
+                            distance: d,
+                            point_a: pa,
+                            point_b: pb,
+                            normal: n,
+                        });
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// Every checked pair closer than `cutoff` (after [`Robot::fk`]); `f64::INFINITY` gives all pairs.
+    pub fn distances(&self, st: &super::KinState, cutoff: f64, out: &mut Vec<PairDistance>) {
+        out.clear();
+        self.ensure_world(st);
+        let w = st.world.borrow();
+        for (p, &(a, b)) in self.geom.pairs.iter().enumerate() {
+            if self.pair_lower_bound(&w, a, b) >= cutoff {
+                continue;
+            }
+            if let Some(pd) = self.pair_exact(&w, p, cutoff) {
+                if pd.distance < cutoff {
+                    out.push(pd);
+                }
+            }
+        }
+    }
+
+    /// d distance / d q (length dof) of a pair distance computed at this state.
+    pub fn distance_gradient(&self, st: &super::KinState, pd: &PairDistance, grad: &mut [f64]) {
+        assert_eq!(grad.len(), self.dof(), "distance_gradient: output length");
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        for (link, point, sign) in [(pd.a, &pd.point_a, -1.0), (pd.b, &pd.point_b, 1.0)] {
+            let (s, e) = self.chain_range[link];
+            for c in &self.chain[s..e] {
+                let jp = &st.poses[c.link];
+                let ax = jp.rotation * c.axis * c.mult;
+                let v = if c.prismatic {
+                    ax
+                } else {
+                    ax.cross(&(point - jp.translation.vector))
+                };
+                grad[c.var] += sign * pd.normal.dot(&v);
+            }
+        }
+    }
+
+    /// The closest checked pair (after [`Robot::fk`]). `pair == usize::MAX` and an infinite distance
+    /// when the robot has no checked pairs.
+    pub fn min_distance(&self, st: &super::KinState) -> PairDistance {
+        self.ensure_world(st);
+        let w = st.world.borrow();
+        let mut best = PairDistance {
+            pair: usize::MAX,
+            a: 0,
+            b: 0,
+            distance: f64::INFINITY,
+            point_a: Vector3::zeros(),
+            point_b: Vector3::zeros(),
+            normal: Vector3::z(),
+        };
+        for (p, &(a, b)) in self.geom.pairs.iter().enumerate() {
+            if self.pair_lower_bound(&w, a, b) >= best.distance {
+                continue;
+            }
+            if let Some(pd) = self.pair_exact(&w, p, best.distance) {
+                if pd.distance < best.distance {
+                    best = pd;
+                }
+            }
+        }
+        best
+    }
+
+    /// Dense collision check of the straight joint-space segment from `qa` to `qb` by conservative
+    /// advancement.
+    ///
+    /// For q(s) = qa + s (qb - qa), any point of link L moves at most
+    /// `B_L = sum_j |mult_j dq_j| * reach_{L,j}` per unit of s (reach: the largest distance of L's
+    /// geometry from joint j's origin over all configurations), so a pair at distance d cannot touch
+    /// before s advances by d / (B_a + B_b). Each step advances by the smallest such bound over all
+    /// pairs, using max(d, margin) so that the check terminates: a penetration deeper than `margin`
+    /// cannot be stepped over, and `min_distance` is exact at the evaluated configurations (the true
+    /// minimum over the segment is at least `min_distance - margin`). `margin` is clamped to >= 1e-5 m.
+    pub fn check_segment(
+        &self,
+        qa: &[f64],
+        qb: &[f64],
+        st: &mut super::KinState,
+        margin: f64,
+    ) -> SegmentCheck {
+        assert_eq!(qa.len(), self.dof(), "check_segment: qa length");
+        assert_eq!(qb.len(), self.dof(), "check_segment: qb length");
+        let margin = if margin.is_finite() {
+            margin.max(1e-5)
+        } else {
+            1e-5
+        };
+        // Motion bounds per link, per unit s.
+        for l in 0..self.kin.len() {
+            let (s, e) = self.chain_range[l];
+            st.bound[l] = self.chain[s..e]
+                .iter()
+                .map(|c| {
+                    (c.mult * (qb[c.var] - qa[c.var])).abs()
+                        * if c.prismatic { 1.0 } else { c.reach }
+                })
+                .sum();
+        }
+        let mut res = SegmentCheck {
+            collides: false,
+            min_distance: f64::INFINITY,
+            pair: None,
+            at: 0.0,
+            configurations: 0,
+        };
+        let mut s = 0.0f64;
+        loop {
+            for (i, x) in st.q.iter_mut().enumerate() {
+                *x = qa[i] + s * (qb[i] - qa[i]);
+            }
+            let q = std::mem::take(&mut st.q);
+            self.fk(&q, st);
+            st.q = q;
+            self.ensure_world(st);
+            res.configurations += 1;
+            let w = st.world.borrow();
+            let mut step = f64::INFINITY;
+            let mut here_min = f64::INFINITY;
+            let mut here_pair = None;
+            for (p, &(a, b)) in self.geom.pairs.iter().enumerate() {
+                let m = st.bound[a] + st.bound[b];
+                let lb = self.pair_lower_bound(&w, a, b);
+                let lb_step = if m > 0.0 {
+                    lb.max(margin) / m
+                } else {
+                    f64::INFINITY
+                };
+                if lb >= here_min && lb_step >= step {
+                    continue;
+                }
+                let Some(pd) = self.pair_exact(&w, p, f64::INFINITY) else {
+                    continue;
+                };
+                if pd.distance < here_min {
+                    here_min = pd.distance;
+                    here_pair = Some((a, b));
+                }
+                if m > 0.0 {
+                    step = step.min(pd.distance.max(margin) / m);
+                }
+            }
+            drop(w);
+            if here_min < res.min_distance {
+                res.min_distance = here_min;
+                res.pair = here_pair;
+                res.at = s;
+            }
+            if here_min < 0.0 {
+                res.collides = true;
+                return res;
+            }
+            if s >= 1.0 {
+                return res;
+            }
+            s = (s + step).min(1.0);
+        }
+    }
+}
