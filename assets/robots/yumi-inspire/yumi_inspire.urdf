@@ -5,7 +5,7 @@
   Kinematic figures (joint names, origins, axes, position and velocity limits) are copied from
   shared/reference/yumi_with_inspire_hands.urdf. Everything else is authored for signmotion:
   - no meshes: every link's collision geometry is a few primitives (capsules for arm links and
-    phalanges, boxes for the body and the palms), sized generously from the reference's link offsets
+    phalanges, boxes for the body, three capsules side by side for each palm), sized generously from the reference's link offsets
     and inertial origins (the meshes themselves were not available);
   - no inertials, transmissions or Gazebo tags (signmotion does kinematics only);
   - the Inspire hand's couplings as <mimic> (the reference has 12 free joints per hand; the real hand
@@ -33,7 +33,7 @@
     <child link="yumi_body"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
   </joint>
-  <!-- Body: the wide lower base (z 0..0.2) and the narrower torso between the shoulders (z 0.2..0.5). -->
+  <!-- Body: boxes for the wide lower base (z 0..0.2) and the narrower torso between the shoulders (z 0.2..0.5). -->
   <link name="yumi_body">
     <collision>
       <origin xyz="-0.02 0 0.1" rpy="0 0 0"/>
@@ -245,11 +245,19 @@
     <child link="link111"/>
     <origin xyz="-0.00850 -0.0190 0.0404" rpy="3.1415 0 -1.5707"/>
   </joint>
-  <!-- Palm: a box from the hand adapter (wrist z 0.04) to the finger bases (z 0.126), 34 mm thick. -->
+  <!-- Palm: three side-by-side capsules (radius 17 mm) from the hand adapter (wrist z 0.04) to the finger bases (z 0.126). -->
   <link name="link111">
     <collision>
+      <origin xyz="-0.044841 -0.00949798 -0.0426009" rpy="3.14159 -9.26536e-05 1.5708"/>
+      <geometry><capsule radius="0.017" length="0.052"/></geometry>
+    </collision>
+    <collision>
       <origin xyz="-0.0219779 -0.00949789 -0.0426009" rpy="3.14159 -9.26536e-05 1.5708"/>
-      <geometry><box size="0.034 0.0797262 0.086"/></geometry>
+      <geometry><capsule radius="0.017" length="0.052"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.000885206 -0.00949781 -0.0426009" rpy="3.14159 -9.26536e-05 1.5708"/>
+      <geometry><capsule radius="0.017" length="0.052"/></geometry>
     </collision>
   </link>
   <!-- index finger, proximal (actuated) -->
@@ -439,11 +447,19 @@
     <child link="Link111"/>
     <origin xyz="-0.00850 0.0180 0.0404" rpy="1.5707 -1.5707 0"/>
   </joint>
-  <!-- Palm: a box from the hand adapter (wrist z 0.04) to the finger bases (z 0.126), 34 mm thick. -->
+  <!-- Palm: three side-by-side capsules (radius 17 mm) from the hand adapter (wrist z 0.04) to the finger bases (z 0.126). -->
   <link name="Link111">
     <collision>
-      <origin xyz="0.0426009 -0.00949892 0.0247996" rpy="1.5708 -0.00018898 1.57089"/>
-      <geometry><box size="0.034 0.0796342 0.086"/></geometry>
+      <origin xyz="0.0426009 -0.0094946 0.00198247" rpy="-9.63268e-05 1.5708 0"/>
+      <geometry><capsule radius="0.017" length="0.052"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.0426009 -0.00949892 0.0247996" rpy="-9.63268e-05 1.5708 0"/>
+      <geometry><capsule radius="0.017" length="0.052"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.0426009 -0.00950323 0.0476167" rpy="-9.63268e-05 1.5708 0"/>
+      <geometry><capsule radius="0.017" length="0.052"/></geometry>
     </collision>
   </link>
   <!-- index finger, proximal (actuated) -->

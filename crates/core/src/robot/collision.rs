@@ -167,6 +167,7 @@ impl Geometry {
         arm_root: [LinkId; 2],
         wrist: [LinkId; 2],
         never_collide: &[[String; 2]],
+        never_collide_subtree: &[[String; 2]],
     ) -> Result<Geometry, RobotError> {
         let n = tree.links.len();
         let mut prims = Vec::new();
@@ -263,6 +264,18 @@ impl Geometry {
                 RobotError::field(&field, format!("link '{y}' is not in the URDF"))
             })?;
             skip.insert((a.min(b), a.max(b)));
+        }
+        for (i, [x, y]) in never_collide_subtree.iter().enumerate() {
+            let field = format!("never_collide_subtree[{i}]");
+            let a = *names.get(x.as_str()).ok_or_else(|| {
+                RobotError::field(&field, format!("link '{x}' is not in the URDF"))
+            })?;
+            let root = *names.get(y.as_str()).ok_or_else(|| {
+                RobotError::field(&field, format!("link '{y}' is not in the URDF"))
+            })?;
+            for b in (0..n).filter(|&b| ancestor(root, b)) {
+                skip.insert((a.min(b), a.max(b)));
+            }
         }
         let mut pairs = Vec::new();
         let mut pair_kind = Vec::new();
@@ -382,6 +395,161 @@ fn perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
     }
 }
 
+/// Squared distance from a point to the box [-h, h] (box frame).
+#[inline]
+fn point_box_sq(x: &Vector3<f64>, h: &Vector3<f64>) -> f64 {
+    let mut g = 0.0;
+    for i in 0..3 {
+        let e = x[i].abs() - h[i];
+        if e > 0.0 {
+            g += e * e;
+        }
+    }
+    g
+}
+
+/// Signed distance of a point to the box [-h, h] inside it (<= 0): the largest face excess.
+#[inline]
+fn inside_depth(x: &Vector3<f64>, h: &Vector3<f64>) -> f64 {
+    (x.x.abs() - h.x).max(x.y.abs() - h.y).max(x.z.abs() - h.z)
+}
+
+/// Signed distance between a capsule (segment p0-p1 in the box frame, radius r) and the box
+/// [-h, h]: (distance, point on the capsule, point on the box, normal from the box to the capsule),
+/// all in the box frame.
+///
+/// Separated: exact. The squared distance of p(t) to the box is convex and piecewise quadratic in t
+/// with breakpoints where a coordinate crosses a face plane; each piece is minimised in closed form.
+/// Touching the box: the depth of the segment's deepest point (convex, piecewise linear in t,
+/// minimised by golden-section search) minus r.
+pub(crate) fn capsule_box(
+    p0: &Vector3<f64>,
+    p1: &Vector3<f64>,
+    r: f64,
+    h: &Vector3<f64>,
+) -> Witness {
+    let d = p1 - p0;
+    let mut br = [0.0f64; 8];
+    let mut nb = 0;
+    br[nb] = 0.0;
+    nb += 1;
+    br[nb] = 1.0;
+    nb += 1;
+    for i in 0..3 {
+        if d[i].abs() > 1e-300 {
+            for s in [-1.0, 1.0] {
+                let t = (s * h[i] - p0[i]) / d[i];
+                if t > 0.0 && t < 1.0 {
+                    br[nb] = t;
+                    nb += 1;
+                }
+            }
+        }
+    }
+    let br = &mut br[..nb];
+    br.sort_unstable_by(|a, b| a.total_cmp(b));
+    let (mut best_t, mut best_g) = (0.0, f64::INFINITY);
+    for w in br.windows(2) {
+        let (ta, tb) = (w[0], w[1]);
+        let xm = p0 + d * (0.5 * (ta + tb));
+        // Active faces on this piece: g(t) = sum (p0_i + t d_i - s_i h_i)^2.
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..3 {
+            let s = if xm[i] > h[i] {
+                1.0
+            } else if xm[i] < -h[i] {
+                -1.0
+            } else {
+                continue;
+            };
+            num += (p0[i] - s * h[i]) * d[i];
+            den += d[i] * d[i];
+        }
+        let t = if den > 0.0 {
+            (-num / den).clamp(ta, tb)
+        } else {
+            0.5 * (ta + tb)
+        };
+        let g = point_box_sq(&(p0 + d * t), h);
+        if g < best_g {
+            best_g = g;
+            best_t = t;
+        }
+    }
+    let x = p0 + d * best_t;
+    if best_g > 1e-24 {
+        let c = x.zip_map(h, |xi, hi| xi.clamp(-hi, hi));
+        let dist = best_g.sqrt();
+        let n = (x - c) / dist;
+        return (dist - r, x - n * r, c, n);
+    }
+    // The segment reaches the box: minimise the inside depth (convex) over t.
+    let f = |t: f64| inside_depth(&(p0 + d * t), h);
+    let (mut a, mut b) = (0.0f64, 1.0f64);
+    const G: f64 = 0.618_033_988_749_894_8;
+    let mut c1 = b - G * (b - a);
+    let mut c2 = a + G * (b - a);
+    let (mut f1, mut f2) = (f(c1), f(c2));
+    for _ in 0..60 {
+        if f1 <= f2 {
+            b = c2;
+            c2 = c1;
+            f2 = f1;
+            c1 = b - G * (b - a);
+            f1 = f(c1);
+        } else {
+            a = c1;
+            c1 = c2;
+            f1 = f2;
+            c2 = a + G * (b - a);
+            f2 = f(c2);
+        }
+    }
+    let mut t = 0.5 * (a + b);
+    for cand in [0.0, 1.0] {
+        if f(cand) < f(t) {
+            t = cand;
+        }
+    }
+    let x = p0 + d * t;
+    let depth = f(t);
+    // Leave through the face of the largest excess.
+    let mut k = 0;
+    for i in 1..3 {
+        if x[i].abs() - h[i] > x[k].abs() - h[k] {
+            k = i;
+        }
+    }
+    let mut n = Vector3::zeros();
+    n[k] = if x[k] >= 0.0 { 1.0 } else { -1.0 };
+    let mut c = x;
+    c[k] = n[k] * h[k];
+    (depth - r, x - n * r, c, n)
+}
+
+/// Capsule (world) vs box (world pose): same as [`capsule_box`], in the world frame.
+fn capsule_box_world(
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    r: f64,
+    iso: &Isometry3<f64>,
+    h: &Vector3<f64>,
+) -> Witness {
+    let inv = iso.inverse();
+    let (d, pc, pb, n) = capsule_box(
+        &(inv * Point3::from(*a)).coords,
+        &(inv * Point3::from(*b)).coords,
+        r,
+        h,
+    );
+    (
+        d,
+        (iso * Point3::from(pc)).coords,
+        (iso * Point3::from(pb)).coords,
+        iso.rotation * n,
+    )
+}
+
 /// Distance of two world primitives: (signed distance, point on a, point on b, normal a to b), or
 /// None when certainly farther than `max_dist`.
 fn prim_distance(pa: &WorldPrim, pb: &WorldPrim, max_dist: f64) -> Option<Witness> {
@@ -414,6 +582,18 @@ fn prim_distance(pa: &WorldPrim, pb: &WorldPrim, max_dist: f64) -> Option<Witnes
         };
         let dist = dn - r1 - r2;
         return Some((dist, c1 + n * *r1, c2 - n * *r2, n));
+    }
+    match (pa, pb) {
+        (WorldPrim::Capsule { a, b, r }, WorldPrim::Cuboid { iso, shape }) => {
+            let (d, pcap, pbox, n) = capsule_box_world(a, b, *r, iso, &shape.half_extents);
+            return Some((d, pcap, pbox, -n));
+        }
+        (WorldPrim::Cuboid { iso, shape }, WorldPrim::Capsule { a, b, r }) => {
+            let (d, pcap, pbox, n) = capsule_box_world(a, b, *r, iso, &shape.half_extents);
+            // Normal from a (the box) to b (the capsule) is the box-to-capsule normal itself.
+            return Some((d, pbox, pcap, n));
+        }
+        _ => {}
     }
     let cap;
     let id = Isometry3::identity();
@@ -481,7 +661,7 @@ impl Robot {
         let mut w = st.world.borrow_mut();
         for (l, (c, r)) in self.geom.sphere.iter().enumerate() {
             if *r > 0.0 {
-                w.centers[l] = st.poses[l] * c.coords;
+                w.centers[l] = (st.poses[l] * c).coords;
                 let pose = &st.poses[l];
                 let (a, b) = self.geom.link_prims[l];
                 for i in a..b {
@@ -527,27 +707,73 @@ impl Robot {
         let (a, b) = self.geom.pairs[pair];
         let (a0, a1) = self.geom.link_prims[a];
         let (b0, b1) = self.geom.link_prims[b];
-        let mut best: Option<PairDistance> = None;
-        let mut bound = max_dist;
+        let mut best_d = f64::INFINITY;
+        // Capsule-capsule candidates are kept as closest axis points; the witness is built once.
+        let mut best_caps: Option<(Vector3<f64>, Vector3<f64>, usize, usize)> = None;
+        let mut best_general: Option<Witness> = None;
         for i in a0..a1 {
             for j in b0..b1 {
-                if let Some((d, pa, pb, n)) = prim_distance(&w.prims[i], &w.prims[j], bound) {
-                    if d < best.as_ref().map_or(f64::INFINITY, |x| x.distance) {
-                        bound = bound.min(d.max(0.0));
-                        best = Some(PairDistance {
-                            pair,
-                            a,
-                            b,
-                            distance: d,
-                            point_a: pa,
-                            point_b: pb,
-                            normal: n,
-                        });
+                match (&w.prims[i], &w.prims[j]) {
+                    (
+                        WorldPrim::Capsule {
+                            a: p1,
+                            b: q1,
+                            r: r1,
+                        },
+                        WorldPrim::Capsule {
+                            a: p2,
+                            b: q2,
+                            r: r2,
+                        },
+                    ) => {
+                        if best_d.is_finite() {
+                            // Bounding spheres of the two capsules.
+                            let lb = ((p1 + q1) - (p2 + q2)).norm() * 0.5
+                                - (q1 - p1).norm() * 0.5
+                                - (q2 - p2).norm() * 0.5
+                                - r1
+                                - r2;
+                            if lb >= best_d {
+                                continue;
+                            }
+                        }
+                        let (c1, c2) = closest_segments(p1, q1, p2, q2);
+                        let d = (c2 - c1).norm() - r1 - r2;
+                        if d < best_d {
+                            best_d = d;
+                            best_caps = Some((c1, c2, i, j));
+                            best_general = None;
+                        }
+                    }
+                    (pa, pb) => {
+                        if let Some(wit) = prim_distance(pa, pb, max_dist.min(best_d.max(0.0))) {
+                            if wit.0 < best_d {
+                                best_d = wit.0;
+                                best_general = Some(wit);
+                                best_caps = None;
+                            }
+                        }
                     }
                 }
             }
         }
-        best
+        let (distance, point_a, point_b, normal) = match (best_caps, best_general) {
+            (Some((_, _, i, j)), _) => prim_distance(&w.prims[i], &w.prims[j], f64::INFINITY)?,
+            (None, Some(wit)) => wit,
+            (None, None) => return None,
+        };
+        if distance >= max_dist {
+            return None;
+        }
+        Some(PairDistance {
+            pair,
+            a,
+            b,
+            distance,
+            point_a,
+            point_b,
+            normal,
+        })
     }
 
     /// Every checked pair closer than `cutoff` (after [`Robot::fk`]); `f64::INFINITY` gives all pairs.

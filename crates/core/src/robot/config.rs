@@ -22,6 +22,9 @@ pub struct RobotConfig {
     /// Link pairs never checked for collision (besides adjacent links).
     #[serde(default)]
     pub never_collide: Vec<[String; 2]>,
+    /// `[link, subtree root]`: the link is never checked against any link of that subtree.
+    #[serde(default)]
+    pub never_collide_subtree: Vec<[String; 2]>,
     /// Default demonstrator torso frame in the base frame.
     pub placement: PlacementConfig,
     /// The two arms.

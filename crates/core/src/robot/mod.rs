@@ -533,7 +533,14 @@ impl Robot {
         );
         let arm_root = [&cfg.arms.left, &cfg.arms.right]
             .map(|a| joints[joint_index[a.joints[0].as_str()]].child);
-        let geom = collision::Geometry::build(&tree, &kin, arm_root, wrist, &cfg.never_collide)?;
+        let geom = collision::Geometry::build(
+            &tree,
+            &kin,
+            arm_root,
+            wrist,
+            &cfg.never_collide,
+            &cfg.never_collide_subtree,
+        )?;
 
         let mut robot = Robot {
             id: id.to_string(),
