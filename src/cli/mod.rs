@@ -3,6 +3,8 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+pub mod robot;
+
 #[derive(Debug, Parser)]
 #[command(name = "signmotion", version, about = "Teach robots to sign: retarget sign-language demonstrations to a dual-arm robot")]
 pub struct Cli {
@@ -11,9 +13,14 @@ pub struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// Robot models: `robot show`.
+    Robot(robot::RobotCommand),
+}
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {}
+    match cli.command {
+        Command::Robot(c) => robot::run(c),
+    }
 }

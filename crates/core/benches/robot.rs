@@ -34,6 +34,14 @@ fn bench(c: &mut Criterion) {
             black_box((&ja, &jb));
         })
     });
+    c.bench_function("fk_arms_and_arm_jacobians_both_arms", |b| {
+        b.iter(|| {
+            robot.fk_arms(black_box(&q), &mut st);
+            robot.arm_jacobians(&st, Side::Left, &mut ja);
+            robot.arm_jacobians(&st, Side::Right, &mut jb);
+            black_box((&ja, &jb));
+        })
+    });
     let mut out = Vec::with_capacity(robot.pairs().len());
     for (name, cutoff) in [
         ("all_pair_distances", f64::INFINITY),

@@ -655,6 +655,7 @@ impl Robot {
     }
 
     fn ensure_world(&self, st: &super::KinState) {
+        assert!(st.complete, "collision query without a full Robot::fk");
         if st.world_valid.get() {
             return;
         }

@@ -81,6 +81,30 @@ pub(crate) struct LinkKin {
     pub origin: Isometry3<f64>,
     /// The joint's motion.
     pub motion: Motion,
+    /// `origin`'s rotation `[w, x, y, z]` and translation, for the FK loop.
+    pub qo: [f64; 4],
+    pub to: [f64; 3],
+    /// `qo * (0, axis)` of a revolute joint (zero otherwise): origin * joint rotation of half angle
+    /// a is `cos(a) qo + sin(a) qa`.
+    pub qa: [f64; 4],
+}
+
+impl LinkKin {
+    fn new(parent: usize, origin: Isometry3<f64>, motion: Motion) -> LinkKin {
+        let qo = kinematics::quat_of(&origin.rotation);
+        let qa = match motion {
+            Motion::Revolute { axis, .. } => kinematics::qmul(qo, [0.0, axis.x, axis.y, axis.z]),
+            _ => [0.0; 4],
+        };
+        LinkKin {
+            parent,
+            origin,
+            motion,
+            qo,
+            to: origin.translation.vector.into(),
+            qa,
+        }
+    }
 }
 
 /// One movable joint on the path from the root to a link (for Jacobians and motion bounds).
@@ -123,6 +147,9 @@ pub struct Robot {
     base_link: LinkId,
     link_names: Vec<String>,
     pub(crate) kin: Vec<LinkKin>,
+    /// 0..n, and the links from the root to either wrist (both topologically ordered), for FK.
+    pub(crate) all_links: Vec<usize>,
+    pub(crate) arm_links: Vec<usize>,
     /// Pose of the root link in the base frame.
     pub(crate) root_pose: Isometry3<f64>,
     pub(crate) joints: Vec<JointInfo>,
@@ -343,11 +370,7 @@ impl Robot {
         }
         for (li, l) in tree.links.iter().enumerate() {
             let lk = match l.parent_joint {
-                None => LinkKin {
-                    parent: usize::MAX,
-                    origin: Isometry3::identity(),
-                    motion: Motion::Fixed,
-                },
+                None => LinkKin::new(usize::MAX, Isometry3::identity(), Motion::Fixed),
                 Some(ji) => {
                     let j = &joints[ji];
                     let motion = match (j.kind, j.drive) {
@@ -368,11 +391,7 @@ impl Robot {
                         },
                         _ => Motion::Fixed,
                     };
-                    LinkKin {
-                        parent: j.parent,
-                        origin: j.origin,
-                        motion,
-                    }
+                    LinkKin::new(j.parent, j.origin, motion)
                 }
             };
             debug_assert!(li == 0 || lk.parent < li);
@@ -547,6 +566,10 @@ impl Robot {
             name: cfg.name.clone(),
             base_link,
             link_names: tree.links.iter().map(|l| l.name.clone()).collect(),
+            all_links: (0..n).collect(),
+            arm_links: (0..n)
+                .filter(|&l| is_ancestor(&kin, l, wrist[0]) || is_ancestor(&kin, l, wrist[1]))
+                .collect(),
             kin,
             root_pose,
             joints,

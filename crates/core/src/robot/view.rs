@@ -242,6 +242,7 @@ impl Robot {
 
     /// Per link (in [`Robot::link_names`] order): `[x, y, z, qw, qx, qy, qz]` in the base frame.
     pub fn link_poses_view(&self, st: &KinState) -> Vec<[f64; 7]> {
+        assert!(st.complete, "link_poses_view without a full Robot::fk");
         st.poses.iter().map(pose7).collect()
     }
 }
