@@ -47,6 +47,9 @@ pub(crate) struct Geometry {
     pub prims: Vec<Primitive>,
     /// Per link: range into `prims`.
     pub link_prims: Vec<(usize, usize)>,
+    /// Per primitive: bounding-sphere centre (link frame) and radius.
+    pub prim_sphere: Vec<Point3<f64>>,
+    pub prim_radius: Vec<f64>,
     /// Per link: bounding sphere (centre in the link frame, radius); radius 0 without geometry.
     pub sphere: Vec<(Point3<f64>, f64)>,
     /// Per link: farthest point of its geometry from the link origin.
@@ -77,8 +80,11 @@ pub(crate) enum WorldPrim {
 /// World-frame copies of the primitives and bounding spheres for one configuration.
 #[derive(Debug, Clone)]
 pub struct WorldCache {
+    /// Per link: bounding-sphere centre.
     pub(crate) centers: Vec<Vector3<f64>>,
     pub(crate) prims: Vec<WorldPrim>,
+    /// Per primitive: bounding-sphere centre.
+    pub(crate) prim_center: Vec<Vector3<f64>>,
 }
 
 impl WorldCache {
@@ -93,6 +99,7 @@ impl WorldCache {
                 };
                 g.prims.len()
             ],
+            prim_center: vec![Vector3::zeros(); g.prims.len()],
         }
     }
 }
@@ -174,11 +181,18 @@ impl Geometry {
         let mut link_prims = Vec::with_capacity(n);
         let mut sphere = Vec::with_capacity(n);
         let mut link_reach = Vec::with_capacity(n);
+        let mut prim_sphere = Vec::new();
+        let mut prim_radius = Vec::new();
         for l in &tree.links {
             let start = prims.len();
             let mut pts = Vec::new();
             for p in &l.shapes {
                 let (ps, r) = prim_points(p);
+                let c = Point3::from(
+                    ps.iter().fold(Vector3::zeros(), |acc, x| acc + x.coords) / ps.len() as f64,
+                );
+                prim_sphere.push(c);
+                prim_radius.push(ps.iter().map(|x| (x - c).norm()).fold(0.0, f64::max) + r);
                 pts.extend(ps.into_iter().map(|x| (x, r)));
                 prims.push(p.clone());
             }
@@ -318,6 +332,8 @@ impl Geometry {
         Ok(Geometry {
             prims,
             link_prims,
+            prim_sphere,
+            prim_radius,
             sphere,
             link_reach,
             pairs,
@@ -550,6 +566,32 @@ fn capsule_box_world(
     )
 }
 
+/// Witness of two capsules from the closest points `c1`, `c2` of their axes.
+#[inline]
+fn capsule_witness(
+    c1: Vector3<f64>,
+    c2: Vector3<f64>,
+    d1: Vector3<f64>,
+    d2: Vector3<f64>,
+    r1: f64,
+    r2: f64,
+) -> Witness {
+    let d = c2 - c1;
+    let dn = d.norm();
+    let n = if dn > 1e-12 {
+        d / dn
+    } else {
+        // Axes intersect: any direction perpendicular to both.
+        let c = d1.cross(&d2);
+        if c.norm() > 1e-12 {
+            c.normalize()
+        } else {
+            perpendicular(&d1)
+        }
+    };
+    (dn - r1 - r2, c1 + n * r1, c2 - n * r2, n)
+}
+
 /// Distance of two world primitives: (signed distance, point on a, point on b, normal a to b), or
 /// None when certainly farther than `max_dist`.
 fn prim_distance(pa: &WorldPrim, pb: &WorldPrim, max_dist: f64) -> Option<Witness> {
@@ -567,21 +609,7 @@ fn prim_distance(pa: &WorldPrim, pb: &WorldPrim, max_dist: f64) -> Option<Witnes
     ) = (pa, pb)
     {
         let (c1, c2) = closest_segments(a1, b1, a2, b2);
-        let d = c2 - c1;
-        let dn = d.norm();
-        let n = if dn > 1e-12 {
-            d / dn
-        } else {
-            // Axes intersect: any direction perpendicular to both.
-            let c = (b1 - a1).cross(&(b2 - a2));
-            if c.norm() > 1e-12 {
-                c.normalize()
-            } else {
-                perpendicular(&(b1 - a1))
-            }
-        };
-        let dist = dn - r1 - r2;
-        return Some((dist, c1 + n * *r1, c2 - n * *r2, n));
+        return Some(capsule_witness(c1, c2, b1 - a1, b2 - a2, *r1, *r2));
     }
     match (pa, pb) {
         (WorldPrim::Capsule { a, b, r }, WorldPrim::Cuboid { iso, shape }) => {
@@ -666,6 +694,7 @@ impl Robot {
                 let pose = &st.poses[l];
                 let (a, b) = self.geom.link_prims[l];
                 for i in a..b {
+                    w.prim_center[i] = (pose * self.geom.prim_sphere[i]).coords;
                     w.prims[i] = match &self.geom.prims[i] {
                         Primitive::Capsule { a, b, radius } => WorldPrim::Capsule {
                             a: (pose * a).coords,
@@ -729,11 +758,10 @@ impl Robot {
                     ) => {
                         if best_d.is_finite() {
                             // Bounding spheres of the two capsules.
-                            let lb = ((p1 + q1) - (p2 + q2)).norm() * 0.5
-                                - (q1 - p1).norm() * 0.5
-                                - (q2 - p2).norm() * 0.5
-                                - r1
-                                - r2;
+                            let (m1, m2) = (w.prim_center[i], w.prim_center[j]);
+                            let lb = (m1 - m2).norm()
+                                - self.geom.prim_radius[i]
+                                - self.geom.prim_radius[j];
                             if lb >= best_d {
                                 continue;
                             }
@@ -759,7 +787,21 @@ impl Robot {
             }
         }
         let (distance, point_a, point_b, normal) = match (best_caps, best_general) {
-            (Some((_, _, i, j)), _) => prim_distance(&w.prims[i], &w.prims[j], f64::INFINITY)?,
+            (Some((c1, c2, i, j)), _) => match (&w.prims[i], &w.prims[j]) {
+                (
+                    WorldPrim::Capsule {
+                        a: p1,
+                        b: q1,
+                        r: r1,
+                    },
+                    WorldPrim::Capsule {
+                        a: p2,
+                        b: q2,
+                        r: r2,
+                    },
+                ) => capsule_witness(c1, c2, q1 - p1, q2 - p2, *r1, *r2),
+                _ => unreachable!("capsule candidates come from capsule pairs"),
+            },
             (None, Some(wit)) => wit,
             (None, None) => return None,
         };
@@ -782,8 +824,9 @@ impl Robot {
         out.clear();
         self.ensure_world(st);
         let w = st.world.borrow();
+        let prune = cutoff.is_finite();
         for (p, &(a, b)) in self.geom.pairs.iter().enumerate() {
-            if self.pair_lower_bound(&w, a, b) >= cutoff {
+            if prune && self.pair_lower_bound(&w, a, b) >= cutoff {
                 continue;
             }
             if let Some(pd) = self.pair_exact(&w, p, cutoff) {
