@@ -32,6 +32,7 @@
 //! produced by the video importer).
 
 pub mod mocap;
+pub mod shoulder;
 pub mod validate;
 
 use serde::{Deserialize, Serialize};

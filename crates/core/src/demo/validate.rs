@@ -1,4 +1,25 @@
-//! Validation of demonstrations (being written).
+//! Parsing and validation of demonstrations.
+//!
+//! [`parse_json`] turns the native JSON document into a [`Demonstration`], with the JSON path and
+//! line/column of any syntax or type error. [`validate`] checks a parsed (or imported) demonstration
+//! and returns a normalised copy: quaternions normalised (small deviations only) and made
+//! sign-continuous from frame to frame (q and -q are the same rotation; a continuous sign makes
+//! interpolation take the short way), the format tag set. Every error names the field path
+//! (`frames[12].left.wrist_quat`) and the frame index.
+//!
+//! Checks, in order: format tag; frame count (at least 2, at most [`ValidationLimits::max_frames`]);
+//! body measurements, placement and glove calibration; per frame: finite numbers, time strictly
+//! increasing, quaternion norm within [`ValidationLimits::quat_norm_tolerance`] of 1, shoulder present
+//! in all frames of an arm or in none, glove array length equal to the calibration's, hand closures in
+//! [0, 1]; per arm through the motion: forearm (elbow to wrist) and upper-arm (shoulder to elbow)
+//! length within a relative tolerance of their median. Without recorded shoulders the upper arm is
+//! checked against the sphere fitted to the elbows (see [`super::shoulder`]); with the degenerate-case
+//! fallback it is not checked.
+
+use nalgebra::Vector3;
+
+use super::shoulder::{estimate_shoulder, median, ShoulderSource, SphereFitOptions};
+use super::{ArmSample, Demonstration, Side, FORMAT};
 
 /// What is wrong with a demonstration, and where.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -10,4 +31,435 @@ pub struct DemoError {
     pub message: String,
     /// Frame index, when the error is in one frame.
     pub frame: Option<usize>,
+}
+
+impl DemoError {
+    /// An error at `path`, not tied to a frame.
+    pub fn new(path: impl Into<String>, message: impl Into<String>) -> Self {
+        DemoError {
+            path: path.into(),
+            message: message.into(),
+            frame: None,
+        }
+    }
+
+    /// An error in frame `frame`, at `frames[frame].<field>`.
+    pub fn in_frame(frame: usize, field: &str, message: impl Into<String>) -> Self {
+        let path = if field.is_empty() {
+            format!("frames[{frame}]")
+        } else {
+            format!("frames[{frame}].{field}")
+        };
+        DemoError {
+            path,
+            message: message.into(),
+            frame: Some(frame),
+        }
+    }
+}
+
+/// Limits and tolerances of [`validate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValidationLimits {
+    /// Largest number of frames accepted (a guard against huge requests). Default 20 000.
+    pub max_frames: usize,
+    /// Largest |norm - 1| of a quaternion that is normalised; beyond it the quaternion is rejected
+    /// (it is then more likely a wrong field than rounding). Default 0.05.
+    pub quat_norm_tolerance: f64,
+    /// Largest relative deviation of a forearm or upper-arm length from its median over the motion.
+    /// Links are rigid; marker-based mocap moves them by a few per cent (soft tissue), a 25 % change
+    /// is a sign of corrupted data (a swapped marker, a wrong column). Default 0.25.
+    pub length_tolerance: f64,
+    /// Options of the shoulder estimate used for the upper-arm check when shoulders are missing.
+    pub sphere_fit: SphereFitOptions,
+}
+
+impl Default for ValidationLimits {
+    fn default() -> Self {
+        ValidationLimits {
+            max_frames: 20_000,
+            quat_norm_tolerance: 0.05,
+            length_tolerance: 0.25,
+            sphere_fit: SphereFitOptions::default(),
+        }
+    }
+}
+
+/// Parses the native JSON document. Errors carry the JSON path of the offending value (e.g.
+/// `frames[3].left.wrist_quat`), the frame index when inside `frames`, and the line and column in
+/// the message.
+pub fn parse_json(text: &str) -> Result<Demonstration, DemoError> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    let demo: Demonstration = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let message = format!(
+            "{} (line {}, column {})",
+            strip_position(&inner.to_string()),
+            inner.line(),
+            inner.column()
+        );
+        let frame = frame_of_path(&path);
+        DemoError {
+            path: if path == "." { "$".into() } else { path },
+            message,
+            frame,
+        }
+    })?;
+    de.end().map_err(|e| {
+        DemoError::new(
+            "$",
+            format!(
+                "trailing characters after the document (line {}, column {})",
+                e.line(),
+                e.column()
+            ),
+        )
+    })?;
+    Ok(demo)
+}
+
+/// serde_json appends " at line L column C"; we print our own position.
+fn strip_position(msg: &str) -> &str {
+    match msg.rfind(" at line ") {
+        Some(i) => &msg[..i],
+        None => msg,
+    }
+}
+
+/// The frame index of a path `frames[12]...`.
+fn frame_of_path(path: &str) -> Option<usize> {
+    let rest = path.strip_prefix("frames[")?;
+    rest[..rest.find(']')?].parse().ok()
+}
+
+/// Validates a demonstration and returns its normalised copy (see the module documentation).
+pub fn validate(
+    demo: &Demonstration,
+    limits: &ValidationLimits,
+) -> Result<Demonstration, DemoError> {
+    if let Some(f) = &demo.format {
+        if f != FORMAT {
+            return Err(DemoError::new(
+                "format",
+                format!("unknown format {f:?}; expected {FORMAT:?}"),
+            ));
+        }
+    }
+    let n = demo.frames.len();
+    if n < 2 {
+        return Err(DemoError::new(
+            "frames",
+            format!("{n} frame(s); a demonstration needs at least 2"),
+        ));
+    }
+    if n > limits.max_frames {
+        return Err(DemoError::new(
+            "frames",
+            format!("{n} frames; at most {} are accepted", limits.max_frames),
+        ));
+    }
+    let mut out = demo.clone();
+    out.format = Some(FORMAT.to_string());
+
+    if let Some(body) = &demo.body {
+        for (name, v) in [
+            ("hand_length", body.hand_length),
+            ("upper_arm_length", body.upper_arm_length),
+            ("forearm_length", body.forearm_length),
+        ] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(DemoError::new(
+                        format!("body.{name}"),
+                        format!("must be a positive length in metres, got {v}"),
+                    ));
+                }
+            }
+        }
+    }
+    if let Some(pl) = &demo.placement {
+        check_finite(&pl.translation, "placement.translation", None)?;
+        if let Some(q) = pl.rotation {
+            let qn = normalise_quat(q, limits.quat_norm_tolerance, "placement.rotation", None)?;
+            out.placement.as_mut().unwrap().rotation = Some(qn);
+        }
+    }
+    let glove_len = match &demo.glove_calibration {
+        Some(cal) => {
+            if cal.min.len() != cal.max.len() {
+                return Err(DemoError::new(
+                    "glove_calibration",
+                    format!(
+                        "min has {} angles but max has {}",
+                        cal.min.len(),
+                        cal.max.len()
+                    ),
+                ));
+            }
+            if cal.min.is_empty() {
+                return Err(DemoError::new("glove_calibration.min", "no angles"));
+            }
+            for (i, (lo, hi)) in cal.min.iter().zip(&cal.max).enumerate() {
+                if !(lo.is_finite() && hi.is_finite()) {
+                    return Err(DemoError::new(
+                        format!("glove_calibration.min[{i}]"),
+                        "not a finite number",
+                    ));
+                }
+                if !(hi > lo) {
+                    return Err(DemoError::new(
+                        format!("glove_calibration.max[{i}]"),
+                        format!("max {hi} must exceed min {lo} (paper Eq. 8 divides by max - min)"),
+                    ));
+                }
+            }
+            Some(cal.min.len())
+        }
+        None => None,
+    };
+
+    for (k, frame) in demo.frames.iter().enumerate() {
+        if !frame.t.is_finite() {
+            return Err(DemoError::in_frame(
+                k,
+                "t",
+                format!("time is not a finite number ({})", frame.t),
+            ));
+        }
+        if k > 0 && !(frame.t > demo.frames[k - 1].t) {
+            return Err(DemoError::in_frame(
+                k,
+                "t",
+                format!(
+                    "time {} does not increase (previous frame: {})",
+                    frame.t,
+                    demo.frames[k - 1].t
+                ),
+            ));
+        }
+        for side in Side::BOTH {
+            let arm = frame.arm(side);
+            let name = side_name(side);
+            check_arm(arm, k, name, glove_len, limits)?;
+            let q = normalise_quat(
+                arm.wrist_quat,
+                limits.quat_norm_tolerance,
+                &format!("frames[{k}].{name}.wrist_quat"),
+                Some(k),
+            )?;
+            // Sign continuity with the previous (already normalised) frame.
+            let q = if k > 0 {
+                let prev = arm_of(&out.frames[k - 1], side).wrist_quat;
+                if dot4(&prev, &q) < 0.0 {
+                    q.map(|v| -v)
+                } else {
+                    q
+                }
+            } else {
+                q
+            };
+            arm_of_mut(&mut out.frames[k], side).wrist_quat = q;
+            if k > 0 && demo.frames[0].arm(side).shoulder.is_some() != arm.shoulder.is_some() {
+                return Err(DemoError::in_frame(
+                    k,
+                    &format!("{name}.shoulder"),
+                    format!(
+                        "shoulder is {} here but {} in frame 0; give it in every frame of an arm or in none",
+                        if arm.shoulder.is_some() { "present" } else { "missing" },
+                        if demo.frames[0].arm(side).shoulder.is_some() { "present" } else { "missing" }
+                    ),
+                ));
+            }
+        }
+    }
+
+    for side in Side::BOTH {
+        check_lengths(&out, side, limits)?;
+    }
+    Ok(out)
+}
+
+fn side_name(side: Side) -> &'static str {
+    match side {
+        Side::Left => "left",
+        Side::Right => "right",
+    }
+}
+
+fn arm_of(f: &super::Frame, side: Side) -> &ArmSample {
+    f.arm(side)
+}
+
+fn arm_of_mut(f: &mut super::Frame, side: Side) -> &mut ArmSample {
+    match side {
+        Side::Left => &mut f.left,
+        Side::Right => &mut f.right,
+    }
+}
+
+fn dot4(a: &[f64; 4], b: &[f64; 4]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn check_finite(v: &[f64], path: &str, frame: Option<usize>) -> Result<(), DemoError> {
+    for (i, x) in v.iter().enumerate() {
+        if !x.is_finite() {
+            return Err(DemoError {
+                path: format!("{path}[{i}]"),
+                message: format!("not a finite number ({x})"),
+                frame,
+            });
+        }
+    }
+    Ok(())
+}
+
+fn normalise_quat(
+    q: [f64; 4],
+    tol: f64,
+    path: &str,
+    frame: Option<usize>,
+) -> Result<[f64; 4], DemoError> {
+    check_finite(&q, path, frame)?;
+    let norm = dot4(&q, &q).sqrt();
+    if !((norm - 1.0).abs() <= tol) {
+        return Err(DemoError {
+            path: path.to_string(),
+            message: format!(
+                "quaternion [w, x, y, z] has norm {norm:.6}, more than {tol} from 1 (only small deviations are normalised)"
+            ),
+            frame,
+        });
+    }
+    Ok(q.map(|v| v / norm))
+}
+
+fn check_arm(
+    arm: &ArmSample,
+    k: usize,
+    name: &str,
+    glove_len: Option<usize>,
+    limits: &ValidationLimits,
+) -> Result<(), DemoError> {
+    let _ = limits;
+    let p = |field: &str| format!("frames[{k}].{name}.{field}");
+    check_finite(&arm.wrist, &p("wrist"), Some(k))?;
+    check_finite(&arm.elbow, &p("elbow"), Some(k))?;
+    if let Some(s) = &arm.shoulder {
+        check_finite(s, &p("shoulder"), Some(k))?;
+    }
+    if let Some(g) = &arm.glove {
+        check_finite(g, &p("glove"), Some(k))?;
+        match glove_len {
+            None => {
+                return Err(DemoError::in_frame(
+                    k,
+                    &format!("{name}.glove"),
+                    "glove data needs `glove_calibration` (paper Eq. 8)",
+                ));
+            }
+            Some(len) if len != g.len() => {
+                return Err(DemoError::in_frame(
+                    k,
+                    &format!("{name}.glove"),
+                    format!("{} glove angles, but glove_calibration has {len}", g.len()),
+                ));
+            }
+            _ => {}
+        }
+    }
+    if let Some(h) = &arm.hand {
+        check_finite(h, &p("hand"), Some(k))?;
+        for (i, v) in h.iter().enumerate() {
+            if !(-1e-9..=1.0 + 1e-9).contains(v) {
+                return Err(DemoError {
+                    path: format!("{}[{i}]", p("hand")),
+                    message: format!("hand closure {v} outside [0, 1]"),
+                    frame: Some(k),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Forearm and upper-arm lengths: each within `length_tolerance` (relative) of its median.
+fn check_lengths(
+    demo: &Demonstration,
+    side: Side,
+    limits: &ValidationLimits,
+) -> Result<(), DemoError> {
+    let name = side_name(side);
+    let v = |a: [f64; 3]| Vector3::new(a[0], a[1], a[2]);
+    let wrists: Vec<_> = demo.frames.iter().map(|f| v(f.arm(side).wrist)).collect();
+    let elbows: Vec<_> = demo.frames.iter().map(|f| v(f.arm(side).elbow)).collect();
+    let fore: Vec<f64> = wrists
+        .iter()
+        .zip(&elbows)
+        .map(|(w, e)| (w - e).norm())
+        .collect();
+    check_link(
+        &fore,
+        "forearm (elbow to wrist)",
+        &format!("{name}.wrist"),
+        limits,
+    )?;
+
+    let (upper, what): (Vec<f64>, &str) = if demo.frames[0].arm(side).shoulder.is_some() {
+        (
+            demo.frames
+                .iter()
+                .zip(&elbows)
+                .map(|(f, e)| (e - v(f.arm(side).shoulder.unwrap())).norm())
+                .collect(),
+            "upper arm (shoulder to elbow)",
+        )
+    } else {
+        let ua = demo.body.as_ref().and_then(|b| b.upper_arm_length);
+        let est = estimate_shoulder(&elbows, &wrists, ua, &limits.sphere_fit);
+        if est.source == ShoulderSource::Fallback {
+            return Ok(());
+        }
+        (
+            elbows.iter().map(|e| (e - est.centre).norm()).collect(),
+            "upper arm (estimated shoulder to elbow)",
+        )
+    };
+    check_link(&upper, what, &format!("{name}.elbow"), limits)
+}
+
+fn check_link(
+    lengths: &[f64],
+    what: &str,
+    field: &str,
+    limits: &ValidationLimits,
+) -> Result<(), DemoError> {
+    let mut sorted = lengths.to_vec();
+    let med = median(&mut sorted).unwrap_or(0.0);
+    if !(med > 1e-6) {
+        return Err(DemoError::new(
+            format!("frames[*].{field}"),
+            format!("{what} has zero length (median {med} m)"),
+        ));
+    }
+    let (k, dev) = lengths
+        .iter()
+        .enumerate()
+        .map(|(k, l)| (k, (l - med).abs() / med))
+        .fold((0, 0.0), |acc, x| if x.1 > acc.1 { x } else { acc });
+    if dev > limits.length_tolerance {
+        return Err(DemoError::in_frame(
+            k,
+            field,
+            format!(
+                "{what} length {:.4} m deviates {:.0}% from its median {med:.4} m over the motion (tolerance {:.0}%); \
+                 links are rigid, so the data is likely corrupted",
+                lengths[k],
+                dev * 100.0,
+                limits.length_tolerance * 100.0
+            ),
+        ));
+    }
+    Ok(())
 }
