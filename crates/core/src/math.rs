@@ -9,7 +9,11 @@ use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 pub fn log_so3(r: &Matrix3<f64>) -> Vector3<f64> {
     let tr = r.trace();
     let cos = ((tr - 1.0) * 0.5).clamp(-1.0, 1.0);
-    let skew = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]);
+    let skew = Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    );
     let sin = 0.5 * skew.norm();
     let angle = sin.atan2(cos);
     if angle < 1e-8 {
@@ -19,8 +23,9 @@ pub fn log_so3(r: &Matrix3<f64>) -> Vector3<f64> {
     if angle < std::f64::consts::PI - 1e-3 {
         return skew * (angle / (2.0 * sin));
     }
-    // Near pi: R = I + 2 S^2 (approximately) with S = skew(axis); use the diagonal of (R + I)/2 = a a^T.
-    let b = (r + Matrix3::identity()) * 0.5;
+    // Near pi the skew part vanishes; use the symmetric part instead:
+    // (R + R^T)/2 = cos I + (1 - cos) a a^T, so a a^T = ((R + R^T)/2 - cos I) / (1 - cos).
+    let b = ((r + r.transpose()) * 0.5 - Matrix3::identity() * cos) / (1.0 - cos);
     let d = Vector3::new(b[(0, 0)], b[(1, 1)], b[(2, 2)]);
     let k = if d.x >= d.y && d.x >= d.z {
         0
