@@ -1,0 +1,114 @@
+//! `/v1/demonstrations`: store a demonstration, get one, list them.
+
+use axum::extract::{Path, State};
+use axum::http::{header, HeaderMap, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::routing::get;
+use axum::{Json, Router};
+use serde::Deserialize;
+use serde_json::{json, Value};
+use signmotion_core::demo::Demonstration;
+
+use super::{content_type, is_json, AppQuery, AppState, Paging, RawBody};
+use crate::error::{parse_json, ApiError};
+use crate::signs::demo_row;
+use crate::store::DemoRow;
+
+pub fn router() -> Router<AppState> {
+    Router::new()
+        .route("/v1/demonstrations", get(list).post(create))
+        .route("/v1/demonstrations/{id}", get(show))
+}
+
+/// The summary of a stored demonstration.
+pub fn summary(row: &DemoRow) -> Value {
+    json!({
+        "id": row.id,
+        "name": row.name,
+        "source": row.source,
+        "frames": row.frames,
+        "duration": row.duration,
+        "created_at": row.created_at,
+        "links": { "self": format!("/v1/demonstrations/{}", row.id) },
+    })
+}
+
+/// Options of the importers, as query parameters.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ImportQuery {
+    /// Mirror left and right (mocap CSV of a left-dominant signer).
+    #[serde(default)]
+    #[allow(dead_code)]
+    mirror: bool,
+}
+
+/// Parses a body by its content type.
+fn decode(media: Option<&str>, bytes: &[u8]) -> Result<Demonstration, ApiError> {
+    match media {
+        Some(m) if is_json(m) => parse_json(bytes),
+        Some(m) => Err(ApiError::UnsupportedMediaType(format!(
+            "cannot import {m}; this build accepts application/json (signmotion.demonstration/v1)"
+        ))),
+        None => Err(ApiError::UnsupportedMediaType(
+            "missing Content-Type; send application/json".into(),
+        )),
+    }
+}
+
+/// Validates and stores a parsed demonstration (blocking: call from the blocking pool).
+pub fn store_demonstration(state: &AppState, demo: &Demonstration) -> Result<DemoRow, ApiError> {
+    state.engine.validate(demo)?;
+    let row = demo_row(demo);
+    let body = serde_json::to_string(demo).map_err(anyhow::Error::from)?;
+    state.store.insert_demonstration(&row, &body)?;
+    Ok(row)
+}
+
+async fn create(
+    State(state): State<AppState>,
+    AppQuery(_query): AppQuery<ImportQuery>,
+    headers: HeaderMap,
+    RawBody(bytes): RawBody,
+) -> Result<Response, ApiError> {
+    let media = content_type(&headers);
+    let st = state.clone();
+    let row = tokio::task::spawn_blocking(move || {
+        let demo = decode(media.as_deref(), &bytes)?;
+        store_demonstration(&st, &demo)
+    })
+    .await
+    .map_err(|e| anyhow::anyhow!("task failed: {e}"))??;
+    let location = format!("/v1/demonstrations/{}", row.id);
+    Ok((
+        StatusCode::CREATED,
+        [(header::LOCATION, location)],
+        Json(summary(&row)),
+    )
+        .into_response())
+}
+
+async fn show(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, ApiError> {
+    let found = state
+        .store
+        .call(move |s| Ok(s.get_demonstration(&id)?))
+        .await?;
+    let (row, body) = found.ok_or_else(|| ApiError::NotFound("demonstration".into()))?;
+    let mut doc = summary(&row);
+    doc["demonstration"] = serde_json::from_str(&body).map_err(anyhow::Error::from)?;
+    Ok(Json(doc).into_response())
+}
+
+async fn list(
+    State(state): State<AppState>,
+    AppQuery(paging): AppQuery<Paging>,
+) -> Result<Json<Value>, ApiError> {
+    paging.check()?;
+    let p = paging.clone();
+    let (rows, total) = state
+        .store
+        .call(move |s| Ok(s.list_demonstrations(p.limit, p.offset)?))
+        .await?;
+    let items: Vec<Value> = rows.iter().map(summary).collect();
+    Ok(Json(super::page(items, total, &paging)))
+}

@@ -1,0 +1,397 @@
+//! `/v1/jobs`: queue a retargeting job, follow it (status, Server-Sent Events), cancel it, and get its
+//! trajectory (JSON result document or CSV).
+
+use std::convert::Infallible;
+use std::sync::Arc;
+
+use axum::extract::{Path, State};
+use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
+use axum::response::sse::{Event, KeepAlive, Sse};
+use axum::response::{IntoResponse, Response};
+use axum::routing::get;
+use axum::{Json, Router};
+use futures_util::{stream, Stream, StreamExt};
+use serde::Deserialize;
+use serde_json::{json, Value};
+use sha2::{Digest, Sha256};
+use signmotion_core::demo::Demonstration;
+use signmotion_core::retarget::{Method, Options};
+use tokio::sync::broadcast::error::RecvError;
+
+use super::{negotiate, require_json, AppState, Format, RawBody};
+use crate::engine::DEFAULT_ROBOT;
+use crate::error::{parse_json, ApiError};
+use crate::jobs::JobEvent;
+use crate::store::{Cancel, Created, JobRow, JobStatus, NewJob};
+
+pub fn router() -> Router<AppState> {
+    Router::new()
+        .route("/v1/jobs", axum::routing::post(create))
+        .route("/v1/jobs/{id}", get(show).delete(cancel))
+        .route("/v1/jobs/{id}/trajectory", get(trajectory))
+}
+
+/// Routes without a request timeout (long-lived streams).
+pub fn streams() -> Router<AppState> {
+    Router::new().route("/v1/jobs/{id}/events", get(events))
+}
+
+/// The body of `POST /v1/jobs`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JobRequest {
+    /// A stored demonstration ...
+    demonstration_id: Option<String>,
+    /// ... or one given inline (stored too).
+    demonstration: Option<Demonstration>,
+    /// Robot id; default `yumi-inspire`.
+    robot: Option<String>,
+    /// Method; overrides `options.method`.
+    method: Option<Method>,
+    options: Option<Options>,
+}
+
+/// The job document.
+pub fn view(row: &JobRow) -> Value {
+    let parse = |s: &Option<String>| {
+        s.as_deref()
+            .and_then(|t| serde_json::from_str::<Value>(t).ok())
+    };
+    let mut links = json!({
+        "self": format!("/v1/jobs/{}", row.id),
+        "events": format!("/v1/jobs/{}/events", row.id),
+        "demonstration": format!("/v1/demonstrations/{}", row.demonstration_id),
+    });
+    if row.status == JobStatus::Succeeded {
+        links["trajectory"] = json!(format!("/v1/jobs/{}/trajectory", row.id));
+    }
+    json!({
+        "id": row.id,
+        "status": row.status,
+        "demonstration_id": row.demonstration_id,
+        "robot": row.robot,
+        "method": row.method,
+        "options": parse(&Some(row.options.clone())),
+        "progress": parse(&row.progress),
+        "error": parse(&row.error),
+        "outcome": row.outcome,
+        "cancel_requested": row.cancel_requested,
+        "attempts": row.attempts,
+        "sign": row.sign_slug,
+        "created_at": row.created_at,
+        "started_at": row.started_at,
+        "finished_at": row.finished_at,
+        "links": links,
+    })
+}
+
+/// `202 Accepted` with the job and its `Location`.
+pub fn accepted(row: &JobRow) -> Response {
+    let location = format!("/v1/jobs/{}", row.id);
+    (
+        StatusCode::ACCEPTED,
+        [(header::LOCATION, location)],
+        Json(view(row)),
+    )
+        .into_response()
+}
+
+async fn create(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    RawBody(bytes): RawBody,
+) -> Result<Response, ApiError> {
+    require_json(&headers)?;
+    let key = match headers.get("idempotency-key") {
+        Some(v) => {
+            let k = v.to_str().map_err(|_| {
+                ApiError::BadRequest("Idempotency-Key must be visible ASCII".into())
+            })?;
+            let k = k.trim().trim_matches('"');
+            if k.is_empty() || k.len() > 255 {
+                return Err(ApiError::BadRequest(
+                    "Idempotency-Key must be 1-255 characters".into(),
+                ));
+            }
+            Some(k.to_string())
+        }
+        None => None,
+    };
+    let st = state.clone();
+    let created = tokio::task::spawn_blocking(move || -> Result<Created, ApiError> {
+        let req: JobRequest = parse_json(&bytes)?;
+        let hash = format!("{:x}", Sha256::digest(&bytes));
+        let robot = req
+            .robot
+            .clone()
+            .unwrap_or_else(|| DEFAULT_ROBOT.to_string());
+        if !st.engine.has_robot(&robot) {
+            return Err(ApiError::InvalidBody {
+                path: "robot".into(),
+                message: format!(
+                    "unknown robot {robot:?}; known: {}",
+                    st.engine.robot_ids().join(", ")
+                ),
+                frame: None,
+            });
+        }
+        let mut options = req.options.clone().unwrap_or_default();
+        if let Some(m) = req.method {
+            options.method = m;
+        }
+        let demonstration_id = match (&req.demonstration_id, &req.demonstration) {
+            (Some(id), None) => {
+                if !st.store.demonstration_exists(id)? {
+                    return Err(ApiError::InvalidBody {
+                        path: "demonstration_id".into(),
+                        message: format!("no demonstration {id}"),
+                        frame: None,
+                    });
+                }
+                id.clone()
+            }
+            (None, Some(demo)) => {
+                // A retry of a request already accepted must not store its demonstration again.
+                if let Some(k) = &key {
+                    if let Some(row) = st.store.find_idempotent(k, &hash)? {
+                        return Ok(row);
+                    }
+                }
+                super::demonstrations::store_demonstration(&st, demo)
+                    .map_err(|e| match e {
+                        ApiError::InvalidDemonstration(mut d) => {
+                            d.path = format!("demonstration.{}", d.path);
+                            ApiError::InvalidDemonstration(d)
+                        }
+                        other => other,
+                    })?
+                    .id
+            }
+            _ => {
+                return Err(ApiError::InvalidBody {
+                    path: "$".into(),
+                    message: "give exactly one of demonstration_id and demonstration".into(),
+                    frame: None,
+                })
+            }
+        };
+        let job = NewJob {
+            demonstration_id,
+            robot,
+            method: options.method.as_str().to_string(),
+            options: serde_json::to_string(&options).map_err(anyhow::Error::from)?,
+            sign_slug: None,
+        };
+        Ok(st.store.create_job(
+            &job,
+            key.as_deref().map(|k| (k, hash.as_str())),
+            st.config.queue_size,
+        )?)
+    })
+    .await
+    .map_err(|e| anyhow::anyhow!("task failed: {e}"))??;
+    match created {
+        Created::New(row) => {
+            state.jobs.notify();
+            Ok(accepted(&row))
+        }
+        Created::Existing(row) => {
+            let mut res = accepted(&row);
+            res.headers_mut()
+                .insert("idempotent-replayed", HeaderValue::from_static("true"));
+            Ok(res)
+        }
+        Created::KeyReused => Err(ApiError::InvalidBody {
+            path: "Idempotency-Key".into(),
+            message: "this key was used with a different request".into(),
+            frame: None,
+        }),
+        Created::QueueFull(n) => Err(ApiError::QueueFull(n)),
+    }
+}
+
+async fn get_job(state: &AppState, id: String) -> Result<JobRow, ApiError> {
+    state
+        .store
+        .call(move |s| Ok(s.get_job(&id)?))
+        .await?
+        .ok_or_else(|| ApiError::NotFound("job".into()))
+}
+
+async fn show(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<Value>, ApiError> {
+    Ok(Json(view(&get_job(&state, id).await?)))
+}
+
+async fn cancel(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let id2 = id.clone();
+    match state.store.call(move |s| Ok(s.cancel_job(&id2)?)).await? {
+        Cancel::Cancelled(row) => {
+            state.jobs.announce(&row);
+            Ok(Json(view(&row)).into_response())
+        }
+        Cancel::Requested(row) => {
+            state.jobs.cancel(&id);
+            Ok((StatusCode::ACCEPTED, Json(view(&row))).into_response())
+        }
+        Cancel::Finished(row) => Err(ApiError::Conflict(format!(
+            "job {} has already {}",
+            row.id,
+            row.status.as_str()
+        ))),
+        Cancel::NotFound => Err(ApiError::NotFound("job".into())),
+    }
+}
+
+/// The stored result document of a succeeded job, as JSON or CSV.
+pub async fn result_response(
+    state: &AppState,
+    row: &JobRow,
+    format: Format,
+) -> Result<Response, ApiError> {
+    let id = row.id.clone();
+    let body = state
+        .store
+        .call(move |s| Ok(s.get_result(&id)?))
+        .await?
+        .ok_or_else(|| {
+            ApiError::Internal(anyhow::anyhow!(
+                "job {} succeeded but has no result",
+                row.id
+            ))
+        })?;
+    match format {
+        Format::Json => Ok(([(header::CONTENT_TYPE, "application/json")], body).into_response()),
+        Format::Csv => {
+            let csv = tokio::task::spawn_blocking(move || to_csv(&body))
+                .await
+                .map_err(|e| anyhow::anyhow!("task failed: {e}"))??;
+            Ok(([(header::CONTENT_TYPE, "text/csv; charset=utf-8")], csv).into_response())
+        }
+    }
+}
+
+/// The joint trajectory as CSV: `time`, then one column per joint (radians).
+fn to_csv(result: &str) -> Result<String, ApiError> {
+    #[derive(Deserialize)]
+    struct Traj {
+        joint_names: Vec<String>,
+        times: Vec<f64>,
+        positions: Vec<Vec<f64>>,
+    }
+    let t: Traj = serde_json::from_str(result).map_err(anyhow::Error::from)?;
+    let mut out = String::with_capacity(t.times.len() * t.joint_names.len() * 12);
+    out.push_str("time");
+    for n in &t.joint_names {
+        out.push(',');
+        out.push_str(n);
+    }
+    out.push('\n');
+    for (time, row) in t.times.iter().zip(&t.positions) {
+        out.push_str(&time.to_string());
+        for v in row {
+            out.push(',');
+            out.push_str(&v.to_string());
+        }
+        out.push('\n');
+    }
+    Ok(out)
+}
+
+/// A job that has no trajectory (yet): why, as a problem.
+pub fn not_ready(row: &JobRow) -> ApiError {
+    match row.status {
+        JobStatus::Failed => {
+            let detail = row
+                .error
+                .as_deref()
+                .and_then(|e| serde_json::from_str::<Value>(e).ok())
+                .and_then(|e| e["detail"].as_str().map(String::from))
+                .unwrap_or_default();
+            ApiError::Conflict(format!("job {} failed: {detail}", row.id))
+        }
+        s => ApiError::Conflict(format!(
+            "job {} is {}; it has no trajectory",
+            row.id,
+            s.as_str()
+        )),
+    }
+}
+
+async fn trajectory(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    headers: HeaderMap,
+) -> Result<Response, ApiError> {
+    let format = negotiate(&headers)?;
+    let row = get_job(&state, id).await?;
+    if row.status != JobStatus::Succeeded {
+        return Err(not_ready(&row));
+    }
+    result_response(&state, &row, format).await
+}
+
+fn status_event(row: &JobRow) -> Event {
+    Event::default().event("status").data(view(row).to_string())
+}
+
+async fn events(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Sse<impl Stream<Item = Result<Event, Infallible>>>, ApiError> {
+    // Subscribe before reading the job, so no change between the two is missed.
+    let rx = state.jobs.subscribe();
+    let row = get_job(&state, id.clone()).await?;
+    let first = status_event(&row);
+    let done = row.status.is_terminal();
+    let id: Arc<str> = id.into();
+    let st = state.clone();
+    let updates = stream::unfold((rx, done), move |(mut rx, done)| {
+        let id = id.clone();
+        let st = st.clone();
+        async move {
+            if done {
+                return None;
+            }
+            loop {
+                match rx.recv().await {
+                    Ok(ev) if ev.job_id() == &*id => {
+                        return Some(match ev {
+                            JobEvent::Progress { progress, .. } => {
+                                let data = serde_json::to_string(&progress).unwrap_or_default();
+                                (Event::default().event("progress").data(data), (rx, false))
+                            }
+                            JobEvent::Status { row, .. } => {
+                                (status_event(&row), (rx, row.status.is_terminal()))
+                            }
+                        });
+                    }
+                    Ok(_) => continue,
+                    // Missed events: the store has the current state.
+                    Err(RecvError::Lagged(_)) => {
+                        let id = id.to_string();
+                        if let Ok(Some(row)) = st.store.call(move |s| Ok(s.get_job(&id)?)).await {
+                            let end = row.status.is_terminal();
+                            return Some((status_event(&row), (rx, end)));
+                        }
+                    }
+                    Err(RecvError::Closed) => return None,
+                }
+            }
+        }
+    });
+    let mut shutdown = state.shutdown.clone();
+    let stop = async move {
+        let _ = shutdown.wait_for(|v| *v).await;
+    };
+    let stream = stream::once(async move { first })
+        .chain(updates)
+        .take_until(stop)
+        .map(Ok);
+    Ok(Sse::new(stream).keep_alive(KeepAlive::default()))
+}

@@ -1,0 +1,233 @@
+//! The HTTP API: one module per resource, each with its own `router()`, plus the shared state and
+//! extractors that turn every bad request into our problem documents.
+
+pub mod demonstrations;
+pub mod health;
+pub mod jobs;
+pub mod robots;
+pub mod signs;
+
+use std::sync::Arc;
+
+use axum::body::Bytes;
+use axum::extract::rejection::BytesRejection;
+use axum::extract::{FromRequest, FromRequestParts, Request};
+use axum::http::request::Parts;
+use axum::http::{header, HeaderMap, StatusCode};
+use serde::de::DeserializeOwned;
+use serde::Deserialize;
+use sha2::{Digest, Sha256};
+use subtle::ConstantTimeEq;
+use tokio::sync::watch;
+
+use crate::config::Config;
+use crate::engine::Engine;
+use crate::error::{parse_json, ApiError};
+use crate::jobs::Jobs;
+use crate::metrics::Metrics;
+use crate::store::Store;
+
+/// What every handler can reach.
+#[derive(Clone)]
+pub struct AppState {
+    pub store: Arc<Store>,
+    pub jobs: Jobs,
+    pub engine: Arc<Engine>,
+    pub metrics: Arc<Metrics>,
+    pub config: Arc<Config>,
+    /// SHA-256 of the API keys allowed to write the dictionary (empty: the dictionary is read-only).
+    pub api_key_hashes: Arc<Vec<Vec<u8>>>,
+    /// Becomes `true` when the server shuts down; event streams end on it.
+    pub shutdown: watch::Receiver<bool>,
+}
+
+/// The request body as bytes, with the body limit's and the transport's failures as problem documents.
+pub struct RawBody(pub Bytes);
+
+impl FromRequest<AppState> for RawBody {
+    type Rejection = ApiError;
+    async fn from_request(req: Request, state: &AppState) -> Result<Self, ApiError> {
+        match Bytes::from_request(req, state).await {
+            Ok(b) => Ok(RawBody(b)),
+            Err(BytesRejection::FailedToBufferBody(e))
+                if e.status() == StatusCode::PAYLOAD_TOO_LARGE =>
+            {
+                Err(ApiError::PayloadTooLarge(state.config.body_limit))
+            }
+            Err(e) => Err(ApiError::BadRequest(e.body_text())),
+        }
+    }
+}
+
+/// A JSON body: `application/json` required, syntax errors `400`, shape errors `422` with the path.
+pub struct AppJson<T>(pub T);
+
+impl<T: DeserializeOwned> FromRequest<AppState> for AppJson<T> {
+    type Rejection = ApiError;
+    async fn from_request(req: Request, state: &AppState) -> Result<Self, ApiError> {
+        require_json(req.headers())?;
+        let RawBody(bytes) = RawBody::from_request(req, state).await?;
+        Ok(AppJson(parse_json(&bytes)?))
+    }
+}
+
+/// The media type of a request (lowercase, without parameters), when given.
+pub fn content_type(headers: &HeaderMap) -> Option<String> {
+    headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .map(|v| {
+            v.split(';')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_ascii_lowercase()
+        })
+}
+
+pub fn is_json(media: &str) -> bool {
+    media == "application/json" || media.ends_with("+json")
+}
+
+pub fn require_json(headers: &HeaderMap) -> Result<(), ApiError> {
+    match content_type(headers) {
+        Some(m) if is_json(&m) => Ok(()),
+        Some(m) => Err(ApiError::UnsupportedMediaType(format!(
+            "expected application/json, got {m}"
+        ))),
+        None => Err(ApiError::UnsupportedMediaType(
+            "expected Content-Type: application/json".into(),
+        )),
+    }
+}
+
+/// Query parameters, with unknown or malformed ones as `400` problem documents.
+pub struct AppQuery<T>(pub T);
+
+impl<S: Send + Sync, T: DeserializeOwned> FromRequestParts<S> for AppQuery<T> {
+    type Rejection = ApiError;
+    async fn from_request_parts(parts: &mut Parts, state: &S) -> Result<Self, ApiError> {
+        axum::extract::Query::<T>::from_request_parts(parts, state)
+            .await
+            .map(|q| AppQuery(q.0))
+            .map_err(|e| ApiError::BadRequest(e.body_text()))
+    }
+}
+
+/// `limit` (1-100, default 20) and `offset` (default 0) of a list.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Paging {
+    #[serde(default = "default_limit")]
+    pub limit: i64,
+    #[serde(default)]
+    pub offset: i64,
+}
+
+pub fn default_limit() -> i64 {
+    20
+}
+
+impl Paging {
+    pub fn check(&self) -> Result<(), ApiError> {
+        if !(1..=100).contains(&self.limit) {
+            return Err(ApiError::BadRequest(
+                "query parameter limit: must be between 1 and 100".into(),
+            ));
+        }
+        if self.offset < 0 {
+            return Err(ApiError::BadRequest(
+                "query parameter offset: must not be negative".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A page of a list.
+pub fn page<T: serde::Serialize>(items: Vec<T>, total: i64, paging: &Paging) -> serde_json::Value {
+    serde_json::json!({ "items": items, "total": total, "limit": paging.limit, "offset": paging.offset })
+}
+
+/// Proof that the request carries a configured API key (`Authorization: Bearer <key>` or `X-API-Key`).
+pub struct ApiKey;
+
+impl FromRequestParts<AppState> for ApiKey {
+    type Rejection = ApiError;
+    async fn from_request_parts(parts: &mut Parts, state: &AppState) -> Result<Self, ApiError> {
+        if state.api_key_hashes.is_empty() {
+            return Err(ApiError::WritesDisabled);
+        }
+        let presented = parts
+            .headers
+            .get(header::AUTHORIZATION)
+            .and_then(|v| v.to_str().ok())
+            .and_then(|v| v.strip_prefix("Bearer "))
+            .or_else(|| parts.headers.get("x-api-key").and_then(|v| v.to_str().ok()))
+            .ok_or(ApiError::Unauthorized)?;
+        let hash = hash_key(presented.trim());
+        // Constant time per comparison, and every stored hash compared.
+        let ok = state
+            .api_key_hashes
+            .iter()
+            .fold(subtle::Choice::from(0u8), |acc, h| {
+                acc | h.as_slice().ct_eq(&hash[..])
+            });
+        if bool::from(ok) {
+            Ok(ApiKey)
+        } else {
+            Err(ApiError::Unauthorized)
+        }
+    }
+}
+
+pub fn hash_key(key: &str) -> [u8; 32] {
+    Sha256::digest(key.as_bytes()).into()
+}
+
+/// What the client accepts of JSON and CSV (for trajectories).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    Json,
+    Csv,
+}
+
+/// `Accept: text/csv` gives CSV; JSON otherwise; an `Accept` allowing neither is `406`.
+pub fn negotiate(headers: &HeaderMap) -> Result<Format, ApiError> {
+    let Some(accept) = headers.get(header::ACCEPT).and_then(|v| v.to_str().ok()) else {
+        return Ok(Format::Json);
+    };
+    let types: Vec<String> = accept
+        .split(',')
+        .map(|t| {
+            t.split(';')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_ascii_lowercase()
+        })
+        .collect();
+    if types.iter().any(|t| t == "text/csv") {
+        Ok(Format::Csv)
+    } else if types
+        .iter()
+        .any(|t| t == "application/json" || t == "*/*" || t == "application/*" || t.is_empty())
+    {
+        Ok(Format::Json)
+    } else {
+        Err(ApiError::NotAcceptable(format!(
+            "can produce application/json or text/csv, not {accept}"
+        )))
+    }
+}
+
+/// The router of every resource (without the cross-cutting layers; see [`crate::server::app`]).
+pub fn routes() -> (axum::Router<AppState>, axum::Router<AppState>) {
+    let plain = axum::Router::new()
+        .merge(demonstrations::router())
+        .merge(jobs::router())
+        .merge(signs::router())
+        .merge(robots::router())
+        .merge(health::router());
+    (plain, jobs::streams())
+}

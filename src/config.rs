@@ -1,0 +1,89 @@
+//! Service configuration: command-line flags, each also settable as a `SIGNMOTION_*` variable.
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+/// Flags of `signmotion serve`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Config {
+    /// Address to listen on (port 0 picks a free port; the bound address is printed on stdout).
+    #[arg(long, env = "SIGNMOTION_ADDR", default_value = "127.0.0.1:8080")]
+    pub addr: SocketAddr,
+    /// Folder of the SQLite store (created when missing).
+    #[arg(long, env = "SIGNMOTION_DATA", default_value = "./data")]
+    pub data: PathBuf,
+    /// Worker threads that run retargeting jobs (default: the number of cores).
+    #[arg(long, env = "SIGNMOTION_WORKERS")]
+    pub workers: Option<usize>,
+    /// Largest number of queued jobs; beyond it `POST /v1/jobs` answers 503 with Retry-After.
+    #[arg(long, env = "SIGNMOTION_QUEUE_SIZE", default_value_t = 256)]
+    pub queue_size: usize,
+    /// Largest request body in bytes (larger ones get 413).
+    #[arg(long, env = "SIGNMOTION_BODY_LIMIT", default_value_t = 16 * 1024 * 1024)]
+    pub body_limit: usize,
+    /// API keys allowed to change the sign dictionary (comma-separated). None = the dictionary is read-only.
+    #[arg(long = "api-key", env = "SIGNMOTION_API_KEYS", value_delimiter = ',')]
+    pub api_keys: Vec<String>,
+    /// File with one API key per line (blank lines and lines starting with `#` ignored).
+    #[arg(long, env = "SIGNMOTION_API_KEYS_FILE")]
+    pub api_keys_file: Option<PathBuf>,
+    /// Origins allowed by CORS (comma-separated; `*` for any). None = no CORS headers.
+    #[arg(
+        long = "cors-origin",
+        env = "SIGNMOTION_CORS_ORIGINS",
+        value_delimiter = ','
+    )]
+    pub cors_origins: Vec<String>,
+    /// Requests taking longer than this (seconds) get 503 (not applied to event streams).
+    #[arg(long, env = "SIGNMOTION_REQUEST_TIMEOUT", default_value_t = 30)]
+    pub request_timeout: u64,
+    /// Requests handled at once; beyond it requests are shed with 503 instead of queueing.
+    #[arg(long, env = "SIGNMOTION_MAX_CONCURRENCY", default_value_t = 512)]
+    pub max_concurrency: usize,
+}
+
+impl Config {
+    /// A configuration for tests and embedding: defaults, with the given data folder.
+    pub fn for_data(data: PathBuf) -> Config {
+        Config {
+            addr: "127.0.0.1:0".parse().expect("literal address"),
+            data,
+            workers: None,
+            queue_size: 256,
+            body_limit: 16 * 1024 * 1024,
+            api_keys: Vec::new(),
+            api_keys_file: None,
+            cors_origins: Vec::new(),
+            request_timeout: 30,
+            max_concurrency: 512,
+        }
+    }
+
+    pub fn worker_count(&self) -> usize {
+        self.workers
+            .unwrap_or_else(|| {
+                std::thread::available_parallelism()
+                    .map(|n| n.get())
+                    .unwrap_or(1)
+            })
+            .max(1)
+    }
+
+    /// Every configured API key: the flag/variable ones and those in the keys file.
+    pub fn all_api_keys(&self) -> anyhow::Result<Vec<String>> {
+        let mut keys: Vec<String> = self.api_keys.iter().map(|k| k.trim().to_string()).collect();
+        if let Some(path) = &self.api_keys_file {
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                anyhow::anyhow!("cannot read API keys file {}: {e}", path.display())
+            })?;
+            keys.extend(
+                text.lines()
+                    .map(str::trim)
+                    .filter(|l| !l.is_empty() && !l.starts_with('#'))
+                    .map(String::from),
+            );
+        }
+        keys.retain(|k| !k.is_empty());
+        Ok(keys)
+    }
+}

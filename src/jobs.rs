@@ -1,0 +1,357 @@
+//! The job runner: a fixed pool of `std::thread` workers (never the async runtime's threads) fed from
+//! the queue kept in the database (see [`crate::store`]), so a job accepted survives a crash.
+//!
+//! A condition variable is only the wake-up: a new job notifies one worker, and idle workers also look
+//! at the queue every few seconds. Each running job has a cancel flag; the core's [`Observer`] reports
+//! progress (broadcast to event-stream subscribers, and written to the store at most every 200 ms) and
+//! asks the flag between iterations. On shutdown every running job is asked to stop and is put back in
+//! the queue, to run again at the next start.
+
+use std::collections::HashMap;
+use std::panic::AssertUnwindSafe;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Condvar, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use serde_json::json;
+use signmotion_core::demo::Demonstration;
+use signmotion_core::retarget::{Observer, Options, Outcome, Progress, RetargetError, Status};
+use tokio::sync::broadcast;
+
+use crate::engine::Engine;
+use crate::metrics::Metrics;
+use crate::store::{JobRow, JobStatus, Store};
+
+/// Something that happened to a job, for its event stream.
+#[derive(Debug, Clone)]
+pub enum JobEvent {
+    Progress {
+        job: Arc<str>,
+        progress: Progress,
+    },
+    /// The job changed status (the new row).
+    Status {
+        job: Arc<str>,
+        row: Box<JobRow>,
+    },
+}
+
+impl JobEvent {
+    pub fn job_id(&self) -> &str {
+        match self {
+            JobEvent::Progress { job, .. } | JobEvent::Status { job, .. } => job,
+        }
+    }
+}
+
+struct Shared {
+    store: Arc<Store>,
+    engine: Arc<Engine>,
+    metrics: Arc<Metrics>,
+    /// Wake-up generation counter; bumped on every new job.
+    wake: Mutex<u64>,
+    cond: Condvar,
+    shutdown: AtomicBool,
+    /// Cancel flags of the running jobs.
+    running: Mutex<HashMap<String, Arc<AtomicBool>>>,
+    events: broadcast::Sender<JobEvent>,
+}
+
+/// Handle on the worker pool.
+#[derive(Clone)]
+pub struct Jobs {
+    shared: Arc<Shared>,
+    workers: usize,
+    threads: Arc<Mutex<Vec<JoinHandle<()>>>>,
+}
+
+impl Jobs {
+    /// Starts `workers` threads.
+    pub fn start(
+        store: Arc<Store>,
+        engine: Arc<Engine>,
+        metrics: Arc<Metrics>,
+        workers: usize,
+    ) -> Jobs {
+        let (events, _) = broadcast::channel(1024);
+        let shared = Arc::new(Shared {
+            store,
+            engine,
+            metrics,
+            wake: Mutex::new(0),
+            cond: Condvar::new(),
+            shutdown: AtomicBool::new(false),
+            running: Mutex::new(HashMap::new()),
+            events,
+        });
+        let threads = (0..workers)
+            .map(|i| {
+                let s = shared.clone();
+                std::thread::Builder::new()
+                    .name(format!("worker-{i}"))
+                    .spawn(move || worker(&s))
+                    .expect("spawn worker thread")
+            })
+            .collect();
+        Jobs {
+            shared,
+            workers,
+            threads: Arc::new(Mutex::new(threads)),
+        }
+    }
+
+    pub fn workers(&self) -> usize {
+        self.workers
+    }
+
+    /// Wakes a worker: a job was queued.
+    pub fn notify(&self) {
+        if let Ok(mut g) = self.shared.wake.lock() {
+            *g += 1;
+        }
+        self.shared.cond.notify_one();
+    }
+
+    /// Asks a running job to stop; `false` when it is not running here.
+    pub fn cancel(&self, id: &str) -> bool {
+        match self
+            .shared
+            .running
+            .lock()
+            .ok()
+            .and_then(|r| r.get(id).cloned())
+        {
+            Some(flag) => {
+                flag.store(true, Ordering::SeqCst);
+                true
+            }
+            None => false,
+        }
+    }
+
+    pub fn subscribe(&self) -> broadcast::Receiver<JobEvent> {
+        self.shared.events.subscribe()
+    }
+
+    /// Tells subscribers about a status change made outside a worker (a queued job cancelled).
+    pub fn announce(&self, row: &JobRow) {
+        let _ = self.shared.events.send(JobEvent::Status {
+            job: row.id.as_str().into(),
+            row: Box::new(row.clone()),
+        });
+    }
+
+    pub fn is_running(&self) -> bool {
+        !self.shared.shutdown.load(Ordering::SeqCst)
+            && self
+                .threads
+                .lock()
+                .map(|t| t.iter().all(|h| !h.is_finished()))
+                .unwrap_or(false)
+    }
+
+    /// Stops the pool: running jobs are asked to stop and re-queued; waits for every thread.
+    pub fn shutdown(&self) {
+        self.shared.shutdown.store(true, Ordering::SeqCst);
+        if let Ok(r) = self.shared.running.lock() {
+            for flag in r.values() {
+                flag.store(true, Ordering::SeqCst);
+            }
+        }
+        self.shared.cond.notify_all();
+        let threads: Vec<_> = self
+            .threads
+            .lock()
+            .map(|mut t| t.drain(..).collect())
+            .unwrap_or_default();
+        for t in threads {
+            let _ = t.join();
+        }
+    }
+}
+
+fn worker(s: &Shared) {
+    while !s.shutdown.load(Ordering::SeqCst) {
+        let generation = s.wake.lock().map(|g| *g).unwrap_or(0);
+        match s.store.claim_next() {
+            Ok(Some(job)) => run(s, job),
+            Ok(None) => {
+                let Ok(g) = s.wake.lock() else { return };
+                let _ = s.cond.wait_timeout_while(g, Duration::from_secs(2), |g| {
+                    *g == generation && !s.shutdown.load(Ordering::SeqCst)
+                });
+            }
+            Err(e) => {
+                tracing::error!(error = ?e, "cannot claim a job");
+                std::thread::sleep(Duration::from_secs(1));
+            }
+        }
+    }
+}
+
+/// Forwards progress to subscribers and the store, and asks the cancel flag.
+struct JobObserver<'a> {
+    id: Arc<str>,
+    shared: &'a Shared,
+    cancel: Arc<AtomicBool>,
+    last_write: Option<Instant>,
+}
+
+impl Observer for JobObserver<'_> {
+    fn progress(&mut self, p: &Progress) {
+        let _ = self.shared.events.send(JobEvent::Progress {
+            job: self.id.clone(),
+            progress: p.clone(),
+        });
+        if self
+            .last_write
+            .is_none_or(|t| t.elapsed() >= Duration::from_millis(200))
+        {
+            self.last_write = Some(Instant::now());
+            if let Ok(text) = serde_json::to_string(p) {
+                if let Err(e) = self.shared.store.set_progress(&self.id, &text) {
+                    tracing::warn!(job = %self.id, error = ?e, "cannot store progress");
+                }
+            }
+        }
+    }
+
+    fn should_stop(&mut self) -> bool {
+        self.cancel.load(Ordering::SeqCst)
+    }
+}
+
+/// The failure document stored in a failed job (the same members as a problem document).
+fn failure(e: &RetargetError) -> serde_json::Value {
+    match e {
+        RetargetError::InvalidDemonstration(d) => json!({
+            "title": "Invalid demonstration", "detail": d.to_string(), "path": d.path, "frame": d.frame
+        }),
+        RetargetError::InvalidOptions { field, message } => json!({
+            "title": "Invalid options", "detail": e.to_string(), "path": format!("options.{field}"), "message": message
+        }),
+        RetargetError::MethodUnavailable(_) => {
+            json!({"title": "Method unavailable", "detail": e.to_string()})
+        }
+        RetargetError::Internal(_) => {
+            json!({"title": "Internal error", "detail": "internal error"})
+        }
+    }
+}
+
+fn run(s: &Shared, job: JobRow) {
+    let id: Arc<str> = job.id.as_str().into();
+    let cancel = Arc::new(AtomicBool::new(
+        job.cancel_requested || s.shutdown.load(Ordering::SeqCst),
+    ));
+    if let Ok(mut r) = s.running.lock() {
+        r.insert(job.id.clone(), cancel.clone());
+    }
+    let _ = s.events.send(JobEvent::Status {
+        job: id.clone(),
+        row: Box::new(job.clone()),
+    });
+    tracing::info!(job = %id, robot = %job.robot, method = %job.method, attempt = job.attempts, "job started");
+    let started = Instant::now();
+
+    let result = prepare(s, &job).and_then(|(demo, options)| {
+        let mut obs = JobObserver {
+            id: id.clone(),
+            shared: s,
+            cancel: cancel.clone(),
+            last_write: None,
+        };
+        std::panic::catch_unwind(AssertUnwindSafe(|| {
+            s.engine.retarget(&job.robot, &demo, &options, &mut obs)
+        }))
+        .unwrap_or_else(|panic| {
+            let msg = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            Err(RetargetError::Internal(format!(
+                "the engine panicked: {msg}"
+            )))
+        })
+    });
+
+    if let Ok(mut r) = s.running.lock() {
+        r.remove(&job.id);
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    let cancelled_by_user = s
+        .store
+        .get_job(&job.id)
+        .ok()
+        .flatten()
+        .is_some_and(|j| j.cancel_requested);
+    let stored = match result {
+        Ok(outcome) if outcome.status == Status::Cancelled && !cancelled_by_user => {
+            // Stopped by shutdown: run again at the next start.
+            tracing::info!(job = %id, "job interrupted by shutdown; re-queued");
+            s.store.requeue(&job.id).map(|_| JobStatus::Queued)
+        }
+        Ok(outcome) if outcome.status == Status::Cancelled => s
+            .store
+            .finish_job(&job.id, JobStatus::Cancelled, None, None, None)
+            .map(|_| JobStatus::Cancelled),
+        Ok(outcome) => store_outcome(s, &job.id, &outcome),
+        Err(e) => {
+            if let RetargetError::Internal(msg) = &e {
+                tracing::error!(job = %id, error = %msg, "job failed with an internal error");
+            }
+            let doc = failure(&e).to_string();
+            s.store
+                .finish_job(&job.id, JobStatus::Failed, None, Some(&doc), None)
+                .map(|_| JobStatus::Failed)
+        }
+    };
+    match stored {
+        Ok(status) => {
+            if status != JobStatus::Queued {
+                s.metrics
+                    .record_retarget(&job.method, status.as_str(), seconds);
+            }
+            tracing::info!(job = %id, status = status.as_str(), seconds, "job ended");
+        }
+        Err(e) => tracing::error!(job = %id, error = ?e, "cannot store the end of a job"),
+    }
+    if let Ok(Some(row)) = s.store.get_job(&job.id) {
+        let _ = s.events.send(JobEvent::Status {
+            job: id,
+            row: Box::new(row),
+        });
+    }
+}
+
+/// Loads the job's demonstration and options.
+fn prepare(s: &Shared, job: &JobRow) -> Result<(Demonstration, Options), RetargetError> {
+    let (_, body) = s
+        .store
+        .get_demonstration(&job.demonstration_id)
+        .map_err(|e| RetargetError::Internal(format!("store: {e:#}")))?
+        .ok_or_else(|| {
+            RetargetError::Internal(format!("demonstration {} is missing", job.demonstration_id))
+        })?;
+    let demo: Demonstration = serde_json::from_str(&body)
+        .map_err(|e| RetargetError::Internal(format!("stored demonstration: {e}")))?;
+    let options: Options =
+        serde_json::from_str(&job.options).map_err(|e| RetargetError::InvalidOptions {
+            field: "options".into(),
+            message: e.to_string(),
+        })?;
+    Ok((demo, options))
+}
+
+fn store_outcome(s: &Shared, id: &str, outcome: &Outcome) -> anyhow::Result<JobStatus> {
+    let body = serde_json::to_string(outcome)?;
+    let verdict = match outcome.status {
+        Status::Feasible => "feasible",
+        _ => "infeasible",
+    };
+    s.store
+        .finish_job(id, JobStatus::Succeeded, Some(verdict), None, Some(&body))?;
+    Ok(JobStatus::Succeeded)
+}

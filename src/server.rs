@@ -1,0 +1,243 @@
+//! The server: [`app`] builds the router with its layers (what tests serve on port 0); [`Server`]
+//! opens the store, starts the workers and serves; [`serve`] runs it until SIGTERM or Ctrl-C.
+//!
+//! Layers, outermost first: request tracing, CORS, compression, load shedding over a global concurrency
+//! limit (overload answers 503 at once instead of queueing), the body limit, metrics; and a request
+//! timeout on every route except the event stream.
+
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use axum::error_handling::HandleErrorLayer;
+use axum::extract::{DefaultBodyLimit, MatchedPath, Request, State};
+use axum::http::{HeaderValue, Method};
+use axum::middleware::{self, Next};
+use axum::response::Response;
+use axum::Router;
+use tokio::sync::watch;
+use tower::limit::GlobalConcurrencyLimitLayer;
+use tower::BoxError;
+use tower::ServiceBuilder;
+use tower_http::compression::CompressionLayer;
+use tower_http::cors::{AllowOrigin, Any, CorsLayer};
+use tower_http::trace::TraceLayer;
+
+use crate::api::{self, hash_key, AppState};
+use crate::config::Config;
+use crate::engine::Engine;
+use crate::error::ApiError;
+use crate::jobs::Jobs;
+use crate::metrics::Metrics;
+use crate::store::Store;
+
+/// The application: every route with its layers.
+pub fn app(state: AppState) -> Router {
+    let config = state.config.clone();
+    let (plain, streams) = api::routes();
+    let timeout = ServiceBuilder::new()
+        .layer(HandleErrorLayer::new(layer_error))
+        .timeout(Duration::from_secs(config.request_timeout.max(1)));
+    Router::new()
+        .merge(plain.layer(timeout))
+        .merge(streams)
+        .fallback(fallback)
+        .layer(middleware::from_fn_with_state(state.clone(), track))
+        .layer(DefaultBodyLimit::max(config.body_limit))
+        .layer(
+            ServiceBuilder::new()
+                .layer(HandleErrorLayer::new(layer_error))
+                .load_shed()
+                .layer(GlobalConcurrencyLimitLayer::new(
+                    config.max_concurrency.max(1),
+                )),
+        )
+        .layer(CompressionLayer::new())
+        .layer(cors(&config.cors_origins))
+        .layer(TraceLayer::new_for_http())
+        .with_state(state)
+}
+
+fn cors(origins: &[String]) -> CorsLayer {
+    let layer = CorsLayer::new()
+        .allow_methods([Method::GET, Method::POST, Method::PUT, Method::DELETE])
+        .allow_headers(Any)
+        .expose_headers([
+            axum::http::header::LOCATION,
+            axum::http::header::RETRY_AFTER,
+        ]);
+    if origins.iter().any(|o| o == "*") {
+        layer.allow_origin(Any)
+    } else {
+        let list: Vec<HeaderValue> = origins
+            .iter()
+            .filter_map(|o| HeaderValue::from_str(o).ok())
+            .collect();
+        layer.allow_origin(AllowOrigin::list(list))
+    }
+}
+
+async fn fallback() -> ApiError {
+    ApiError::NotFound("route".into())
+}
+
+/// Errors of the tower layers (timeout, load shedding) as problem documents.
+async fn layer_error(err: BoxError) -> ApiError {
+    if err.is::<tower::timeout::error::Elapsed>() {
+        ApiError::Timeout
+    } else if err.is::<tower::load_shed::error::Overloaded>() {
+        ApiError::Overloaded
+    } else {
+        ApiError::Internal(anyhow::anyhow!("layer error: {err}"))
+    }
+}
+
+/// Counts requests and their latency by route template.
+async fn track(State(state): State<AppState>, req: Request, next: Next) -> Response {
+    let started = Instant::now();
+    let method = req.method().as_str().to_string();
+    let route = req
+        .extensions()
+        .get::<MatchedPath>()
+        .map_or("unmatched", |p| p.as_str())
+        .to_string();
+    let res = next.run(req).await;
+    state.metrics.record_request(
+        &method,
+        &route,
+        res.status().as_u16(),
+        started.elapsed().as_secs_f64(),
+    );
+    res
+}
+
+/// Opens the store (re-queueing jobs a crash left running), loads new built-in signs and the API keys,
+/// and starts the workers.
+pub fn open_state(config: Config, shutdown: watch::Receiver<bool>) -> anyhow::Result<AppState> {
+    let store = Arc::new(Store::open(&config.data)?);
+    let requeued = store.recover()?;
+    if requeued > 0 {
+        tracing::info!(requeued, "jobs left running by the last process run again");
+    }
+    let engine = Arc::new(Engine::new());
+    let seeded = crate::signs::seed(&store, &engine)?;
+    if seeded > 0 {
+        tracing::info!(seeded, "built-in signs loaded");
+    }
+    let hashes: Vec<[u8; 32]> = config.all_api_keys()?.iter().map(|k| hash_key(k)).collect();
+    store.replace_api_keys(&hashes)?;
+    let api_key_hashes = Arc::new(store.api_key_hashes()?);
+    let metrics = Arc::new(Metrics::default());
+    let jobs = Jobs::start(
+        store.clone(),
+        engine.clone(),
+        metrics.clone(),
+        config.worker_count(),
+    );
+    Ok(AppState {
+        store,
+        jobs,
+        engine,
+        metrics,
+        config: Arc::new(config),
+        api_key_hashes,
+        shutdown,
+    })
+}
+
+/// A running server.
+pub struct Server {
+    /// The bound address (the real port when the configuration asked for port 0).
+    pub addr: SocketAddr,
+    pub state: AppState,
+    shutdown: watch::Sender<bool>,
+    http: tokio::task::JoinHandle<std::io::Result<()>>,
+}
+
+impl Server {
+    /// Binds, opens the state and starts serving in the background.
+    pub async fn start(config: Config) -> anyhow::Result<Server> {
+        let (tx, rx) = watch::channel(false);
+        let listener = tokio::net::TcpListener::bind(config.addr).await?;
+        let addr = listener.local_addr()?;
+        let state = tokio::task::spawn_blocking({
+            let rx = rx.clone();
+            move || open_state(config, rx)
+        })
+        .await??;
+        let router = app(state.clone());
+        let mut stop = rx.clone();
+        let http = tokio::spawn(async move {
+            axum::serve(listener, router)
+                .with_graceful_shutdown(async move {
+                    let _ = stop.wait_for(|v| *v).await;
+                })
+                .await
+        });
+        Ok(Server {
+            addr,
+            state,
+            shutdown: tx,
+            http,
+        })
+    }
+
+    /// Tells every task to stop: the HTTP server stops accepting, event streams end, running jobs are
+    /// asked to stop (and are re-queued).
+    pub fn trigger_shutdown(&self) {
+        let _ = self.shutdown.send(true);
+    }
+
+    /// Stops (see [`Server::trigger_shutdown`]) and waits for the HTTP server and every worker.
+    pub async fn stop(self) -> anyhow::Result<()> {
+        self.trigger_shutdown();
+        let jobs = self.state.jobs.clone();
+        let workers = tokio::task::spawn_blocking(move || jobs.shutdown());
+        let http = self.http.await;
+        workers.await?;
+        http??;
+        Ok(())
+    }
+}
+
+/// Resolves on SIGTERM (what a container runtime sends) or Ctrl-C.
+pub async fn shutdown_signal() {
+    let ctrl_c = async {
+        if tokio::signal::ctrl_c().await.is_err() {
+            std::future::pending::<()>().await;
+        }
+    };
+    #[cfg(unix)]
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(_) => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! {
+        _ = ctrl_c => {},
+        _ = term => {},
+    }
+}
+
+/// Runs the service until SIGTERM or Ctrl-C. The bound address is printed on stdout
+/// (`listening on http://ADDR`) for scripts and tests that asked for port 0.
+pub async fn serve(config: Config) -> anyhow::Result<()> {
+    let server = Server::start(config).await?;
+    {
+        use std::io::Write;
+        let mut out = std::io::stdout().lock();
+        writeln!(out, "listening on http://{}", server.addr)?;
+        out.flush()?;
+    }
+    tracing::info!(addr = %server.addr, workers = server.state.jobs.workers(), "serving");
+    shutdown_signal().await;
+    tracing::info!("shutting down");
+    server.stop().await?;
+    tracing::info!("stopped");
+    Ok(())
+}

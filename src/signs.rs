@@ -1,0 +1,157 @@
+//! The sign dictionary: the entry format (`assets/signs/README.md`), its checks, and the built-in
+//! signs embedded at build time (`build.rs` lists `assets/signs/*.json`) and loaded on first start.
+
+use serde::{Deserialize, Serialize};
+use signmotion_core::demo::Demonstration;
+
+use crate::engine::Engine;
+use crate::error::ApiError;
+use crate::store::{now, DemoRow, SignRow, Store};
+
+include!(concat!(env!("OUT_DIR"), "/signs.rs"));
+
+/// A dictionary entry as written in `assets/signs/*.json` and sent to `POST`/`PUT /v1/signs`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SignDoc {
+    /// URL-safe id: lowercase letters, digits and `-`, 1 to 64 characters. Optional in `PUT` (the path's).
+    #[serde(default)]
+    pub slug: Option<String>,
+    /// The sign's gloss (conventionally upper case: `THANK-YOU`).
+    pub gloss: String,
+    /// Sign language, e.g. `ASL`, `DGS`, `CSL`.
+    pub language: String,
+    /// What it means, in English.
+    pub meaning: String,
+    /// Free tags for filtering (`one-handed`, `two-handed`, `contact`, `greeting`, ...).
+    #[serde(default)]
+    pub tags: Vec<String>,
+    /// Where the motion comes from: `synthetic` (authored), `mocap`, `video`, ...
+    pub provenance: String,
+    /// How it was made and what it simplifies.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// The motion.
+    pub demonstration: Demonstration,
+}
+
+/// Checks what the JSON shape does not: slug, non-empty texts, tags, and the demonstration itself.
+pub fn check(doc: &SignDoc, engine: &Engine) -> Result<(), ApiError> {
+    let bad = |path: &str, message: &str| ApiError::InvalidBody {
+        path: path.into(),
+        message: message.into(),
+        frame: None,
+    };
+    match &doc.slug {
+        Some(s) if !valid_slug(s) => {
+            return Err(bad(
+                "slug",
+                "must be 1-64 characters of a-z, 0-9 and '-', starting with a letter or digit",
+            ))
+        }
+        None => return Err(bad("slug", "missing")),
+        _ => {}
+    }
+    for (path, v) in [
+        ("gloss", &doc.gloss),
+        ("language", &doc.language),
+        ("meaning", &doc.meaning),
+        ("provenance", &doc.provenance),
+    ] {
+        if v.trim().is_empty() {
+            return Err(bad(path, "must not be empty"));
+        }
+    }
+    for (i, t) in doc.tags.iter().enumerate() {
+        if t.trim().is_empty() || t.len() > 64 {
+            return Err(bad(&format!("tags[{i}]"), "tags are 1-64 characters"));
+        }
+    }
+    engine.validate(&doc.demonstration).map_err(|mut e| {
+        e.path = format!("demonstration.{}", e.path);
+        ApiError::InvalidDemonstration(e)
+    })
+}
+
+pub fn valid_slug(s: &str) -> bool {
+    (1..=64).contains(&s.len())
+        && s.bytes()
+            .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'-')
+        && !s.starts_with('-')
+}
+
+/// The demonstration's summary row.
+pub fn demo_row(demo: &Demonstration) -> DemoRow {
+    let duration = match (demo.frames.first(), demo.frames.last()) {
+        (Some(a), Some(b)) => b.t - a.t,
+        _ => 0.0,
+    };
+    DemoRow {
+        id: uuid::Uuid::new_v4().to_string(),
+        name: demo.name.clone(),
+        source: demo.source.clone(),
+        frames: demo.frames.len() as i64,
+        duration,
+        created_at: now(),
+    }
+}
+
+/// The rows to store for an entry.
+pub fn rows(doc: &SignDoc, builtin: bool) -> anyhow::Result<(SignRow, DemoRow, String)> {
+    let demo = demo_row(&doc.demonstration);
+    let body = serde_json::to_string(&doc.demonstration)?;
+    let t = now();
+    let sign = SignRow {
+        slug: doc.slug.clone().unwrap_or_default(),
+        gloss: doc.gloss.clone(),
+        language: doc.language.clone(),
+        meaning: doc.meaning.clone(),
+        tags: doc.tags.clone(),
+        provenance: serde_json::json!({"kind": doc.provenance, "description": doc.description}),
+        demonstration_id: demo.id.clone(),
+        builtin,
+        created_at: t.clone(),
+        updated_at: t,
+    };
+    Ok((sign, demo, body))
+}
+
+/// Parses and checks the built-in signs; a broken file is reported, not loaded.
+pub fn builtin(engine: &Engine) -> (Vec<SignDoc>, Vec<String>) {
+    let mut ok = Vec::new();
+    let mut errors = Vec::new();
+    for (file, text) in SIGNS {
+        match crate::error::parse_json::<SignDoc>(text.as_bytes())
+            .and_then(|d| check(&d, engine).map(|_| d))
+        {
+            Ok(d) => ok.push(d),
+            Err(e) => errors.push(format!("assets/signs/{file}: {e}")),
+        }
+    }
+    (ok, errors)
+}
+
+/// Loads the built-in signs not loaded before into the store. Returns how many were loaded.
+pub fn seed(store: &Store, engine: &Engine) -> anyhow::Result<usize> {
+    let (docs, errors) = builtin(engine);
+    for e in &errors {
+        tracing::error!("built-in sign not loaded: {e}");
+    }
+    let rows = docs
+        .iter()
+        .map(|d| rows(d, true))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    Ok(store.seed_signs(&rows)?.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slugs() {
+        assert!(valid_slug("thank-you") && valid_slug("a1"));
+        assert!(!valid_slug("") && !valid_slug("-x") && !valid_slug("Hello") && !valid_slug("a b"));
+        assert!(!valid_slug(&"a".repeat(65)));
+    }
+}

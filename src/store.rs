@@ -1,0 +1,1025 @@
+//! The SQLite store in the data folder: demonstrations, jobs (which are also the job queue), results,
+//! signs, API keys.
+//!
+//! Durability: WAL with `synchronous = FULL`, so a transaction that returned is on disk even after a
+//! power cut (NORMAL would only survive a process crash; the job queue is small, so the extra fsync per
+//! commit is cheap). Every write is one transaction. The queue lives in the `jobs` table: a worker claims
+//! the oldest `queued` row with one `UPDATE ... RETURNING`, so a crash leaves at most `running` rows,
+//! which [`Store::recover`] puts back in the queue at start.
+//!
+//! Connections come from a small pool (WAL lets readers run while a writer commits); every call is
+//! blocking, so async handlers go through [`Store::call`] (tokio's blocking pool).
+
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+use anyhow::Context;
+use rusqlite::{params, Connection, OptionalExtension, Row, TransactionBehavior};
+use serde::{Deserialize, Serialize};
+
+use crate::error::ApiError;
+
+/// Schema migrations, applied in order; `PRAGMA user_version` counts the applied ones.
+const MIGRATIONS: &[&str] = &[r#"
+CREATE TABLE demonstrations (
+    id TEXT PRIMARY KEY,
+    name TEXT,
+    source TEXT,
+    frames INTEGER NOT NULL,
+    duration REAL NOT NULL,
+    created_at TEXT NOT NULL,
+    body TEXT NOT NULL
+);
+CREATE TABLE jobs (
+    seq INTEGER PRIMARY KEY AUTOINCREMENT,
+    id TEXT NOT NULL UNIQUE,
+    demonstration_id TEXT NOT NULL REFERENCES demonstrations(id),
+    robot TEXT NOT NULL,
+    method TEXT NOT NULL,
+    options TEXT NOT NULL,
+    status TEXT NOT NULL,
+    progress TEXT,
+    error TEXT,
+    outcome TEXT,
+    cancel_requested INTEGER NOT NULL DEFAULT 0,
+    attempts INTEGER NOT NULL DEFAULT 0,
+    idempotency_key TEXT UNIQUE,
+    request_hash TEXT,
+    sign_slug TEXT,
+    created_at TEXT NOT NULL,
+    started_at TEXT,
+    finished_at TEXT
+);
+CREATE INDEX jobs_by_status ON jobs(status, seq);
+CREATE TABLE results (
+    job_id TEXT PRIMARY KEY REFERENCES jobs(id),
+    body TEXT NOT NULL
+);
+CREATE TABLE signs (
+    slug TEXT PRIMARY KEY,
+    gloss TEXT NOT NULL,
+    language TEXT NOT NULL,
+    meaning TEXT NOT NULL,
+    tags TEXT NOT NULL,
+    provenance TEXT NOT NULL,
+    demonstration_id TEXT NOT NULL REFERENCES demonstrations(id),
+    builtin INTEGER NOT NULL,
+    created_at TEXT NOT NULL,
+    updated_at TEXT NOT NULL
+);
+CREATE TABLE seeded_signs (slug TEXT PRIMARY KEY);
+CREATE TABLE sign_trajectories (
+    slug TEXT NOT NULL,
+    robot TEXT NOT NULL,
+    method TEXT NOT NULL,
+    job_id TEXT NOT NULL REFERENCES jobs(id),
+    PRIMARY KEY (slug, robot, method)
+);
+CREATE TABLE api_keys (
+    hash BLOB PRIMARY KEY,
+    created_at TEXT NOT NULL
+);
+"#];
+
+/// A job's state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JobStatus {
+    Queued,
+    Running,
+    Succeeded,
+    Failed,
+    Cancelled,
+}
+
+impl JobStatus {
+    pub const ALL: [JobStatus; 5] = [
+        JobStatus::Queued,
+        JobStatus::Running,
+        JobStatus::Succeeded,
+        JobStatus::Failed,
+        JobStatus::Cancelled,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JobStatus::Queued => "queued",
+            JobStatus::Running => "running",
+            JobStatus::Succeeded => "succeeded",
+            JobStatus::Failed => "failed",
+            JobStatus::Cancelled => "cancelled",
+        }
+    }
+
+    fn parse(s: &str) -> rusqlite::Result<JobStatus> {
+        JobStatus::ALL
+            .into_iter()
+            .find(|j| j.as_str() == s)
+            .ok_or_else(|| {
+                rusqlite::Error::InvalidColumnType(0, s.to_string(), rusqlite::types::Type::Text)
+            })
+    }
+
+    pub fn is_terminal(self) -> bool {
+        matches!(
+            self,
+            JobStatus::Succeeded | JobStatus::Failed | JobStatus::Cancelled
+        )
+    }
+}
+
+/// A stored demonstration's summary (the body is fetched separately).
+#[derive(Debug, Clone)]
+pub struct DemoRow {
+    pub id: String,
+    pub name: Option<String>,
+    pub source: Option<String>,
+    pub frames: i64,
+    pub duration: f64,
+    pub created_at: String,
+}
+
+/// A job row. JSON columns are kept as text; the API layer parses them.
+#[derive(Debug, Clone)]
+pub struct JobRow {
+    pub id: String,
+    pub demonstration_id: String,
+    pub robot: String,
+    pub method: String,
+    /// The run's options (JSON of `retarget::Options`).
+    pub options: String,
+    pub status: JobStatus,
+    /// Last progress report (JSON of `retarget::Progress`).
+    pub progress: Option<String>,
+    /// Why it failed (JSON: `{title, detail, path?, frame?}`).
+    pub error: Option<String>,
+    /// `feasible` or `infeasible` for a succeeded job.
+    pub outcome: Option<String>,
+    pub cancel_requested: bool,
+    /// How many times a worker started it (more than 1 after a restart).
+    pub attempts: i64,
+    /// The sign this job retargets, for sign trajectories.
+    pub sign_slug: Option<String>,
+    pub created_at: String,
+    pub started_at: Option<String>,
+    pub finished_at: Option<String>,
+}
+
+const JOB_COLUMNS: &str =
+    "id, demonstration_id, robot, method, options, status, progress, error, outcome, \
+     cancel_requested, attempts, sign_slug, created_at, started_at, finished_at";
+
+fn job_from_row(r: &Row<'_>) -> rusqlite::Result<JobRow> {
+    Ok(JobRow {
+        id: r.get(0)?,
+        demonstration_id: r.get(1)?,
+        robot: r.get(2)?,
+        method: r.get(3)?,
+        options: r.get(4)?,
+        status: JobStatus::parse(&r.get::<_, String>(5)?)?,
+        progress: r.get(6)?,
+        error: r.get(7)?,
+        outcome: r.get(8)?,
+        cancel_requested: r.get(9)?,
+        attempts: r.get(10)?,
+        sign_slug: r.get(11)?,
+        created_at: r.get(12)?,
+        started_at: r.get(13)?,
+        finished_at: r.get(14)?,
+    })
+}
+
+/// What a new job runs.
+#[derive(Debug, Clone)]
+pub struct NewJob {
+    pub demonstration_id: String,
+    pub robot: String,
+    pub method: String,
+    pub options: String,
+    pub sign_slug: Option<String>,
+}
+
+/// The outcome of [`Store::create_job`].
+#[derive(Debug)]
+pub enum Created {
+    New(JobRow),
+    /// The `Idempotency-Key` was seen before with the same request: the job it made.
+    Existing(JobRow),
+    /// The key was seen before with a different request.
+    KeyReused,
+    /// The queue holds this many jobs already.
+    QueueFull(usize),
+}
+
+/// The outcome of [`Store::cancel_job`].
+#[derive(Debug)]
+pub enum Cancel {
+    /// It was queued and is now cancelled.
+    Cancelled(JobRow),
+    /// It is running; the worker stops it at its next check.
+    Requested(JobRow),
+    /// It had already ended.
+    Finished(JobRow),
+    NotFound,
+}
+
+/// A sign as stored.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SignRow {
+    pub slug: String,
+    pub gloss: String,
+    pub language: String,
+    pub meaning: String,
+    pub tags: Vec<String>,
+    pub provenance: serde_json::Value,
+    pub demonstration_id: String,
+    pub builtin: bool,
+    pub created_at: String,
+    pub updated_at: String,
+}
+
+fn sign_from_row(r: &Row<'_>) -> rusqlite::Result<SignRow> {
+    let tags: String = r.get(4)?;
+    let prov: String = r.get(5)?;
+    Ok(SignRow {
+        slug: r.get(0)?,
+        gloss: r.get(1)?,
+        language: r.get(2)?,
+        meaning: r.get(3)?,
+        tags: serde_json::from_str(&tags).unwrap_or_default(),
+        provenance: serde_json::from_str(&prov).unwrap_or(serde_json::Value::Null),
+        demonstration_id: r.get(6)?,
+        builtin: r.get(7)?,
+        created_at: r.get(8)?,
+        updated_at: r.get(9)?,
+    })
+}
+
+const SIGN_COLUMNS: &str =
+    "slug, gloss, language, meaning, tags, provenance, demonstration_id, builtin, created_at, updated_at";
+
+/// Filters of the sign list.
+#[derive(Debug, Clone, Default)]
+pub struct SignQuery {
+    /// Case-insensitive text searched in slug, gloss, meaning and tags.
+    pub q: Option<String>,
+    pub language: Option<String>,
+    pub tag: Option<String>,
+    pub limit: i64,
+    pub offset: i64,
+}
+
+/// The store.
+pub struct Store {
+    path: PathBuf,
+    pool: Mutex<Vec<Connection>>,
+}
+
+/// A pooled connection, returned to the pool when dropped.
+pub struct Conn<'a> {
+    store: &'a Store,
+    conn: Option<Connection>,
+}
+
+impl std::ops::Deref for Conn<'_> {
+    type Target = Connection;
+    fn deref(&self) -> &Connection {
+        self.conn.as_ref().expect("connection present until drop")
+    }
+}
+impl std::ops::DerefMut for Conn<'_> {
+    fn deref_mut(&mut self) -> &mut Connection {
+        self.conn.as_mut().expect("connection present until drop")
+    }
+}
+impl Drop for Conn<'_> {
+    fn drop(&mut self) {
+        if let (Some(c), Ok(mut pool)) = (self.conn.take(), self.store.pool.lock()) {
+            if pool.len() < 16 {
+                pool.push(c);
+            }
+        }
+    }
+}
+
+/// Current time, RFC 3339 in UTC with milliseconds.
+pub fn now() -> String {
+    let d = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap_or_default();
+    let secs = d.as_secs() as i64;
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // Civil date from days since 1970-01-01 (H. Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    format!(
+        "{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}.{:03}Z",
+        rem / 3600,
+        rem / 60 % 60,
+        rem % 60,
+        d.subsec_millis()
+    )
+}
+
+impl Store {
+    /// Opens (creating when needed) `dir/signmotion.db` and applies pending migrations.
+    pub fn open(dir: &Path) -> anyhow::Result<Store> {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create data folder {}", dir.display()))?;
+        let store = Store {
+            path: dir.join("signmotion.db"),
+            pool: Mutex::new(Vec::new()),
+        };
+        let mut conn = store.conn()?;
+        let mode: String = conn.query_row("PRAGMA journal_mode = WAL", [], |r| r.get(0))?;
+        anyhow::ensure!(
+            mode.eq_ignore_ascii_case("wal"),
+            "SQLite refused WAL mode (got {mode})"
+        );
+        let version: i64 = conn.query_row("PRAGMA user_version", [], |r| r.get(0))?;
+        for (i, sql) in MIGRATIONS.iter().enumerate().skip(version.max(0) as usize) {
+            let tx = conn.transaction()?;
+            tx.execute_batch(sql)
+                .with_context(|| format!("migration {}", i + 1))?;
+            tx.pragma_update(None, "user_version", (i + 1) as i64)?;
+            tx.commit()?;
+        }
+        drop(conn);
+        Ok(store)
+    }
+
+    fn conn(&self) -> anyhow::Result<Conn<'_>> {
+        if let Some(c) = self
+            .pool
+            .lock()
+            .map_err(|_| anyhow::anyhow!("store pool poisoned"))?
+            .pop()
+        {
+            return Ok(Conn {
+                store: self,
+                conn: Some(c),
+            });
+        }
+        let c = Connection::open(&self.path)
+            .with_context(|| format!("cannot open {}", self.path.display()))?;
+        c.busy_timeout(std::time::Duration::from_secs(10))?;
+        c.pragma_update(None, "synchronous", "FULL")?;
+        c.pragma_update(None, "foreign_keys", "ON")?;
+        Ok(Conn {
+            store: self,
+            conn: Some(c),
+        })
+    }
+
+    /// Runs a blocking store call on tokio's blocking pool.
+    pub async fn call<R, F>(self: &Arc<Self>, f: F) -> Result<R, ApiError>
+    where
+        R: Send + 'static,
+        F: FnOnce(&Store) -> Result<R, ApiError> + Send + 'static,
+    {
+        let store = self.clone();
+        tokio::task::spawn_blocking(move || f(&store))
+            .await
+            .map_err(|e| ApiError::Internal(anyhow::anyhow!("store task failed: {e}")))?
+    }
+
+    pub fn ping(&self) -> anyhow::Result<()> {
+        self.conn()?.query_row("SELECT 1", [], |_| Ok(()))?;
+        Ok(())
+    }
+
+    // ---- demonstrations ----
+
+    pub fn insert_demonstration(&self, row: &DemoRow, body: &str) -> anyhow::Result<()> {
+        self.conn()?.execute(
+            "INSERT INTO demonstrations (id, name, source, frames, duration, created_at, body) \
+             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
+            params![
+                row.id,
+                row.name,
+                row.source,
+                row.frames,
+                row.duration,
+                row.created_at,
+                body
+            ],
+        )?;
+        Ok(())
+    }
+
+    pub fn get_demonstration(&self, id: &str) -> anyhow::Result<Option<(DemoRow, String)>> {
+        Ok(self
+            .conn()?
+            .query_row(
+                "SELECT id, name, source, frames, duration, created_at, body FROM demonstrations WHERE id = ?1",
+                [id],
+                |r| Ok((demo_from_row(r)?, r.get(6)?)),
+            )
+            .optional()?)
+    }
+
+    pub fn demonstration_exists(&self, id: &str) -> anyhow::Result<bool> {
+        Ok(self
+            .conn()?
+            .query_row("SELECT 1 FROM demonstrations WHERE id = ?1", [id], |_| {
+                Ok(())
+            })
+            .optional()?
+            .is_some())
+    }
+
+    /// Newest first.
+    pub fn list_demonstrations(
+        &self,
+        limit: i64,
+        offset: i64,
+    ) -> anyhow::Result<(Vec<DemoRow>, i64)> {
+        let conn = self.conn()?;
+        let total = conn.query_row("SELECT COUNT(*) FROM demonstrations", [], |r| r.get(0))?;
+        let mut stmt = conn.prepare(
+            "SELECT id, name, source, frames, duration, created_at FROM demonstrations \
+             ORDER BY rowid DESC LIMIT ?1 OFFSET ?2",
+        )?;
+        let rows = stmt
+            .query_map([limit, offset], demo_from_row)?
+            .collect::<Result<_, _>>()?;
+        Ok((rows, total))
+    }
+
+    // ---- jobs ----
+
+    /// Creates a queued job unless the queue is full or the idempotency key was used before.
+    /// `idempotency` is `(key, hash of the request)`.
+    pub fn create_job(
+        &self,
+        job: &NewJob,
+        idempotency: Option<(&str, &str)>,
+        queue_size: usize,
+    ) -> anyhow::Result<Created> {
+        let mut conn = self.conn()?;
+        let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+        if let Some((key, hash)) = idempotency {
+            let seen: Option<(String, Option<String>)> = tx
+                .query_row(
+                    "SELECT id, request_hash FROM jobs WHERE idempotency_key = ?1",
+                    [key],
+                    |r| Ok((r.get(0)?, r.get(1)?)),
+                )
+                .optional()?;
+            if let Some((id, seen_hash)) = seen {
+                if seen_hash.as_deref() != Some(hash) {
+                    return Ok(Created::KeyReused);
+                }
+                let row = tx.query_row(
+                    &format!("SELECT {JOB_COLUMNS} FROM jobs WHERE id = ?1"),
+                    [id],
+                    job_from_row,
+                )?;
+                return Ok(Created::Existing(row));
+            }
+        }
+        let queued: i64 = tx.query_row(
+            "SELECT COUNT(*) FROM jobs WHERE status = 'queued'",
+            [],
+            |r| r.get(0),
+        )?;
+        if queued as usize >= queue_size {
+            return Ok(Created::QueueFull(queued as usize));
+        }
+        let row = insert_job(&tx, job, idempotency)?;
+        tx.commit()?;
+        Ok(Created::New(row))
+    }
+
+    /// A job made before with this `Idempotency-Key`: the same job when the request hash matches.
+    pub fn find_idempotent(&self, key: &str, hash: &str) -> anyhow::Result<Option<Created>> {
+        let conn = self.conn()?;
+        let seen: Option<(String, Option<String>)> = conn
+            .query_row(
+                "SELECT id, request_hash FROM jobs WHERE idempotency_key = ?1",
+                [key],
+                |r| Ok((r.get(0)?, r.get(1)?)),
+            )
+            .optional()?;
+        let Some((id, seen_hash)) = seen else {
+            return Ok(None);
+        };
+        if seen_hash.as_deref() != Some(hash) {
+            return Ok(Some(Created::KeyReused));
+        }
+        let row = conn.query_row(
+            &format!("SELECT {JOB_COLUMNS} FROM jobs WHERE id = ?1"),
+            [id],
+            job_from_row,
+        )?;
+        Ok(Some(Created::Existing(row)))
+    }
+
+    pub fn get_job(&self, id: &str) -> anyhow::Result<Option<JobRow>> {
+        Ok(self
+            .conn()?
+            .query_row(
+                &format!("SELECT {JOB_COLUMNS} FROM jobs WHERE id = ?1"),
+                [id],
+                job_from_row,
+            )
+            .optional()?)
+    }
+
+    /// Takes the oldest queued job and marks it running (one statement: two workers never get the same job).
+    pub fn claim_next(&self) -> anyhow::Result<Option<JobRow>> {
+        Ok(self
+            .conn()?
+            .query_row(
+                &format!(
+                    "UPDATE jobs SET status = 'running', started_at = ?1, attempts = attempts + 1, progress = NULL \
+                     WHERE seq = (SELECT seq FROM jobs WHERE status = 'queued' ORDER BY seq LIMIT 1) \
+                     RETURNING {JOB_COLUMNS}"
+                ),
+                [now()],
+                job_from_row,
+            )
+            .optional()?)
+    }
+
+    pub fn set_progress(&self, id: &str, progress_json: &str) -> anyhow::Result<()> {
+        self.conn()?.execute(
+            "UPDATE jobs SET progress = ?2 WHERE id = ?1 AND status = 'running'",
+            params![id, progress_json],
+        )?;
+        Ok(())
+    }
+
+    /// Ends a running job; stores its result document when there is one.
+    pub fn finish_job(
+        &self,
+        id: &str,
+        status: JobStatus,
+        outcome: Option<&str>,
+        error_json: Option<&str>,
+        result: Option<&str>,
+    ) -> anyhow::Result<()> {
+        let mut conn = self.conn()?;
+        let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+        if let Some(body) = result {
+            tx.execute(
+                "INSERT OR REPLACE INTO results (job_id, body) VALUES (?1, ?2)",
+                params![id, body],
+            )?;
+        }
+        tx.execute(
+            "UPDATE jobs SET status = ?2, outcome = ?3, error = ?4, finished_at = ?5 WHERE id = ?1",
+            params![id, status.as_str(), outcome, error_json, now()],
+        )?;
+        tx.commit()?;
+        Ok(())
+    }
+
+    /// Puts a running job back in the queue (shutdown while it ran).
+    pub fn requeue(&self, id: &str) -> anyhow::Result<()> {
+        self.conn()?.execute(
+            "UPDATE jobs SET status = 'queued', started_at = NULL, progress = NULL WHERE id = ?1 AND status = 'running'",
+            [id],
+        )?;
+        Ok(())
+    }
+
+    /// At start: jobs left running by a crash run again, unless their cancellation was requested.
+    /// Returns how many were re-queued.
+    pub fn recover(&self) -> anyhow::Result<usize> {
+        let mut conn = self.conn()?;
+        let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+        tx.execute(
+            "UPDATE jobs SET status = 'cancelled', finished_at = ?1 WHERE status = 'running' AND cancel_requested = 1",
+            [now()],
+        )?;
+        let n = tx.execute(
+            "UPDATE jobs SET status = 'queued', started_at = NULL, progress = NULL WHERE status = 'running'",
+            [],
+        )?;
+        tx.commit()?;
+        Ok(n)
+    }
+
+    pub fn cancel_job(&self, id: &str) -> anyhow::Result<Cancel> {
+        let mut conn = self.conn()?;
+        let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+        let Some(row) = tx
+            .query_row(
+                &format!("SELECT {JOB_COLUMNS} FROM jobs WHERE id = ?1"),
+                [id],
+                job_from_row,
+            )
+            .optional()?
+        else {
+            return Ok(Cancel::NotFound);
+        };
+        let result = match row.status {
+            JobStatus::Queued => {
+                tx.execute(
+                    "UPDATE jobs SET status = 'cancelled', cancel_requested = 1, finished_at = ?2 WHERE id = ?1",
+                    params![id, now()],
+                )?;
+                let row = tx.query_row(
+                    &format!("SELECT {JOB_COLUMNS} FROM jobs WHERE id = ?1"),
+                    [id],
+                    job_from_row,
+                )?;
+                Cancel::Cancelled(row)
+            }
+            JobStatus::Running => {
+                tx.execute("UPDATE jobs SET cancel_requested = 1 WHERE id = ?1", [id])?;
+                Cancel::Requested(JobRow {
+                    cancel_requested: true,
+                    ..row
+                })
+            }
+            _ => Cancel::Finished(row),
+        };
+        tx.commit()?;
+        Ok(result)
+    }
+
+    pub fn get_result(&self, job_id: &str) -> anyhow::Result<Option<String>> {
+        Ok(self
+            .conn()?
+            .query_row(
+                "SELECT body FROM results WHERE job_id = ?1",
+                [job_id],
+                |r| r.get(0),
+            )
+            .optional()?)
+    }
+
+    /// Number of jobs in each status (every status present, zero when none).
+    pub fn job_counts(&self) -> anyhow::Result<Vec<(JobStatus, i64)>> {
+        let conn = self.conn()?;
+        let mut stmt = conn.prepare("SELECT status, COUNT(*) FROM jobs GROUP BY status")?;
+        let found: Vec<(String, i64)> = stmt
+            .query_map([], |r| Ok((r.get(0)?, r.get(1)?)))?
+            .collect::<Result<_, _>>()?;
+        Ok(JobStatus::ALL
+            .into_iter()
+            .map(|s| {
+                (
+                    s,
+                    found
+                        .iter()
+                        .find(|(n, _)| n == s.as_str())
+                        .map_or(0, |(_, c)| *c),
+                )
+            })
+            .collect())
+    }
+
+    // ---- signs ----
+
+    /// Inserts or replaces a sign with its demonstration. Cached trajectories of the old version are dropped.
+    pub fn put_sign(
+        &self,
+        sign: &SignRow,
+        demo: &DemoRow,
+        demo_body: &str,
+    ) -> anyhow::Result<bool> {
+        let mut conn = self.conn()?;
+        let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+        let existed = put_sign_tx(&tx, sign, demo, demo_body)?;
+        tx.commit()?;
+        Ok(existed)
+    }
+
+    /// Loads built-in signs never loaded before (a built-in sign deleted through the API stays deleted).
+    /// Returns the slugs loaded.
+    pub fn seed_signs(&self, signs: &[(SignRow, DemoRow, String)]) -> anyhow::Result<Vec<String>> {
+        let mut conn = self.conn()?;
+        let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+        let mut loaded = Vec::new();
+        for (sign, demo, body) in signs {
+            if tx.execute(
+                "INSERT OR IGNORE INTO seeded_signs (slug) VALUES (?1)",
+                [&sign.slug],
+            )? == 1
+            {
+                put_sign_tx(&tx, sign, demo, body)?;
+                loaded.push(sign.slug.clone());
+            }
+        }
+        tx.commit()?;
+        Ok(loaded)
+    }
+
+    pub fn get_sign(&self, slug: &str) -> anyhow::Result<Option<SignRow>> {
+        Ok(self
+            .conn()?
+            .query_row(
+                &format!("SELECT {SIGN_COLUMNS} FROM signs WHERE slug = ?1"),
+                [slug],
+                sign_from_row,
+            )
+            .optional()?)
+    }
+
+    pub fn delete_sign(&self, slug: &str) -> anyhow::Result<bool> {
+        let mut conn = self.conn()?;
+        let tx = conn.transaction()?;
+        tx.execute("DELETE FROM sign_trajectories WHERE slug = ?1", [slug])?;
+        let n = tx.execute("DELETE FROM signs WHERE slug = ?1", [slug])?;
+        tx.commit()?;
+        Ok(n == 1)
+    }
+
+    /// Signs matching the query, by slug, and the number matching in all.
+    pub fn list_signs(&self, q: &SignQuery) -> anyhow::Result<(Vec<SignRow>, i64)> {
+        let conn = self.conn()?;
+        let filter = "(?1 IS NULL OR slug LIKE ?1 ESCAPE '\\' OR gloss LIKE ?1 ESCAPE '\\' \
+                         OR meaning LIKE ?1 ESCAPE '\\' OR tags LIKE ?1 ESCAPE '\\') \
+                      AND (?2 IS NULL OR language = ?2 COLLATE NOCASE) \
+                      AND (?3 IS NULL OR EXISTS (SELECT 1 FROM json_each(signs.tags) WHERE value = ?3 COLLATE NOCASE))";
+        let pattern = q.q.as_ref().map(|t| {
+            let escaped = t
+                .replace('\\', "\\\\")
+                .replace('%', "\\%")
+                .replace('_', "\\_");
+            format!("%{escaped}%")
+        });
+        let total = conn.query_row(
+            &format!("SELECT COUNT(*) FROM signs WHERE {filter}"),
+            params![pattern, q.language, q.tag],
+            |r| r.get(0),
+        )?;
+        let mut stmt = conn.prepare(&format!(
+            "SELECT {SIGN_COLUMNS} FROM signs WHERE {filter} ORDER BY slug LIMIT ?4 OFFSET ?5"
+        ))?;
+        let rows = stmt
+            .query_map(
+                params![pattern, q.language, q.tag, q.limit, q.offset],
+                sign_from_row,
+            )?
+            .collect::<Result<_, _>>()?;
+        Ok((rows, total))
+    }
+
+    /// The job that computes (or computed) a sign's trajectory for a robot and method; a new one is queued
+    /// when there is none or the last one was cancelled.
+    pub fn sign_trajectory_job(
+        &self,
+        slug: &str,
+        job: &NewJob,
+        queue_size: usize,
+    ) -> anyhow::Result<Created> {
+        let mut conn = self.conn()?;
+        let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+        let existing = tx
+            .query_row(
+                &format!(
+                    "SELECT {} FROM sign_trajectories s JOIN jobs j ON j.id = s.job_id \
+                     WHERE s.slug = ?1 AND s.robot = ?2 AND s.method = ?3",
+                    JOB_COLUMNS
+                        .split(", ")
+                        .map(|c| format!("j.{c}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+                params![slug, job.robot, job.method],
+                job_from_row,
+            )
+            .optional()?;
+        if let Some(row) = existing {
+            if row.status != JobStatus::Cancelled {
+                return Ok(Created::Existing(row));
+            }
+        }
+        let queued: i64 = tx.query_row(
+            "SELECT COUNT(*) FROM jobs WHERE status = 'queued'",
+            [],
+            |r| r.get(0),
+        )?;
+        if queued as usize >= queue_size {
+            return Ok(Created::QueueFull(queued as usize));
+        }
+        let row = insert_job(&tx, job, None)?;
+        tx.execute(
+            "INSERT OR REPLACE INTO sign_trajectories (slug, robot, method, job_id) VALUES (?1, ?2, ?3, ?4)",
+            params![slug, job.robot, job.method, row.id],
+        )?;
+        tx.commit()?;
+        Ok(Created::New(row))
+    }
+
+    // ---- API keys ----
+
+    /// Makes the stored key hashes exactly `hashes` (the configuration is the source of truth).
+    pub fn replace_api_keys(&self, hashes: &[[u8; 32]]) -> anyhow::Result<()> {
+        let mut conn = self.conn()?;
+        let tx = conn.transaction()?;
+        tx.execute("DELETE FROM api_keys", [])?;
+        for h in hashes {
+            tx.execute(
+                "INSERT OR IGNORE INTO api_keys (hash, created_at) VALUES (?1, ?2)",
+                params![&h[..], now()],
+            )?;
+        }
+        tx.commit()?;
+        Ok(())
+    }
+
+    pub fn api_key_hashes(&self) -> anyhow::Result<Vec<Vec<u8>>> {
+        let conn = self.conn()?;
+        let mut stmt = conn.prepare("SELECT hash FROM api_keys")?;
+        let rows = stmt
+            .query_map([], |r| r.get(0))?
+            .collect::<Result<_, _>>()?;
+        Ok(rows)
+    }
+}
+
+fn demo_from_row(r: &Row<'_>) -> rusqlite::Result<DemoRow> {
+    Ok(DemoRow {
+        id: r.get(0)?,
+        name: r.get(1)?,
+        source: r.get(2)?,
+        frames: r.get(3)?,
+        duration: r.get(4)?,
+        created_at: r.get(5)?,
+    })
+}
+
+fn insert_job(
+    tx: &rusqlite::Transaction<'_>,
+    job: &NewJob,
+    idempotency: Option<(&str, &str)>,
+) -> anyhow::Result<JobRow> {
+    let id = uuid::Uuid::new_v4().to_string();
+    Ok(tx.query_row(
+        &format!(
+            "INSERT INTO jobs (id, demonstration_id, robot, method, options, status, idempotency_key, request_hash, \
+             sign_slug, created_at) VALUES (?1, ?2, ?3, ?4, ?5, 'queued', ?6, ?7, ?8, ?9) RETURNING {JOB_COLUMNS}"
+        ),
+        params![
+            id,
+            job.demonstration_id,
+            job.robot,
+            job.method,
+            job.options,
+            idempotency.map(|i| i.0),
+            idempotency.map(|i| i.1),
+            job.sign_slug,
+            now()
+        ],
+        job_from_row,
+    )?)
+}
+
+fn put_sign_tx(
+    tx: &rusqlite::Transaction<'_>,
+    sign: &SignRow,
+    demo: &DemoRow,
+    demo_body: &str,
+) -> anyhow::Result<bool> {
+    tx.execute(
+        "INSERT INTO demonstrations (id, name, source, frames, duration, created_at, body) \
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
+        params![
+            demo.id,
+            demo.name,
+            demo.source,
+            demo.frames,
+            demo.duration,
+            demo.created_at,
+            demo_body
+        ],
+    )?;
+    let created_at: Option<String> = tx
+        .query_row(
+            "SELECT created_at FROM signs WHERE slug = ?1",
+            [&sign.slug],
+            |r| r.get(0),
+        )
+        .optional()?;
+    let existed = created_at.is_some();
+    tx.execute(
+        "DELETE FROM sign_trajectories WHERE slug = ?1",
+        [&sign.slug],
+    )?;
+    tx.execute(
+        &format!("INSERT OR REPLACE INTO signs ({SIGN_COLUMNS}) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)"),
+        params![
+            sign.slug,
+            sign.gloss,
+            sign.language,
+            sign.meaning,
+            serde_json::to_string(&sign.tags)?,
+            serde_json::to_string(&sign.provenance)?,
+            sign.demonstration_id,
+            sign.builtin,
+            created_at.unwrap_or_else(|| sign.created_at.clone()),
+            sign.updated_at,
+        ],
+    )?;
+    Ok(existed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn demo(id: &str) -> DemoRow {
+        DemoRow {
+            id: id.into(),
+            name: None,
+            source: None,
+            frames: 2,
+            duration: 1.0,
+            created_at: now(),
+        }
+    }
+
+    fn new_job(demo: &str) -> NewJob {
+        NewJob {
+            demonstration_id: demo.into(),
+            robot: "yumi-inspire".into(),
+            method: "dmp".into(),
+            options: "{}".into(),
+            sign_slug: None,
+        }
+    }
+
+    #[test]
+    fn queue_claims_in_order_and_recovers_after_a_crash() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        store.insert_demonstration(&demo("d"), "{}").unwrap();
+        let ids: Vec<String> = (0..3)
+            .map(
+                |_| match store.create_job(&new_job("d"), None, 10).unwrap() {
+                    Created::New(j) => j.id,
+                    other => panic!("{other:?}"),
+                },
+            )
+            .collect();
+        let first = store.claim_next().unwrap().unwrap();
+        assert_eq!(first.id, ids[0]);
+        assert_eq!(first.status, JobStatus::Running);
+        drop(store);
+        // "Crash": reopen; the running job goes back to the queue and is claimed first again.
+        let store = Store::open(dir.path()).unwrap();
+        assert_eq!(store.recover().unwrap(), 1);
+        let again = store.claim_next().unwrap().unwrap();
+        assert_eq!(again.id, ids[0]);
+        assert_eq!(again.attempts, 2);
+        assert_eq!(store.claim_next().unwrap().unwrap().id, ids[1]);
+    }
+
+    #[test]
+    fn queue_size_and_idempotency() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        store.insert_demonstration(&demo("d"), "{}").unwrap();
+        let a = match store
+            .create_job(&new_job("d"), Some(("k", "h1")), 2)
+            .unwrap()
+        {
+            Created::New(j) => j,
+            other => panic!("{other:?}"),
+        };
+        match store
+            .create_job(&new_job("d"), Some(("k", "h1")), 2)
+            .unwrap()
+        {
+            Created::Existing(j) => assert_eq!(j.id, a.id),
+            other => panic!("{other:?}"),
+        }
+        assert!(matches!(
+            store
+                .create_job(&new_job("d"), Some(("k", "h2")), 2)
+                .unwrap(),
+            Created::KeyReused
+        ));
+        assert!(matches!(
+            store.create_job(&new_job("d"), None, 2).unwrap(),
+            Created::New(_)
+        ));
+        assert!(matches!(
+            store.create_job(&new_job("d"), None, 2).unwrap(),
+            Created::QueueFull(2)
+        ));
+    }
+
+    #[test]
+    fn timestamps_are_rfc3339() {
+        let t = now();
+        assert_eq!(t.len(), 24, "{t}");
+        assert!(
+            t.ends_with('Z') && &t[4..5] == "-" && &t[10..11] == "T",
+            "{t}"
+        );
+        assert!(t.as_str() > "2024-01-01");
+    }
+}
