@@ -1,0 +1,836 @@
+openapi: 3.1.0
+info:
+  title: signmotion
+  version: 0.1.0
+  summary: Retarget sign-language demonstrations to a dual-arm robot with dexterous hands.
+  description: |
+    Store a human demonstration, queue a retargeting job, follow it, and get the robot's joint
+    trajectory; browse the built-in sign dictionary. Errors are `application/problem+json` (RFC 9457)
+    documents whose `path` and `frame` members say where a body was wrong.
+
+    Writes to the sign dictionary need an API key (`Authorization: Bearer <key>` or `X-API-Key`); an
+    instance with no keys configured refuses them with 403.
+  license:
+    name: MIT OR Apache-2.0
+servers:
+  - url: http://127.0.0.1:8080
+
+tags:
+  - name: demonstrations
+  - name: jobs
+  - name: signs
+  - name: robots
+  - name: operations
+
+paths:
+  /v1/demonstrations:
+    post:
+      tags: [demonstrations]
+      summary: Store a demonstration
+      description: The native JSON format (`signmotion.demonstration/v1`); other media types get 415.
+      operationId: createDemonstration
+      parameters:
+        - name: mirror
+          in: query
+          description: Swap left and right (for importers of one-sided recordings).
+          schema: { type: boolean, default: false }
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: '#/components/schemas/Demonstration' }
+      responses:
+        '201':
+          description: Stored.
+          headers:
+            Location: { $ref: '#/components/headers/Location' }
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/DemonstrationSummary' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '413': { $ref: '#/components/responses/PayloadTooLarge' }
+        '415': { $ref: '#/components/responses/UnsupportedMediaType' }
+        '422': { $ref: '#/components/responses/Unprocessable' }
+        '503': { $ref: '#/components/responses/Unavailable' }
+    get:
+      tags: [demonstrations]
+      summary: List demonstrations, newest first
+      operationId: listDemonstrations
+      parameters:
+        - $ref: '#/components/parameters/limit'
+        - $ref: '#/components/parameters/offset'
+      responses:
+        '200':
+          description: A page.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/DemonstrationPage' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+
+  /v1/demonstrations/{id}:
+    get:
+      tags: [demonstrations]
+      summary: Get a demonstration
+      operationId: getDemonstration
+      parameters:
+        - $ref: '#/components/parameters/id'
+      responses:
+        '200':
+          description: The summary with the demonstration.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/DemonstrationDocument' }
+        '404': { $ref: '#/components/responses/NotFound' }
+
+  /v1/jobs:
+    post:
+      tags: [jobs]
+      summary: Queue a retargeting job
+      description: |
+        Give exactly one of `demonstration_id` and `demonstration`. With an `Idempotency-Key`, a retried
+        request returns the job the first one made (`Idempotent-Replayed: true`); the same key with a
+        different body is 422.
+      operationId: createJob
+      parameters:
+        - name: Idempotency-Key
+          in: header
+          schema: { type: string, minLength: 1, maxLength: 255 }
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: '#/components/schemas/JobRequest' }
+      responses:
+        '202':
+          description: Queued (or the job of an earlier request with the same Idempotency-Key).
+          headers:
+            Location: { $ref: '#/components/headers/Location' }
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Job' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '413': { $ref: '#/components/responses/PayloadTooLarge' }
+        '415': { $ref: '#/components/responses/UnsupportedMediaType' }
+        '422': { $ref: '#/components/responses/Unprocessable' }
+        '503': { $ref: '#/components/responses/Unavailable' }
+
+  /v1/jobs/{id}:
+    get:
+      tags: [jobs]
+      summary: A job's status and progress
+      operationId: getJob
+      parameters:
+        - $ref: '#/components/parameters/id'
+      responses:
+        '200':
+          description: The job.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Job' }
+        '404': { $ref: '#/components/responses/NotFound' }
+    delete:
+      tags: [jobs]
+      summary: Cancel a job
+      description: A queued job is cancelled at once (200); a running one stops at its next check (202).
+      operationId: cancelJob
+      parameters:
+        - $ref: '#/components/parameters/id'
+      responses:
+        '200':
+          description: Cancelled.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Job' }
+        '202':
+          description: Cancellation requested; the job ends `cancelled` shortly.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Job' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '409': { $ref: '#/components/responses/Conflict' }
+
+  /v1/jobs/{id}/events:
+    get:
+      tags: [jobs]
+      summary: Follow a job (Server-Sent Events)
+      description: |
+        First a `status` event with the job; then `progress` events (data: Progress) and a `status`
+        event on every change of status. The stream ends after a final status (succeeded, failed,
+        cancelled), or when the server shuts down.
+      operationId: jobEvents
+      parameters:
+        - $ref: '#/components/parameters/id'
+      responses:
+        '200':
+          description: The event stream.
+          content:
+            text/event-stream:
+              schema: { type: string }
+        '404': { $ref: '#/components/responses/NotFound' }
+
+  /v1/jobs/{id}/trajectory:
+    get:
+      tags: [jobs]
+      summary: The result of a succeeded job
+      description: '`Accept: text/csv` gives the joint trajectory as CSV: `time`, then one column per joint (rad).'
+      operationId: getJobTrajectory
+      parameters:
+        - $ref: '#/components/parameters/id'
+      responses:
+        '200':
+          description: The result document, or CSV.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Outcome' }
+            text/csv:
+              schema: { type: string }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '406': { $ref: '#/components/responses/NotAcceptable' }
+        '409': { $ref: '#/components/responses/Conflict' }
+
+  /v1/signs:
+    get:
+      tags: [signs]
+      summary: Browse and search the sign dictionary
+      operationId: listSigns
+      parameters:
+        - name: q
+          in: query
+          description: Case-insensitive text searched in slug, gloss, meaning and tags.
+          schema: { type: string }
+        - name: language
+          in: query
+          schema: { type: string }
+        - name: tag
+          in: query
+          schema: { type: string }
+        - $ref: '#/components/parameters/limit'
+        - $ref: '#/components/parameters/offset'
+      responses:
+        '200':
+          description: A page of signs, by slug.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/SignPage' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+    post:
+      tags: [signs]
+      summary: Add a sign
+      operationId: createSign
+      security: [{ bearer: [] }, { apiKey: [] }]
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: '#/components/schemas/SignInput' }
+      responses:
+        '201':
+          description: Added.
+          headers:
+            Location: { $ref: '#/components/headers/Location' }
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/SignSummary' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '409': { $ref: '#/components/responses/Conflict' }
+        '413': { $ref: '#/components/responses/PayloadTooLarge' }
+        '415': { $ref: '#/components/responses/UnsupportedMediaType' }
+        '422': { $ref: '#/components/responses/Unprocessable' }
+
+  /v1/signs/{slug}:
+    get:
+      tags: [signs]
+      summary: A sign with its demonstration
+      operationId: getSign
+      parameters:
+        - $ref: '#/components/parameters/slug'
+      responses:
+        '200':
+          description: The sign.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Sign' }
+        '404': { $ref: '#/components/responses/NotFound' }
+    put:
+      tags: [signs]
+      summary: Add or replace a sign
+      description: Replacing a sign drops its cached trajectories.
+      operationId: putSign
+      security: [{ bearer: [] }, { apiKey: [] }]
+      parameters:
+        - $ref: '#/components/parameters/slug'
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: '#/components/schemas/SignInput' }
+      responses:
+        '200':
+          description: Replaced.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/SignSummary' }
+        '201':
+          description: Added.
+          headers:
+            Location: { $ref: '#/components/headers/Location' }
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/SignSummary' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '413': { $ref: '#/components/responses/PayloadTooLarge' }
+        '415': { $ref: '#/components/responses/UnsupportedMediaType' }
+        '422': { $ref: '#/components/responses/Unprocessable' }
+    delete:
+      tags: [signs]
+      summary: Remove a sign
+      description: A removed built-in sign is not loaded again at the next start.
+      operationId: deleteSign
+      security: [{ bearer: [] }, { apiKey: [] }]
+      parameters:
+        - $ref: '#/components/parameters/slug'
+      responses:
+        '204': { description: Removed. }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+
+  /v1/signs/{slug}/trajectory:
+    get:
+      tags: [signs]
+      summary: A sign's trajectory for a robot and method
+      description: |
+        Computed once, then served from the store. While it is being computed the answer is 202 with
+        the job (follow it, then ask again). `Accept: text/csv` gives CSV.
+      operationId: getSignTrajectory
+      parameters:
+        - $ref: '#/components/parameters/slug'
+        - name: robot
+          in: query
+          schema: { type: string, default: yumi-inspire }
+        - name: method
+          in: query
+          schema: { $ref: '#/components/schemas/Method' }
+      responses:
+        '200':
+          description: The result document, or CSV.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Outcome' }
+            text/csv:
+              schema: { type: string }
+        '202':
+          description: Being computed.
+          headers:
+            Location: { $ref: '#/components/headers/Location' }
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Job' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '406': { $ref: '#/components/responses/NotAcceptable' }
+        '409': { $ref: '#/components/responses/Conflict' }
+        '503': { $ref: '#/components/responses/Unavailable' }
+
+  /v1/robots:
+    get:
+      tags: [robots]
+      summary: The robots this build knows
+      operationId: listRobots
+      responses:
+        '200':
+          description: Robot summaries (without geometry).
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/RobotList' }
+
+  /v1/robots/{id}:
+    get:
+      tags: [robots]
+      summary: A robot with joints, limits and geometry for a 3D view
+      operationId: getRobot
+      parameters:
+        - name: id
+          in: path
+          required: true
+          schema: { type: string }
+      responses:
+        '200':
+          description: The robot.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Robot' }
+        '404': { $ref: '#/components/responses/NotFound' }
+
+  /healthz:
+    get:
+      tags: [operations]
+      summary: Liveness
+      operationId: healthz
+      responses:
+        '200':
+          description: The process answers.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Health' }
+
+  /readyz:
+    get:
+      tags: [operations]
+      summary: Readiness (store reachable, workers running)
+      operationId: readyz
+      responses:
+        '200':
+          description: Ready.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Ready' }
+        '503': { $ref: '#/components/responses/Unavailable' }
+
+  /metrics:
+    get:
+      tags: [operations]
+      summary: Prometheus metrics (text exposition format)
+      description: |
+        `signmotion_http_requests_total{method,route,status}`, `signmotion_http_request_duration_seconds`
+        (histogram by route), `signmotion_queue_depth`, `signmotion_workers`, `signmotion_jobs{status}`,
+        `signmotion_retarget_duration_seconds` (histogram by method and result).
+      operationId: metrics
+      responses:
+        '200':
+          description: Metrics.
+          content:
+            text/plain:
+              schema: { type: string }
+
+  /openapi.yaml:
+    get:
+      tags: [operations]
+      summary: This document
+      operationId: openapi
+      responses:
+        '200':
+          description: OpenAPI 3.1.
+          content:
+            application/yaml:
+              schema: { type: string }
+
+components:
+  securitySchemes:
+    bearer: { type: http, scheme: bearer }
+    apiKey: { type: apiKey, in: header, name: X-API-Key }
+
+  headers:
+    Location:
+      description: Where the created resource is.
+      schema: { type: string }
+    RetryAfter:
+      description: Seconds to wait before retrying.
+      schema: { type: integer }
+
+  parameters:
+    id:
+      name: id
+      in: path
+      required: true
+      schema: { type: string }
+    slug:
+      name: slug
+      in: path
+      required: true
+      schema: { type: string, pattern: '^[a-z0-9][a-z0-9-]{0,63}$' }
+    limit:
+      name: limit
+      in: query
+      schema: { type: integer, minimum: 1, maximum: 100, default: 20 }
+    offset:
+      name: offset
+      in: query
+      schema: { type: integer, minimum: 0, default: 0 }
+
+  responses:
+    BadRequest:
+      description: Malformed JSON (with line and column) or a bad query parameter or header.
+      content:
+        application/problem+json:
+          schema: { $ref: '#/components/schemas/Problem' }
+    Unauthorized:
+      description: Missing or wrong API key.
+      headers:
+        WWW-Authenticate: { schema: { type: string } }
+      content:
+        application/problem+json:
+          schema: { $ref: '#/components/schemas/Problem' }
+    Forbidden:
+      description: This instance has no API keys configured, so the dictionary is read-only.
+      content:
+        application/problem+json:
+          schema: { $ref: '#/components/schemas/Problem' }
+    NotFound:
+      description: No such resource.
+      content:
+        application/problem+json:
+          schema: { $ref: '#/components/schemas/Problem' }
+    NotAcceptable:
+      description: The Accept header allows neither application/json nor text/csv.
+      content:
+        application/problem+json:
+          schema: { $ref: '#/components/schemas/Problem' }
+    Conflict:
+      description: The resource is not in a state that allows this (exists already, job not finished or failed).
+      content:
+        application/problem+json:
+          schema: { $ref: '#/components/schemas/Problem' }
+    PayloadTooLarge:
+      description: The body is larger than the configured limit.
+      content:
+        application/problem+json:
+          schema: { $ref: '#/components/schemas/Problem' }
+    UnsupportedMediaType:
+      description: A Content-Type this endpoint cannot read.
+      content:
+        application/problem+json:
+          schema: { $ref: '#/components/schemas/Problem' }
+    Unprocessable:
+      description: Well-formed but invalid; `path` (and `frame`) say where.
+      content:
+        application/problem+json:
+          schema: { $ref: '#/components/schemas/Problem' }
+    Unavailable:
+      description: The job queue is full, the server is overloaded or shutting down.
+      headers:
+        Retry-After: { $ref: '#/components/headers/RetryAfter' }
+      content:
+        application/problem+json:
+          schema: { $ref: '#/components/schemas/Problem' }
+
+  schemas:
+    Problem:
+      type: object
+      description: RFC 9457 problem document.
+      required: [type, title, status, detail]
+      properties:
+        type: { type: string, description: 'urn:signmotion:problem:<name>' }
+        title: { type: string }
+        status: { type: integer }
+        detail: { type: string }
+        path: { type: string, description: 'Where in the body: a JSON path such as frames[3].left.wrist_quat.' }
+        frame: { type: integer, description: Frame index, when the problem is in one frame. }
+        line: { type: integer }
+        column: { type: integer }
+
+    Vec3:
+      type: array
+      items: { type: number }
+      minItems: 3
+      maxItems: 3
+    Quat:
+      type: array
+      description: '[w, x, y, z]'
+      items: { type: number }
+      minItems: 4
+      maxItems: 4
+
+    Method:
+      type: string
+      enum: [dmp, pure-ik, position-scaling, affine]
+
+    Demonstration:
+      type: object
+      description: Native demonstration format (see crates/core/src/demo/mod.rs). Metres, seconds.
+      required: [frames]
+      additionalProperties: false
+      properties:
+        format: { type: string, const: signmotion.demonstration/v1 }
+        name: { type: string }
+        frame: { type: string, enum: [torso, robot_base], default: torso }
+        placement: { $ref: '#/components/schemas/Placement' }
+        body:
+          type: object
+          additionalProperties: false
+          properties:
+            hand_length: { type: number }
+            upper_arm_length: { type: number }
+            forearm_length: { type: number }
+        glove_calibration:
+          type: object
+          additionalProperties: false
+          required: [min, max]
+          properties:
+            min: { type: array, items: { type: number } }
+            max: { type: array, items: { type: number } }
+        source: { type: string }
+        frames:
+          type: array
+          items: { $ref: '#/components/schemas/Frame' }
+    Placement:
+      type: object
+      additionalProperties: false
+      required: [translation]
+      properties:
+        translation: { $ref: '#/components/schemas/Vec3' }
+        rotation: { $ref: '#/components/schemas/Quat' }
+    Frame:
+      type: object
+      additionalProperties: false
+      required: [t, left, right]
+      properties:
+        t: { type: number }
+        left: { $ref: '#/components/schemas/ArmSample' }
+        right: { $ref: '#/components/schemas/ArmSample' }
+    ArmSample:
+      type: object
+      additionalProperties: false
+      required: [wrist, wrist_quat, elbow]
+      properties:
+        wrist: { $ref: '#/components/schemas/Vec3' }
+        wrist_quat: { $ref: '#/components/schemas/Quat' }
+        elbow: { $ref: '#/components/schemas/Vec3' }
+        shoulder: { $ref: '#/components/schemas/Vec3' }
+        glove: { type: array, items: { type: number } }
+        hand:
+          type: array
+          description: Closure in [0, 1] of little, ring, middle, index, thumb bend, thumb rotation.
+          items: { type: number }
+          minItems: 6
+          maxItems: 6
+
+    Links:
+      type: object
+      additionalProperties: { type: string }
+
+    DemonstrationSummary:
+      type: object
+      required: [id, frames, duration, created_at, links]
+      properties:
+        id: { type: string }
+        name: { type: [string, 'null'] }
+        source: { type: [string, 'null'] }
+        frames: { type: integer }
+        duration: { type: number, description: Seconds from the first to the last frame. }
+        created_at: { type: string, format: date-time }
+        links: { $ref: '#/components/schemas/Links' }
+    DemonstrationDocument:
+      allOf:
+        - $ref: '#/components/schemas/DemonstrationSummary'
+        - type: object
+          required: [demonstration]
+          properties:
+            demonstration: { $ref: '#/components/schemas/Demonstration' }
+    DemonstrationPage:
+      type: object
+      required: [items, total, limit, offset]
+      properties:
+        items: { type: array, items: { $ref: '#/components/schemas/DemonstrationSummary' } }
+        total: { type: integer }
+        limit: { type: integer }
+        offset: { type: integer }
+
+    Options:
+      type: object
+      description: Options of a run; every field has a default, unknown fields are rejected.
+      additionalProperties: false
+      properties:
+        method: { $ref: '#/components/schemas/Method' }
+        points: { type: integer, description: Path points the demonstration is resampled to (default 50). }
+        max_rounds: { type: integer, description: Rounds of the three-step loop (default 10). }
+        max_frames: { type: integer, description: Largest number of frames accepted (default 20000). }
+        safety_margin: { type: number, description: Safety margin of the collision potential in metres (default 0.01). }
+        placement: { $ref: '#/components/schemas/Placement' }
+
+    JobRequest:
+      type: object
+      additionalProperties: false
+      properties:
+        demonstration_id: { type: string }
+        demonstration: { $ref: '#/components/schemas/Demonstration' }
+        robot: { type: string, default: yumi-inspire }
+        method: { $ref: '#/components/schemas/Method' }
+        options: { $ref: '#/components/schemas/Options' }
+
+    Progress:
+      type: object
+      required: [round, stage, iteration, cost]
+      properties:
+        round: { type: integer }
+        stage:
+          type: string
+          enum: [preprocess, learn_dmp, joint_trajectory, shift_starts_goals, optimise_starts_goals, check, timing, done]
+        iteration: { type: integer }
+        cost: { type: number }
+
+    JobError:
+      type: object
+      required: [title, detail]
+      properties:
+        title: { type: string }
+        detail: { type: string }
+        path: { type: [string, 'null'] }
+        frame: { type: [integer, 'null'] }
+
+    Job:
+      type: object
+      required: [id, status, demonstration_id, robot, method, options, cancel_requested, attempts, created_at, links]
+      properties:
+        id: { type: string }
+        status: { type: string, enum: [queued, running, succeeded, failed, cancelled] }
+        demonstration_id: { type: string }
+        robot: { type: string }
+        method: { $ref: '#/components/schemas/Method' }
+        options: { $ref: '#/components/schemas/Options' }
+        progress:
+          oneOf:
+            - { $ref: '#/components/schemas/Progress' }
+            - { type: 'null' }
+        error:
+          oneOf:
+            - { $ref: '#/components/schemas/JobError' }
+            - { type: 'null' }
+        outcome: { type: [string, 'null'], enum: [feasible, infeasible, null] }
+        cancel_requested: { type: boolean }
+        attempts: { type: integer, description: Times a worker started it (more than 1 after a restart). }
+        sign: { type: [string, 'null'], description: The sign whose trajectory this job computes. }
+        created_at: { type: string, format: date-time }
+        started_at: { type: [string, 'null'], format: date-time }
+        finished_at: { type: [string, 'null'], format: date-time }
+        links: { $ref: '#/components/schemas/Links' }
+
+    ArmTrajectories:
+      type: object
+      properties:
+        lw: { type: array, items: { $ref: '#/components/schemas/Vec3' } }
+        rw: { type: array, items: { $ref: '#/components/schemas/Vec3' } }
+        le: { type: array, items: { $ref: '#/components/schemas/Vec3' } }
+        re: { type: array, items: { $ref: '#/components/schemas/Vec3' } }
+        lwo: { type: array, items: { $ref: '#/components/schemas/Quat' } }
+        rwo: { type: array, items: { $ref: '#/components/schemas/Quat' } }
+
+    Outcome:
+      type: object
+      description: The result document (`signmotion.result/v1`, crates/core/src/retarget.rs).
+      required: [format, robot, method, status, joint_names, times, positions, feasibility, history, rounds_used]
+      properties:
+        format: { type: string, const: signmotion.result/v1 }
+        robot: { type: string }
+        method: { $ref: '#/components/schemas/Method' }
+        status: { type: string, enum: [feasible, infeasible, cancelled] }
+        joint_names: { type: array, items: { type: string } }
+        times: { type: array, items: { type: number } }
+        positions: { type: array, items: { type: array, items: { type: number } } }
+        achieved: { $ref: '#/components/schemas/ArmTrajectories' }
+        reference: { $ref: '#/components/schemas/ArmTrajectories' }
+        human: { $ref: '#/components/schemas/ArmTrajectories' }
+        feasibility:
+          type: object
+          required: [feasible, collision_free, within_position_limits, within_velocity_limits, min_distance]
+          properties:
+            feasible: { type: boolean }
+            collision_free: { type: boolean }
+            within_position_limits: { type: boolean }
+            within_velocity_limits: { type: boolean }
+            min_distance: { type: number }
+            min_distance_pair: { type: array, items: { type: string } }
+            min_distance_at: { type: number }
+            colliding_segments: { type: integer }
+            checked_configurations: { type: integer }
+        similarity: {}
+        history: { type: array, items: { type: object } }
+        rounds_used: { type: integer }
+        timings_ms: { type: object, additionalProperties: { type: number } }
+        dmps: { type: array, items: { type: object } }
+
+    SignInput:
+      type: object
+      description: A dictionary entry (the format of assets/signs/*.json).
+      additionalProperties: false
+      required: [gloss, language, meaning, provenance, demonstration]
+      properties:
+        slug: { type: string, pattern: '^[a-z0-9][a-z0-9-]{0,63}$', description: Required in POST; in PUT it must match the path. }
+        gloss: { type: string }
+        language: { type: string, description: 'e.g. ASL, DGS, CSL' }
+        meaning: { type: string }
+        tags: { type: array, items: { type: string } }
+        provenance: { type: string, description: 'synthetic (authored), mocap, video, ...' }
+        description: { type: string, description: How it was made and what it simplifies. }
+        demonstration: { $ref: '#/components/schemas/Demonstration' }
+
+    SignSummary:
+      type: object
+      required: [slug, gloss, language, meaning, tags, provenance, builtin, demonstration_id, created_at, updated_at, links]
+      properties:
+        slug: { type: string }
+        gloss: { type: string }
+        language: { type: string }
+        meaning: { type: string }
+        tags: { type: array, items: { type: string } }
+        provenance: { type: string }
+        description: { type: [string, 'null'] }
+        builtin: { type: boolean, description: Shipped with the service. }
+        demonstration_id: { type: string }
+        created_at: { type: string, format: date-time }
+        updated_at: { type: string, format: date-time }
+        links: { $ref: '#/components/schemas/Links' }
+    Sign:
+      allOf:
+        - $ref: '#/components/schemas/SignSummary'
+        - type: object
+          required: [demonstration]
+          properties:
+            demonstration: { $ref: '#/components/schemas/Demonstration' }
+    SignPage:
+      type: object
+      required: [items, total, limit, offset]
+      properties:
+        items: { type: array, items: { $ref: '#/components/schemas/SignSummary' } }
+        total: { type: integer }
+        limit: { type: integer }
+        offset: { type: integer }
+
+    Joint:
+      type: object
+      required: [name, lower, upper, velocity]
+      properties:
+        name: { type: string }
+        lower: { type: number, description: rad }
+        upper: { type: number, description: rad }
+        velocity: { type: number, description: rad/s }
+    RobotSummary:
+      type: object
+      required: [id, dof, joints]
+      properties:
+        id: { type: string }
+        dof: { type: integer }
+        joints: { type: array, items: { $ref: '#/components/schemas/Joint' } }
+        home: { type: array, items: { type: number } }
+        links: { $ref: '#/components/schemas/Links' }
+    Robot:
+      allOf:
+        - $ref: '#/components/schemas/RobotSummary'
+        - type: object
+          required: [geometry]
+          properties:
+            geometry:
+              type: object
+              description: The robot model's view (links as primitives, joints, limits) for a 3D page.
+    RobotList:
+      type: object
+      required: [items, total]
+      properties:
+        items: { type: array, items: { $ref: '#/components/schemas/RobotSummary' } }
+        total: { type: integer }
+
+    Health:
+      type: object
+      required: [status]
+      properties:
+        status: { type: string, const: ok }
+    Ready:
+      type: object
+      required: [status, workers]
+      properties:
+        status: { type: string, const: ready }
+        workers: { type: integer }

@@ -1,0 +1,103 @@
+//! Demonstrations: store, get, list with paging; the error cases of a body.
+
+mod common;
+
+use common::{demo, spawn_app, spawn_app_with};
+use serde_json::json;
+
+#[tokio::test]
+async fn post_get_and_list_demonstrations() {
+    let app = spawn_app().await;
+    let mut ids = Vec::new();
+    for n in [5, 6, 7] {
+        let r = app.post_json("/v1/demonstrations", &demo(n)).await;
+        assert_eq!(r.status, 201, "{}", r.text);
+        let body = r.json();
+        assert_eq!(body["frames"], n);
+        assert_eq!(body["duration"], 2.0);
+        let id = body["id"].as_str().unwrap().to_string();
+        assert_eq!(
+            r.header("location"),
+            Some(format!("/v1/demonstrations/{id}").as_str())
+        );
+        ids.push(id);
+    }
+    let one = app.get(&format!("/v1/demonstrations/{}", ids[1])).await;
+    assert_eq!(one.status, 200);
+    let doc = one.json();
+    assert_eq!(doc["demonstration"]["frames"].as_array().unwrap().len(), 6);
+    assert_eq!(
+        doc["demonstration"]["frames"][2],
+        demo(6)["frames"][2],
+        "stored as sent"
+    );
+
+    let page = app.get("/v1/demonstrations?limit=2").await.json();
+    assert_eq!(page["total"], 3);
+    let got: Vec<&str> = page["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d["id"].as_str().unwrap())
+        .collect();
+    assert_eq!(got, [ids[2].as_str(), ids[1].as_str()], "newest first");
+    let rest = app.get("/v1/demonstrations?limit=2&offset=2").await.json();
+    assert_eq!(rest["items"].as_array().unwrap().len(), 1);
+    assert_eq!(rest["items"][0]["id"], ids[0].as_str());
+
+    app.get("/v1/demonstrations?limit=0").await.problem(400);
+    app.get("/v1/demonstrations?limit=abc").await.problem(400);
+    app.get("/v1/demonstrations?color=blue").await.problem(400);
+}
+
+#[tokio::test]
+async fn bad_bodies_get_problem_documents() {
+    let app = spawn_app_with(|c| c.body_limit = 4096).await;
+    let post = |body: &'static str, ct: &'static str| {
+        app.client
+            .post(app.url("/v1/demonstrations"))
+            .header("content-type", ct)
+            .body(body)
+    };
+
+    // Malformed JSON: 400 with line and column.
+    let p = app
+        .send(post("{\"frames\": [\n  {\"t\": 0.0,", "application/json"))
+        .await
+        .problem(400);
+    assert_eq!(p["line"], 2);
+    assert!(p["column"].as_u64().unwrap() > 0);
+
+    // Well-formed but wrong: 422 with the JSON path and the frame index.
+    let mut d = demo(4);
+    d["frames"][2]["left"]["wrist"] = json!([0.1, 0.2]);
+    let p = app.post_json("/v1/demonstrations", &d).await.problem(422);
+    assert_eq!(p["path"], "frames[2].left.wrist");
+    assert_eq!(p["frame"], 2);
+    let mut d = demo(3);
+    d["frames"][1]["right"]["colour"] = json!("red");
+    let p = app.post_json("/v1/demonstrations", &d).await.problem(422);
+    assert_eq!(p["frame"], 1);
+    assert!(p["detail"].as_str().unwrap().contains("colour"), "{p}");
+    let p = app
+        .post_json("/v1/demonstrations", &json!({"name": "x"}))
+        .await
+        .problem(422);
+    assert!(p["detail"].as_str().unwrap().contains("frames"), "{p}");
+
+    // Unknown media type: 415.
+    app.send(post("a,b\n1,2\n", "application/vnd.unknown"))
+        .await
+        .problem(415);
+    app.send(app.client.post(app.url("/v1/demonstrations")).body("{}"))
+        .await
+        .problem(415);
+
+    // Larger than the body limit: 413.
+    let big = demo(200);
+    assert!(big.to_string().len() > 4096);
+    app.post_json("/v1/demonstrations", &big).await.problem(413);
+
+    // Unknown id: 404.
+    app.get("/v1/demonstrations/no-such-id").await.problem(404);
+}
