@@ -1,0 +1,547 @@
+// The page: dictionary, submission, job progress, plots, 3D view, downloads.
+
+import { api, ApiError, followJob, jobOf, listItems } from './api.js';
+import { drawDemonstration, drawJoints, drawTrajectories, fitAll } from './plots.js';
+import { jointGroups, jointLimits, outcomeCsv, similarityRows } from './series.js';
+import { View3D } from './view3d.js';
+
+/** The methods the engine offers (crates/core `Method::ALL`), with the labels shown. */
+const METHODS = [
+  ['dmp', 'DMP (paper)'],
+  ['pure-ik', 'Pure IK'],
+  ['position-scaling', 'Position scaling'],
+  ['affine', 'Affine'],
+];
+const methodLabel = (m) => (METHODS.find(([id]) => id === m) || [m, m])[1];
+/** The collision margin used when the result does not say its own (core `Options::safety_margin`). */
+const DEFAULT_MARGIN = 0.01;
+
+const $ = (id) => document.getElementById(id);
+const el = (tag, attrs = {}, ...children) => {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) {
+    if (k === 'class') e.className = v;
+    else if (k.startsWith('on')) e.addEventListener(k.slice(2), v);
+    else if (v !== undefined && v !== null && v !== false) e.setAttribute(k, v === true ? '' : v);
+  }
+  for (const c of children.flat()) if (c !== null && c !== undefined) e.append(c);
+  return e;
+};
+
+const state = {
+  robots: [],
+  robotDoc: null,
+  /** What is being shown: {kind: 'sign', slug, entry} or {kind: 'demo', id, name}. */
+  subject: null,
+  /** The results shown: [{key: 'a'|'b', method, label, outcome, jobId}]. */
+  results: [],
+  /** Incremented on every load, so that a late answer of an older load is dropped. */
+  generation: 0,
+  jobs: new Map(),
+  jointGroup: null,
+};
+
+let view = null;
+
+// ---------- errors ----------
+
+/** Shows an API error as its problem document says it: title, detail, where (path, frame, line...). */
+function showProblem(err, context) {
+  const box = $('error');
+  const p = err instanceof ApiError ? err.problem : { title: String(err?.message || err) };
+  const known = new Set(['type', 'title', 'detail', 'status', 'instance', 'errors']);
+  const rows = Object.entries(p).filter(([k, v]) => !known.has(k) && v !== null && typeof v !== 'object');
+  const fieldRows = Object.entries(p).filter(([k, v]) => !known.has(k) && v && typeof v === 'object' && !Array.isArray(v));
+  box.replaceChildren(
+    el('h2', {}, p.title || 'Error'),
+    context ? el('p', { class: 'muted small' }, context) : null,
+    p.detail ? el('p', { class: 'detail' }, String(p.detail)) : null,
+    el(
+      'dl',
+      {},
+      p.status ? [el('dt', {}, 'status'), el('dd', {}, String(p.status))] : null,
+      rows.map(([k, v]) => [el('dt', {}, k), el('dd', {}, String(v))]),
+      fieldRows.map(([k, v]) => [el('dt', {}, k), el('dd', {}, JSON.stringify(v))]),
+      p.type && p.type !== 'about:blank' ? [el('dt', {}, 'type'), el('dd', {}, p.type)] : null,
+    ),
+    Array.isArray(p.errors) && p.errors.length
+      ? el(
+          'ul',
+          {},
+          p.errors.map((e) =>
+            el('li', {}, typeof e === 'string' ? e : Object.entries(e).map(([k, v]) => `${k}: ${typeof v === 'object' ? JSON.stringify(v) : v}`).join(' · ')),
+          ),
+        )
+      : null,
+  );
+  box.hidden = false;
+}
+
+function clearProblem() {
+  $('error').hidden = true;
+  $('error').replaceChildren();
+}
+
+// ---------- robots and methods ----------
+
+async function loadRobots() {
+  for (const [id, label] of METHODS) {
+    $('method').append(el('option', { value: id }, label));
+    $('method-b').append(el('option', { value: id }, label));
+  }
+  try {
+    const body = await api.robots();
+    state.robots = listItems(body, 'robots').map((r) => (typeof r === 'string' ? { id: r } : r));
+    for (const r of state.robots) $('robot').append(el('option', { value: r.id }, r.name || r.id));
+    $('service-status').textContent = `service up · ${state.robots.length} robot(s)`;
+    await loadRobotDoc();
+  } catch (e) {
+    $('service-status').textContent = 'service unreachable';
+    showProblem(e, 'Loading the robots');
+  }
+}
+
+async function loadRobotDoc() {
+  const id = $('robot').value;
+  if (!id) return;
+  state.robotDoc = await api.robot(id);
+  if (view) view.setRobot(state.robotDoc);
+}
+
+// ---------- dictionary ----------
+
+let searchTimer = null;
+let languagesSeen = new Set();
+
+async function loadSigns() {
+  const q = $('sign-search').value.trim();
+  const language = $('sign-language').value;
+  try {
+    const body = await api.signs({ q, language });
+    const signs = listItems(body, 'signs');
+    renderSigns(signs, body);
+  } catch (e) {
+    showProblem(e, 'Searching the dictionary');
+  }
+}
+
+function renderSigns(signs, body) {
+  const list = $('sign-list');
+  list.replaceChildren(
+    ...signs.map((s) =>
+      el(
+        'li',
+        {},
+        el(
+          'button',
+          {
+            type: 'button',
+            'data-slug': s.slug,
+            'aria-current': state.subject?.slug === s.slug ? 'true' : 'false',
+            onclick: () => chooseSign(s.slug),
+          },
+          el('span', { class: 'gloss' }, s.gloss || s.slug),
+          el('span', { class: 'lang' }, s.language || ''),
+          el('span', { class: 'meaning' }, s.meaning || ''),
+          el('span', {}, (s.tags || []).map((t) => el('span', { class: 'tag' }, t)), s.provenance ? el('span', { class: 'tag' }, s.provenance) : null),
+        ),
+      ),
+    ),
+  );
+  const total = body && Number.isFinite(body.total) ? body.total : signs.length;
+  $('sign-count').textContent = `${signs.length} of ${total} sign(s)`;
+  for (const s of signs) {
+    if (s.language && !languagesSeen.has(s.language)) {
+      languagesSeen.add(s.language);
+      $('sign-language').append(el('option', { value: s.language }, s.language));
+    }
+  }
+}
+
+async function chooseSign(slug) {
+  clearProblem();
+  let entry;
+  try {
+    entry = await api.sign(slug);
+  } catch (e) {
+    return showProblem(e, `Loading the sign ${slug}`);
+  }
+  const sign = entry.sign || entry;
+  state.subject = { kind: 'sign', slug, entry: sign };
+  for (const b of $('sign-list').querySelectorAll('button')) b.setAttribute('aria-current', String(b.dataset.slug === slug));
+  renderSignDetail(sign, entry.demonstration || sign.demonstration);
+  await loadResults();
+}
+
+function renderSignDetail(sign, demo) {
+  $('sign-detail').hidden = false;
+  $('empty').hidden = true;
+  $('sign-h').textContent = sign.gloss || sign.slug;
+  const meta = [
+    ['language', sign.language],
+    ['meaning', sign.meaning],
+    ['tags', (sign.tags || []).join(', ')],
+    ['provenance', typeof sign.provenance === 'object' ? JSON.stringify(sign.provenance) : sign.provenance],
+    ['frames', demo?.frames?.length],
+    ['duration', demo?.frames?.length ? `${(demo.frames.at(-1).t - demo.frames[0].t).toFixed(2)} s` : undefined],
+    ['source', demo?.source],
+  ].filter(([, v]) => v !== undefined && v !== '');
+  $('sign-meta').replaceChildren(...meta.map(([k, v]) => el('div', {}, el('dt', {}, k), el('dd', {}, String(v)))));
+  if (demo) drawDemonstration($('demo-chart'), demo);
+  else $('demo-chart').textContent = 'The entry carries no demonstration.';
+}
+
+// ---------- jobs ----------
+
+function jobPanel(show) {
+  $('job').hidden = !show;
+}
+
+function logJob(label, job, how) {
+  const p = job.progress || {};
+  const parts = [label, job.status];
+  if (p.round !== undefined) parts.push(`round ${p.round}`);
+  if (p.stage) parts.push(p.stage);
+  if (p.iteration !== undefined) parts.push(`it ${p.iteration}`);
+  if (Number.isFinite(p.cost)) parts.push(`cost ${p.cost.toExponential(3)}`);
+  const line = parts.join(' · ');
+  const log = $('job-log');
+  if (log.lastElementChild?.textContent !== line) {
+    log.append(el('li', { 'data-how': how }, line));
+    while (log.children.length > 200) log.firstElementChild.remove();
+    log.scrollTop = log.scrollHeight;
+  }
+  renderJobStatus();
+}
+
+function renderJobStatus() {
+  $('job-status').replaceChildren(
+    ...[...state.jobs.values()].map((j) =>
+      el('div', { 'data-job': j.id }, el('span', { class: `badge ${j.status}` }, j.status), `${j.label}: job ${String(j.id).slice(0, 8)}`),
+    ),
+  );
+  $('job-cancel').disabled = ![...state.jobs.values()].some((j) => j.status === 'queued' || j.status === 'running');
+}
+
+/** Follows a job to its end, with live progress; resolves with the result document or throws. */
+async function runJob(job, label, generation) {
+  const id = job.id;
+  state.jobs.set(id, { id, label, status: job.status || 'queued' });
+  jobPanel(true);
+  logJob(label, job, 'start');
+  const final = await followJob(id, (j, how) => {
+    if (generation !== state.generation) return;
+    state.jobs.set(id, { id, label, status: j.status });
+    logJob(label, j, how);
+  });
+  if (final.status !== 'succeeded') {
+    const err = final.error;
+    const problem = typeof err === 'object' && err ? err : { title: `The ${label} job ${final.status}`, detail: err ? String(err) : undefined };
+    throw new ApiError(0, problem);
+  }
+  return { outcome: await api.jobTrajectory(id), jobId: id };
+}
+
+/** The result of `method` for the current subject: from the store when it is there, else by a job. */
+async function obtain(method, generation) {
+  const robot = $('robot').value;
+  const label = methodLabel(method);
+  const s = state.subject;
+  if (s.kind === 'sign') {
+    const r = await api.signTrajectory(s.slug, robot, method);
+    if (r.status === 202) return runJob(jobOf(r.body), label, generation);
+    return { outcome: r.body, jobId: r.body?.job_id || null };
+  }
+  const r = await api.postJob({ demonstration_id: s.id, robot, method });
+  return runJob(jobOf(r.body), label, generation);
+}
+
+async function loadResults() {
+  if (!state.subject) return;
+  const generation = ++state.generation;
+  clearProblem();
+  state.jobs.clear();
+  $('job-log').replaceChildren();
+  renderJobStatus();
+  const wanted = [['a', $('method').value]];
+  if ($('method-b').value && $('method-b').value !== $('method').value) wanted.push(['b', $('method-b').value]);
+  $('compute').disabled = true;
+  const settled = await Promise.allSettled(wanted.map(([, m]) => obtain(m, generation)));
+  $('compute').disabled = false;
+  if (generation !== state.generation) return;
+  const results = [];
+  settled.forEach((s, k) => {
+    const [key, method] = wanted[k];
+    if (s.status === 'fulfilled') results.push({ key, method, label: `${key.toUpperCase()} ${methodLabel(method)}`, ...s.value });
+    else showProblem(s.reason, `Retargeting with ${methodLabel(method)}`);
+  });
+  if (!results.length || results[0].key !== 'a') return;
+  state.results = results;
+  showResults();
+}
+
+// ---------- submission ----------
+
+/** How an uploaded file is sent: content type by extension (the service picks the importer by it). */
+function uploadRequest(file) {
+  const name = file.name.toLowerCase();
+  if (name.endsWith('.csv')) {
+    const q = new URLSearchParams({ mirror: $('mocap-mirror').checked ? 'true' : 'false', name: file.name.replace(/\.csv$/i, '') });
+    return { type: 'text/csv', query: q.toString() };
+  }
+  if (name.endsWith('.pose')) return { type: 'application/pose', query: new URLSearchParams({ name: file.name.replace(/\.pose$/i, '') }).toString() };
+  return { type: 'application/json', query: '' };
+}
+
+async function submitUpload(ev) {
+  ev.preventDefault();
+  clearProblem();
+  const file = $('upload-file').files[0];
+  if (!file) return showProblem(new Error('Choose a file first.'));
+  const { type, query } = uploadRequest(file);
+  $('upload-run').disabled = true;
+  try {
+    const body = await file.arrayBuffer();
+    const r = await api.postDemonstration(body, type, query);
+    const demo = r.body?.demonstration || r.body;
+    const id = demo.id || r.body.id;
+    state.subject = { kind: 'demo', id, name: file.name };
+    for (const b of $('sign-list').querySelectorAll('button')) b.setAttribute('aria-current', 'false');
+    renderSignDetail({ gloss: file.name, slug: id, provenance: 'uploaded' }, r.body?.demonstration?.frames ? r.body.demonstration : null);
+    $('sign-detail').querySelector('#sign-meta').prepend(el('div', {}, el('dt', {}, 'id'), el('dd', {}, String(id))));
+    await loadResults();
+  } catch (e) {
+    showProblem(e, `Uploading ${file.name}`);
+  } finally {
+    $('upload-run').disabled = false;
+  }
+}
+
+// ---------- results ----------
+
+/** Per path point and link, the pose the server computed; null when the result carries none. */
+function linkPosesOf(outcome) {
+  const lp = outcome.link_poses;
+  if (!Array.isArray(lp) || !lp.length) return null;
+  // Either [[pose per link] per point] in the robot document's link order, or
+  // {links: [names], poses: [[...]]}: reorder the latter to the robot's link order.
+  if (Array.isArray(lp[0])) return lp;
+  return null;
+}
+
+function showResults() {
+  $('result').hidden = false;
+  $('empty').hidden = true;
+  const [a] = state.results;
+  const o = a.outcome;
+  const limits = jointLimits(state.robotDoc);
+  drawTrajectories($('plots-traj'), state.results);
+  const groups = jointGroups(o.joint_names);
+  const sel = $('joint-group');
+  if (sel.options.length !== groups.length) {
+    sel.replaceChildren(...groups.map((g) => el('option', { value: g.id }, g.label)));
+  }
+  if (!$('plots-joints').hidden) drawJoints($('plots-joints'), state.results, limits, sel.value);
+  renderFeasibility();
+  renderSimilarity();
+  renderDownloads();
+  if (view && view.ok) {
+    const poses = linkPosesOf(o);
+    const margin = o.options?.safety_margin ?? DEFAULT_MARGIN;
+    view.setResult(o, poses, margin);
+    $('scrub').max = String(o.times.length - 1);
+    $('view-note').textContent = poses
+      ? `Robot: collision primitives at the server's link poses (${a.label}). Orange: demonstrator; blue dots: robot elbows and wrists.`
+      : `The result carries no per-frame link poses, so the robot's links are not drawn; blue dots: the robot's elbows and wrists (${a.label}); orange: the demonstrator's arms.`;
+  }
+}
+
+function renderFeasibility() {
+  const rs = state.results;
+  const rows = [
+    ['status', (o) => o.status],
+    ['feasible', (o) => o.feasibility?.feasible],
+    ['collision free', (o) => o.feasibility?.collision_free],
+    ['within position limits', (o) => o.feasibility?.within_position_limits],
+    ['within velocity limits', (o) => o.feasibility?.within_velocity_limits],
+    ['min distance (mm)', (o) => (Number.isFinite(o.feasibility?.min_distance) ? (o.feasibility.min_distance * 1000).toFixed(1) : '–')],
+    ['closest pair', (o) => (o.feasibility?.min_distance_pair || []).join(' – ')],
+    ['colliding segments', (o) => o.feasibility?.colliding_segments],
+    ['rounds used', (o) => o.rounds_used],
+    ['duration (s)', (o) => (o.times?.length ? (o.times.at(-1) - o.times[0]).toFixed(2) : '–')],
+  ];
+  const cell = (v) => (v === true ? el('td', { class: 'yes' }, 'yes') : v === false ? el('td', { class: 'no' }, 'no') : el('td', {}, v === undefined ? '–' : String(v)));
+  $('feasibility').replaceChildren(
+    el('thead', {}, el('tr', {}, el('th', {}, ''), rs.map((r) => el('th', { scope: 'col' }, r.label)))),
+    el('tbody', {}, rows.map(([name, f]) => el('tr', {}, el('th', { scope: 'row' }, name), rs.map((r) => cell(f(r.outcome)))))),
+  );
+}
+
+function renderSimilarity() {
+  const rs = state.results;
+  const tables = rs.map((r) => new Map(similarityRows(r.outcome.similarity)));
+  const keys = [...new Set(tables.flatMap((t) => [...t.keys()]))];
+  const box = $('similarity');
+  if (!keys.length) {
+    box.replaceChildren(el('p', { class: 'muted small' }, 'The result carries no similarity metrics.'));
+    return;
+  }
+  box.replaceChildren(
+    el(
+      'table',
+      { class: 'table', id: 'similarity-table' },
+      el('thead', {}, el('tr', {}, el('th', {}, 'trajectory'), rs.map((r) => el('th', { scope: 'col' }, r.label)))),
+      el(
+        'tbody',
+        {},
+        keys.map((k) => {
+          const vals = tables.map((t) => t.get(k));
+          const best = vals.length > 1 ? Math.min(...vals.filter(Number.isFinite)) : NaN;
+          return el(
+            'tr',
+            {},
+            el('th', { scope: 'row' }, k),
+            vals.map((v) => el('td', { class: v === best ? 'best' : '' }, Number.isFinite(v) ? v.toFixed(4) : '–')),
+          );
+        }),
+      ),
+    ),
+    rs.length > 1 ? el('p', { class: 'muted small' }, 'Bold: the smaller distance (more similar to the human).') : null,
+  );
+}
+
+function download(name, type, text) {
+  const url = URL.createObjectURL(new Blob([text], { type }));
+  const a = el('a', { href: url, download: name });
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 1000);
+}
+
+function renderDownloads() {
+  const box = $('downloads');
+  const base = state.subject.kind === 'sign' ? state.subject.slug : `demo-${String(state.subject.id).slice(0, 8)}`;
+  box.replaceChildren(
+    ...state.results.flatMap((r) => [
+      el(
+        'button',
+        { type: 'button', class: 'secondary', onclick: () => download(`${base}-${r.method}.json`, 'application/json', JSON.stringify(r.outcome, null, 2)) },
+        `${r.label} JSON`,
+      ),
+      el(
+        'button',
+        {
+          type: 'button',
+          class: 'secondary',
+          onclick: async () => {
+            // The service's CSV when the job is known; otherwise the same table from the document.
+            let csv;
+            try {
+              csv = r.jobId ? await api.jobTrajectoryCsv(r.jobId) : outcomeCsv(r.outcome);
+            } catch (e) {
+              return showProblem(e, 'Downloading the CSV');
+            }
+            download(`${base}-${r.method}.csv`, 'text/csv', csv);
+          },
+        },
+        `${r.label} CSV`,
+      ),
+    ]),
+  );
+}
+
+// ---------- wiring ----------
+
+function setupPlayer() {
+  const play = $('play');
+  const setPlaying = (on) => {
+    if (!view?.outcome) return;
+    on ? view.play() : view.pause();
+    play.textContent = on ? 'Pause' : 'Play';
+    play.setAttribute('aria-pressed', String(on));
+  };
+  play.addEventListener('click', () => setPlaying(!view.playing));
+  $('scrub').addEventListener('input', (e) => {
+    setPlaying(false);
+    view.setFrame(Number(e.target.value));
+  });
+  $('speed').addEventListener('change', (e) => (view.speed = Number(e.target.value)));
+  view.renderer?.domElement.addEventListener('keydown', (e) => {
+    if (e.key === ' ') {
+      e.preventDefault();
+      setPlaying(!view.playing);
+    } else if (e.key === 'ArrowRight' || e.key === 'ArrowLeft') {
+      e.preventDefault();
+      setPlaying(false);
+      view.setFrame(Math.round(view.frame) + (e.key === 'ArrowRight' ? 1 : -1));
+    }
+  });
+  view.onFrame = (frame, t) => {
+    $('scrub').value = String(frame);
+    $('frame-readout').textContent = `point ${frame.toFixed(1)} / ${view.n - 1} · t ${t.toFixed(2)} s`;
+    const hit = view.current;
+    $('clearance').textContent = hit ? `clearance ${(hit.distance * 1000).toFixed(1)} mm < margin ${(view.margin * 1000).toFixed(0)} mm: ${(hit.pair || []).join(' – ')}` : '';
+  };
+}
+
+function setupTabs() {
+  const tabs = [
+    ['tab-traj', 'plots-traj'],
+    ['tab-joints', 'plots-joints'],
+  ];
+  const select = (tabId) => {
+    for (const [t, p] of tabs) {
+      $(t).setAttribute('aria-selected', String(t === tabId));
+      $(p).hidden = t !== tabId;
+    }
+    $('joint-group-label').hidden = tabId !== 'tab-joints';
+    if (tabId === 'tab-joints' && state.results.length) {
+      drawJoints($('plots-joints'), state.results, jointLimits(state.robotDoc), $('joint-group').value);
+    }
+    if (tabId === 'tab-traj') fitAll();
+  };
+  for (const [t] of tabs) $(t).addEventListener('click', () => select(t));
+  $('joint-group').addEventListener('change', () => drawJoints($('plots-joints'), state.results, jointLimits(state.robotDoc), $('joint-group').value));
+}
+
+async function main() {
+  view = new View3D($('view3d'));
+  setupPlayer();
+  setupTabs();
+  $('sign-search').addEventListener('input', () => {
+    clearTimeout(searchTimer);
+    searchTimer = setTimeout(loadSigns, 200);
+  });
+  $('sign-language').addEventListener('change', loadSigns);
+  $('upload-form').addEventListener('submit', submitUpload);
+  $('compute').addEventListener('click', loadResults);
+  $('method').addEventListener('change', loadResults);
+  $('method-b').addEventListener('change', loadResults);
+  $('robot').addEventListener('change', async () => {
+    await loadRobotDoc();
+    await loadResults();
+  });
+  $('job-cancel').addEventListener('click', async () => {
+    for (const j of state.jobs.values()) {
+      if (j.status === 'queued' || j.status === 'running') {
+        try {
+          await api.cancelJob(j.id);
+        } catch (e) {
+          showProblem(e, 'Cancelling the job');
+        }
+      }
+    }
+  });
+  let resizeTimer = null;
+  window.addEventListener('resize', () => {
+    clearTimeout(resizeTimer);
+    resizeTimer = setTimeout(fitAll, 150);
+  });
+  // For the end-to-end test and for curious readers: the live state and the 3D view.
+  window.__signmotion = { state, view };
+  await loadRobots();
+  await loadSigns();
+}
+
+main();

@@ -1,0 +1,205 @@
+// The plots: human demonstration against one or two robot results, time normalised (uPlot).
+
+import uPlot from '../vendor/uplot/uPlot.esm.js';
+import { AXES, FAMILIES, familyComponents, jointGroups, normalisedTime, resample } from './series.js';
+
+const AXIS_COLOURS = { x: '#d62728', y: '#2ca02c', z: '#1f77b4', w: '#7f7f7f' };
+/** How each source is drawn: the human dashed, method A solid, method B dotted. */
+const SOURCES = {
+  human: { label: 'human', dash: [6, 4], width: 1.5 },
+  a: { label: 'A', dash: undefined, width: 2 },
+  b: { label: 'B', dash: [2, 3], width: 2 },
+};
+const SYNC = uPlot.sync('signmotion');
+
+/** The uPlot instances alive per container, so that a redraw destroys them and a resize fits them. */
+const registry = new Map();
+
+function clear(container) {
+  for (const u of registry.get(container) || []) u.destroy();
+  registry.set(container, []);
+  container.replaceChildren();
+}
+
+function keep(container, u) {
+  registry.get(container).push(u);
+}
+
+function chartWidth(container) {
+  return Math.max(220, Math.floor(container.clientWidth) - 8);
+}
+
+function makeChart(container, title, xs, series, height, extraOpts = {}) {
+  const box = document.createElement('figure');
+  box.className = 'chart';
+  container.appendChild(box);
+  const opts = {
+    title,
+    width: chartWidth(box),
+    height,
+    cursor: { sync: { key: SYNC.key }, drag: { x: false, y: false } },
+    scales: { x: { time: false, range: [0, 1] } },
+    axes: [
+      { size: 28, values: (u, v) => v.map((x) => x.toFixed(1)) },
+      { size: 48, values: (u, v) => v.map((x) => fmt(x)) },
+    ],
+    legend: { live: true },
+    series: [{ label: 's', value: (u, v) => (v == null ? '–' : v.toFixed(3)) }, ...series.map((s) => s.opts)],
+    ...extraOpts,
+  };
+  const u = new uPlot(opts, [xs, ...series.map((s) => s.data)], box);
+  SYNC.sub(u);
+  keep(container, u);
+  box.dataset.points = String(xs.length);
+  box.dataset.series = String(series.length);
+  return u;
+}
+
+function fmt(v) {
+  const a = Math.abs(v);
+  if (a !== 0 && (a < 0.01 || a >= 1000)) return v.toExponential(1);
+  return v.toFixed(2);
+}
+
+/**
+ * Draws the nine trajectory families (LW RW LE RE absolute normalised, LRW LEW REW relative,
+ * LWO RWO orientation) for the human and up to two results.
+ * `results`: [{key: 'a'|'b', label, outcome}].
+ */
+export function drawTrajectories(container, results) {
+  clear(container);
+  const main = results[0].outcome;
+  const grid = normalisedTime(main.times.length);
+  for (const name of Object.keys(FAMILIES)) {
+    const fam = FAMILIES[name];
+    const axes = AXES[fam.kind];
+    const series = [];
+    const sources = [{ key: 'human', label: 'human', arms: main.human }];
+    for (const r of results) sources.push({ key: r.key, label: r.label, arms: r.outcome.achieved });
+    for (const src of sources) {
+      const comps = familyComponents(name, src.arms);
+      if (!comps.length) continue;
+      const ts = normalisedTime(comps[0].length);
+      comps.forEach((values, k) => {
+        const data = ts.length === grid.length ? values : resample(ts, values, grid);
+        series.push({
+          data,
+          opts: {
+            label: `${src.label} ${axes[k]}`,
+            stroke: AXIS_COLOURS[axes[k]],
+            dash: SOURCES[src.key].dash,
+            width: SOURCES[src.key].width,
+            value: (u, v) => (v == null ? '–' : v.toFixed(3)),
+          },
+        });
+      });
+    }
+    const unit = fam.kind === 'absolute' ? 'normalised [0,1]' : fam.kind === 'relative' ? 'm' : 'quaternion';
+    const chart = makeChart(container, `${name} (${unit})`, grid, series, 170);
+    chart.root.parentElement.dataset.family = name;
+  }
+}
+
+/**
+ * Draws the joint trajectories of one group, one small chart per joint with its limits as dashed
+ * horizontal lines. `limits`: name -> [lower, upper].
+ */
+export function drawJoints(container, results, limits, groupId) {
+  clear(container);
+  const main = results[0].outcome;
+  const groups = jointGroups(main.joint_names);
+  const group = groups.find((g) => g.id === groupId) || groups[0];
+  const grid = normalisedTime(main.times.length);
+  for (const j of group.idx) {
+    const name = main.joint_names[j];
+    const series = [];
+    results.forEach((r) => {
+      const jIdx = r.outcome.joint_names.indexOf(name);
+      if (jIdx < 0) return;
+      const values = r.outcome.positions.map((row) => row[jIdx]);
+      const ts = normalisedTime(values.length);
+      series.push({
+        data: ts.length === grid.length ? values : resample(ts, values, grid),
+        opts: {
+          label: r.label,
+          stroke: r.key === 'a' ? '#1f77b4' : '#ff7f0e',
+          dash: SOURCES[r.key].dash,
+          width: 2,
+          value: (u, v) => (v == null ? '–' : `${v.toFixed(3)} rad`),
+        },
+      });
+    });
+    const lim = limits[name];
+    if (lim) {
+      for (const [k, v] of [
+        ['lower', lim[0]],
+        ['upper', lim[1]],
+      ]) {
+        series.push({
+          data: grid.map(() => v),
+          opts: { label: k, stroke: '#555', dash: [4, 4], width: 1, value: () => v.toFixed(3) },
+        });
+      }
+    }
+    const chart = makeChart(container, name, grid, series, 140);
+    chart.root.parentElement.dataset.joint = name;
+  }
+  return groups;
+}
+
+/** Refits every chart to its box (after a window resize). */
+export function fitAll() {
+  for (const u of [...registry.values()].flat()) {
+    const box = u.root.parentElement;
+    u.setSize({ width: chartWidth(box), height: u.height });
+  }
+}
+
+/** The raw demonstration: wrist and elbow positions against its own time (s), in its own frame. */
+export function drawDemonstration(container, demo) {
+  clear(container);
+  const frames = demo?.frames || [];
+  if (frames.length < 2) {
+    container.textContent = 'The demonstration has no frames to show.';
+    return;
+  }
+  const ts = frames.map((f) => f.t);
+  const series = [];
+  for (const side of ['left', 'right']) {
+    for (const [part, dash] of [
+      ['wrist', undefined],
+      ['elbow', [4, 3]],
+    ]) {
+      ['x', 'y', 'z'].forEach((ax, k) => {
+        series.push({
+          data: frames.map((f) => f[side]?.[part]?.[k] ?? null),
+          opts: {
+            label: `${side[0].toUpperCase()}${part[0].toUpperCase()} ${ax}`,
+            stroke: AXIS_COLOURS[ax],
+            dash,
+            width: side === 'left' ? 2 : 1,
+            points: { show: false },
+            value: (u, v) => (v == null ? '–' : `${v.toFixed(3)} m`),
+          },
+        });
+      });
+    }
+  }
+  const box = document.createElement('figure');
+  box.className = 'chart';
+  container.appendChild(box);
+  const u = new uPlot(
+    {
+      title: `Demonstration (${demo.frame || 'torso'} frame, m; thick = left, thin = right, dashed = elbow)`,
+      width: chartWidth(box),
+      height: 150,
+      scales: { x: { time: false } },
+      axes: [{ size: 28, label: undefined }, { size: 48 }],
+      legend: { live: true, show: false },
+      series: [{ label: 't (s)' }, ...series.map((s) => s.opts)],
+    },
+    [ts, ...series.map((s) => s.data)],
+    box,
+  );
+  keep(container, u);
+}
