@@ -2,7 +2,7 @@
 
 import { api, ApiError, followJob, jobOf, listItems } from './api.js';
 import { drawDemonstration, drawJoints, drawTrajectories, fitAll } from './plots.js';
-import { jointGroups, jointLimits, outcomeCsv, similarityRows } from './series.js';
+import { jointGroups, jointLimits, outcomeCsv, similarityGroups } from './series.js';
 import { View3D } from './view3d.js';
 
 /** The methods the engine offers (crates/core `Method::ALL`), with the labels shown. */
@@ -24,9 +24,13 @@ const el = (tag, attrs = {}, ...children) => {
     else if (k.startsWith('on')) e.addEventListener(k.slice(2), v);
     else if (v !== undefined && v !== null && v !== false) e.setAttribute(k, v === true ? '' : v);
   }
-  for (const c of children.flat()) if (c !== null && c !== undefined) e.append(c);
+  for (const c of children.flat(Infinity)) if (c !== null && c !== undefined) e.append(c);
   return e;
 };
+
+/** Replaces a node's children, skipping the null/false of conditional parts. */
+const fill = (node, ...children) =>
+  node.replaceChildren(...children.flat(Infinity).filter((c) => c !== null && c !== undefined && c !== false));
 
 const state = {
   robots: [],
@@ -52,7 +56,8 @@ function showProblem(err, context) {
   const known = new Set(['type', 'title', 'detail', 'status', 'instance', 'errors']);
   const rows = Object.entries(p).filter(([k, v]) => !known.has(k) && v !== null && typeof v !== 'object');
   const fieldRows = Object.entries(p).filter(([k, v]) => !known.has(k) && v && typeof v === 'object' && !Array.isArray(v));
-  box.replaceChildren(
+  fill(
+    box,
     el('h2', {}, p.title || 'Error'),
     context ? el('p', { class: 'muted small' }, context) : null,
     p.detail ? el('p', { class: 'detail' }, String(p.detail)) : null,
@@ -75,6 +80,7 @@ function showProblem(err, context) {
       : null,
   );
   box.hidden = false;
+  box.scrollIntoView({ block: 'nearest' });
 }
 
 function clearProblem() {
@@ -187,6 +193,7 @@ function renderSignDetail(sign, demo) {
     ['source', demo?.source],
   ].filter(([, v]) => v !== undefined && v !== '');
   $('sign-meta').replaceChildren(...meta.map(([k, v]) => el('div', {}, el('dt', {}, k), el('dd', {}, String(v)))));
+  $('sign-desc').textContent = sign.description || '';
   if (demo) drawDemonstration($('demo-chart'), demo);
   else $('demo-chart').textContent = 'The entry carries no demonstration.';
 }
@@ -379,35 +386,53 @@ function renderFeasibility() {
 
 function renderSimilarity() {
   const rs = state.results;
-  const tables = rs.map((r) => new Map(similarityRows(r.outcome.similarity)));
-  const keys = [...new Set(tables.flatMap((t) => [...t.keys()]))];
+  const perResult = rs.map((r) => similarityGroups(r.outcome.similarity));
   const box = $('similarity');
-  if (!keys.length) {
-    box.replaceChildren(el('p', { class: 'muted small' }, 'The result carries no similarity metrics.'));
+  const titles = [];
+  for (const gs of perResult) for (const g of gs) if (!titles.find((t) => t.key === g.key)) titles.push(g);
+  if (!titles.length) {
+    fill(box, el('p', { class: 'muted small' }, 'The result carries no similarity metrics.'));
     return;
   }
-  box.replaceChildren(
+  const body = [];
+  for (const { key, title } of titles) {
+    const maps = perResult.map((gs) => new Map(gs.find((g) => g.key === key)?.rows || []));
+    const names = [...new Set(maps.flatMap((m) => [...m.keys()]))];
+    body.push(el('tr', { class: 'group' }, el('th', { colspan: String(rs.length + 1), scope: 'colgroup' }, title)));
+    for (const name of names) {
+      const vals = maps.map((m) => m.get(name));
+      const finite = vals.filter(Number.isFinite);
+      const best = rs.length > 1 && finite.length > 1 ? Math.min(...finite) : NaN;
+      body.push(
+        el(
+          'tr',
+          {},
+          el('th', { scope: 'row' }, name),
+          vals.map((v) => el('td', { class: v === best ? 'best' : '' }, Number.isFinite(v) ? fmtNum(v) : '–')),
+        ),
+      );
+    }
+  }
+  fill(
+    box,
     el(
       'table',
       { class: 'table', id: 'similarity-table' },
-      el('thead', {}, el('tr', {}, el('th', {}, 'trajectory'), rs.map((r) => el('th', { scope: 'col' }, r.label)))),
-      el(
-        'tbody',
-        {},
-        keys.map((k) => {
-          const vals = tables.map((t) => t.get(k));
-          const best = vals.length > 1 ? Math.min(...vals.filter(Number.isFinite)) : NaN;
-          return el(
-            'tr',
-            {},
-            el('th', { scope: 'row' }, k),
-            vals.map((v) => el('td', { class: v === best ? 'best' : '' }, Number.isFinite(v) ? v.toFixed(4) : '–')),
-          );
-        }),
-      ),
+      el('thead', {}, el('tr', {}, el('th', {}, ''), rs.map((r) => el('th', { scope: 'col' }, r.label)))),
+      el('tbody', {}, body),
     ),
-    rs.length > 1 ? el('p', { class: 'muted small' }, 'Bold: the smaller distance (more similar to the human).') : null,
+    el(
+      'p',
+      { class: 'muted small' },
+      'LW–RE: curves min-max normalised per axis (dimensionless); LRW, LEW, REW in m; LWO, RWO geodesic angle in rad (the _euler rows as the paper computed them).',
+      rs.length > 1 ? ' Bold: the smaller value.' : '',
+    ),
   );
+}
+
+function fmtNum(v) {
+  const a = Math.abs(v);
+  return a !== 0 && (a < 1e-3 || a >= 1e4) ? v.toExponential(2) : v.toFixed(4);
 }
 
 function download(name, type, text) {

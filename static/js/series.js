@@ -10,7 +10,10 @@ export function normalisedTime(n) {
 /** Column `axis` of a list of vectors. */
 export const column = (rows, axis) => (rows || []).map((r) => r[axis]);
 
-/** Min-max normalisation of one series to [0, 1] (a flat series maps to 0.5). */
+/**
+ * Min-max normalisation of one series to [0, 1], as the metrics do (core `metrics::normalise_minmax`:
+ * an axis that does not move, range under 1e-6, maps to 0).
+ */
 export function minMax(values) {
   let lo = Infinity;
   let hi = -Infinity;
@@ -19,7 +22,7 @@ export function minMax(values) {
     if (v > hi) hi = v;
   }
   const span = hi - lo;
-  if (!(span > 1e-12)) return values.map(() => 0.5);
+  if (!(span > 1e-6)) return values.map(() => 0);
   return values.map((v) => (v - lo) / span);
 }
 
@@ -149,20 +152,37 @@ export function jointLimits(robot) {
   return out;
 }
 
+/** How the similarity block's groups are titled and in which order (core `metrics::Similarity`). */
+const SIMILARITY_GROUPS = [
+  ['frechet', 'Fréchet distance to the human'],
+  ['tracking', 'Tracking error (achieved vs reference)'],
+  ['smoothness', 'Smoothness'],
+];
+const UPPER = new Set(['lw', 'rw', 'le', 're', 'lrw', 'lew', 'rew', 'lwo', 'rwo']);
+
 /**
- * The similarity table: rows = trajectory names, one value per method. The result's `similarity` is
- * a free-form object (Fréchet distances etc.); numbers are found one or two levels deep.
+ * The similarity table: groups of [name, value] rows from a result's `similarity` block
+ * ({frechet: {lw, ...}, tracking: {...}, smoothness: {...}}); other numeric members one level deep
+ * land in an "other" group, so nothing the engine adds is hidden.
  */
-export function similarityRows(similarity) {
-  const rows = [];
-  const walk = (obj, prefix, depth) => {
-    if (!obj || typeof obj !== 'object' || depth > 2) return;
-    for (const [k, v] of Object.entries(obj)) {
-      const key = prefix ? `${prefix} ${k}` : k;
-      if (typeof v === 'number') rows.push([key, v]);
-      else if (v && typeof v === 'object' && !Array.isArray(v)) walk(v, key, depth + 1);
-    }
-  };
-  walk(similarity, '', 0);
-  return rows;
+export function similarityGroups(similarity) {
+  const groups = [];
+  if (!similarity || typeof similarity !== 'object') return groups;
+  const known = new Set(SIMILARITY_GROUPS.map(([k]) => k));
+  const rowsOf = (obj) =>
+    Object.entries(obj || {})
+      .filter(([, v]) => typeof v === 'number')
+      .map(([k, v]) => [UPPER.has(k) ? k.toUpperCase() : k.replace(/_/g, ' ').replace(/^(lwo|rwo)/, (m) => m.toUpperCase()), v]);
+  for (const [key, title] of SIMILARITY_GROUPS) {
+    const rows = rowsOf(similarity[key]);
+    if (rows.length) groups.push({ key, title, rows });
+  }
+  const other = [];
+  for (const [k, v] of Object.entries(similarity)) {
+    if (known.has(k)) continue;
+    if (typeof v === 'number') other.push([k, v]);
+    else if (v && typeof v === 'object') for (const [name, x] of rowsOf(v)) other.push([`${k} ${name}`, x]);
+  }
+  if (other.length) groups.push({ key: 'other', title: 'Other', rows: other });
+  return groups;
 }

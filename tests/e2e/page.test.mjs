@@ -1,0 +1,234 @@
+// End-to-end test of the web page: Debian's headless Chromium, driven by playwright-core, against the
+// REAL signmotion server, which scripts/e2e.sh starts on a random port with a temporary data folder
+// and names in SIGNMOTION_URL.
+//
+// Screenshots go to tests/e2e/screenshots/ (gitignored); look at them.
+
+import { after, before, describe, test } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+const HERE = path.dirname(fileURLToPath(import.meta.url));
+const BASE = process.env.SIGNMOTION_URL;
+const SHOTS = path.join(HERE, 'screenshots');
+const ROOT = path.resolve(HERE, '..', '..');
+const SHARED = process.env.SIGNMOTION_SHARED || path.resolve(ROOT, '..', 'shared');
+const MOCAP = path.join(SHARED, 'data', 'mocap', 'left_arm_circle_motion.csv');
+/** Retargeting is real work on a shared machine: jobs may take a while. */
+const JOB_TIMEOUT = Number(process.env.SIGNMOTION_E2E_JOB_TIMEOUT_MS || 240_000);
+
+if (!BASE) throw new Error('SIGNMOTION_URL is not set: run this test through scripts/e2e.sh, which starts the server');
+
+let browser;
+let page;
+const pageErrors = [];
+
+async function shot(name) {
+  const file = path.join(SHOTS, `${name}.png`);
+  await page.screenshot({ path: file, fullPage: true });
+  return file;
+}
+
+/** Non-background pixels of a canvas element's current image (via a screenshot of the element). */
+async function canvasPng(selector) {
+  return page.locator(selector).screenshot();
+}
+
+before(async () => {
+  fs.mkdirSync(SHOTS, { recursive: true });
+  browser = await chromium.launch({
+    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+    args: [
+      '--headless',
+      '--no-sandbox',
+      '--disable-gpu',
+      '--disable-quic',
+      '--no-first-run',
+      '--disable-background-networking',
+      '--disable-component-update',
+      '--disable-sync',
+    ],
+  });
+  page = await browser.newPage({ viewport: { width: 1366, height: 768 } });
+  page.on('pageerror', (e) => pageErrors.push(e.message));
+  await page.goto(`${BASE}/`);
+});
+
+after(async () => {
+  await browser?.close();
+});
+
+describe('signmotion web page against the real server', { concurrency: false }, () => {
+  test('the dictionary lists the built-in signs and search narrows it', async () => {
+    const api = await (await fetch(`${BASE}/v1/signs?limit=200`)).json();
+    const signs = Array.isArray(api) ? api : api.items || api.signs || api.data;
+    assert.ok(signs.length >= 12, `the service should ship at least 12 signs, has ${signs.length}`);
+    await page.waitForSelector('#sign-list button');
+    const slugs = await page.$$eval('#sign-list button', (bs) => bs.map((b) => b.dataset.slug));
+    assert.deepEqual(new Set(slugs), new Set(signs.map((s) => s.slug)), 'the page lists exactly the API signs');
+    const glosses = await page.$$eval('#sign-list .gloss', (g) => g.map((x) => x.textContent));
+    assert.ok(glosses.every((g) => g.length > 0));
+
+    // Search by a sign's gloss: the list narrows and keeps that sign.
+    const target = signs[signs.length - 1];
+    await page.fill('#sign-search', target.gloss);
+    await page.waitForFunction(
+      (n) => document.querySelectorAll('#sign-list button').length < n,
+      signs.length,
+      { timeout: 10_000 },
+    );
+    const found = await page.$$eval('#sign-list button', (bs) => bs.map((b) => b.dataset.slug));
+    assert.ok(found.includes(target.slug), `searching "${target.gloss}" keeps ${target.slug}: ${found}`);
+    await shot('01-dictionary-search');
+    await page.fill('#sign-search', '');
+    await page.waitForFunction((n) => document.querySelectorAll('#sign-list button').length === n, signs.length);
+    await shot('01-dictionary');
+  });
+
+  test('choosing a sign computes it: non-empty plots and a moving 3D view', async () => {
+    // Prefer a two-handed sign (the collision case).
+    const slug = await page.$$eval('#sign-list button', (bs) => {
+      const two = bs.find((b) => /two|both/i.test(b.textContent));
+      return (two || bs[0]).dataset.slug;
+    });
+    await page.selectOption('#method', 'dmp');
+    await page.click(`#sign-list button[data-slug="${slug}"]`);
+    await page.waitForSelector('#sign-detail:not([hidden])');
+    await page.waitForSelector('#demo-chart canvas');
+    await page.waitForFunction(
+      () => window.__signmotion.state.results.length > 0 || !document.getElementById('error').hidden,
+      null,
+      { timeout: JOB_TIMEOUT },
+    );
+    const problem = await page.$eval('#error', (e) => (e.hidden ? null : e.innerText));
+    assert.equal(problem, null, `no error expected while computing ${slug}`);
+    await page.waitForSelector('#result:not([hidden])');
+
+    // Nine trajectory families, each with a canvas that has something drawn on it.
+    const charts = await page.$$eval('#plots-traj figure.chart', (fs) =>
+      fs.map((f) => ({ family: f.dataset.family, points: Number(f.dataset.points), series: Number(f.dataset.series) })),
+    );
+    assert.deepEqual(
+      charts.map((c) => c.family),
+      ['LW', 'RW', 'LE', 'RE', 'LRW', 'LEW', 'REW', 'LWO', 'RWO'],
+    );
+    for (const c of charts) {
+      assert.ok(c.points > 1, `${c.family} has points`);
+      assert.ok(c.series >= 6, `${c.family} has human and robot series (${c.series})`);
+    }
+    const inked = await page.$$eval('#plots-traj canvas', (cs) =>
+      cs.map((c) => {
+        const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+        let n = 0;
+        for (let i = 3; i < d.length; i += 4) if (d[i] > 0) n++;
+        return n;
+      }),
+    );
+    assert.ok(inked.length >= 9 && inked.every((n) => n > 200), `every plot has ink: ${inked}`);
+
+    // Joint plots with their limits.
+    await page.click('#tab-joints');
+    await page.waitForSelector('#plots-joints figure.chart');
+    const joints = await page.$$eval('#plots-joints figure.chart', (fs) => fs.map((f) => Number(f.dataset.series)));
+    assert.ok(joints.length >= 6, `joint charts: ${joints.length}`);
+    assert.ok(joints.every((n) => n >= 3), 'each joint chart has the trajectory and its two limits');
+    await shot('02-joints');
+    await page.click('#tab-traj');
+
+    // The feasibility verdict is shown.
+    const verdict = await page.$eval('#feasibility', (t) => t.innerText);
+    assert.match(verdict, /feasible/);
+
+    // The 3D view moves: play, and both the frame counter and the canvas pixels change.
+    const ok = await page.evaluate(() => window.__signmotion.view.ok);
+    assert.ok(ok, 'WebGL is available to the 3D view');
+    const before = await page.evaluate(() => window.__signmotion.view.frame);
+    const png1 = await canvasPng('#view3d canvas');
+    await page.click('#play');
+    await page.waitForTimeout(900);
+    const png2 = await canvasPng('#view3d canvas');
+    const afterFrame = await page.evaluate(() => window.__signmotion.view.frame);
+    assert.notEqual(afterFrame, before, 'the frame counter advanced');
+    assert.ok(!png1.equals(png2), 'the 3D canvas changed between two screenshots');
+    fs.writeFileSync(path.join(SHOTS, '03-view3d-a.png'), png1);
+    fs.writeFileSync(path.join(SHOTS, '03-view3d-b.png'), png2);
+    await page.click('#play'); // pause
+    await shot('03-sign-result');
+  });
+
+  test('uploading the shared mocap demonstration (mirrored) runs a job to the end with progress', async (t) => {
+    if (!fs.existsSync(MOCAP)) {
+      t.skip(`skipped: shared data not found at ${MOCAP}`);
+      return;
+    }
+    await page.setInputFiles('#upload-file', MOCAP);
+    await page.check('#mocap-mirror');
+    await page.click('#upload-run');
+    await page.waitForSelector('#job:not([hidden])');
+    // Progress lines are seen (round / stage / cost) while or after it runs.
+    await page.waitForFunction(
+      () => [...document.querySelectorAll('#job-log li')].some((li) => /round \d+ · [a-z_]+/.test(li.textContent)),
+      null,
+      { timeout: JOB_TIMEOUT },
+    );
+    await shot('04-upload-progress');
+    await page.waitForFunction(
+      () => {
+        const s = window.__signmotion.state;
+        return (s.subject?.kind === 'demo' && s.results.length > 0 && s.results[0].jobId) || !document.getElementById('error').hidden;
+      },
+      null,
+      { timeout: JOB_TIMEOUT },
+    );
+    const problem = await page.$eval('#error', (e) => (e.hidden ? null : e.innerText));
+    assert.equal(problem, null, 'the mocap upload runs without error');
+    const log = await page.$$eval('#job-log li', (ls) => ls.map((l) => l.textContent));
+    assert.ok(log.some((l) => /succeeded/.test(l)), `the job ended succeeded: ${log.slice(-3)}`);
+    assert.ok(log.some((l) => /cost /.test(l)), 'a cost was reported');
+    const status = await page.$eval('#job-status', (e) => e.innerText);
+    assert.match(status, /succeeded/);
+    const charts = await page.$$eval('#plots-traj figure.chart', (fs) => fs.length);
+    assert.equal(charts, 9);
+    await shot('04-upload-result');
+  });
+
+  test('a broken file shows the API problem document', async () => {
+    // A native demonstration whose frame 1 has a zero quaternion and whose times go backwards.
+    const broken = {
+      format: 'signmotion.demonstration/v1',
+      frames: [
+        { t: 0.0, left: { wrist: [0.3, 0.2, 0], wrist_quat: [1, 0, 0, 0], elbow: [0.1, 0.25, -0.2] }, right: { wrist: [0.3, -0.2, 0], wrist_quat: [1, 0, 0, 0], elbow: [0.1, -0.25, -0.2] } },
+        { t: -1.0, left: { wrist: [0.3, 0.2, 0], wrist_quat: [0, 0, 0, 0], elbow: [0.1, 0.25, -0.2] }, right: { wrist: [0.3, -0.2, 0], wrist_quat: [1, 0, 0, 0], elbow: [0.1, -0.25, -0.2] } },
+      ],
+    };
+    const file = path.join(fs.mkdtempSync(path.join(os.tmpdir(), 'signmotion-e2e-')), 'broken.json');
+    fs.writeFileSync(file, JSON.stringify(broken));
+    // What the API itself says about this file.
+    const res = await fetch(`${BASE}/v1/demonstrations`, { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(broken) });
+    assert.ok(res.status >= 400 && res.status < 500, `the API refuses it (${res.status})`);
+    const apiProblem = await res.json();
+    assert.ok(apiProblem.title, 'the API answers a problem document with a title');
+
+    await page.setInputFiles('#upload-file', file);
+    await page.click('#upload-run');
+    await page.waitForSelector('#error:not([hidden])', { timeout: 20_000 });
+    const shown = await page.$eval('#error', (e) => e.innerText);
+    assert.ok(shown.includes(apiProblem.title), `the page shows the title "${apiProblem.title}": ${shown}`);
+    if (apiProblem.detail) assert.ok(shown.includes(apiProblem.detail), 'the page shows the detail');
+    assert.ok(shown.includes(String(apiProblem.status ?? res.status)), 'the page shows the status');
+    // Where it went wrong (JSON path, frame index, line...), every scalar member the service adds.
+    for (const [k, v] of Object.entries(apiProblem)) {
+      if (['type', 'title', 'detail', 'status', 'instance'].includes(k) || v === null || typeof v === 'object') continue;
+      assert.ok(shown.includes(String(v)), `the page shows ${k} = ${v}`);
+    }
+    await shot('05-broken-file');
+  });
+
+  test('no script errors on the page', () => {
+    assert.deepEqual(pageErrors, []);
+  });
+});
