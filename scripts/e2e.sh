@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# End-to-end test of the web page: builds and starts the REAL server on a random port with a temporary
+# data folder, drives the page in Debian's headless Chromium (playwright-core, node's test runner),
+# then stops the server. Screenshots: tests/e2e/screenshots/.
+#
+#   bash scripts/e2e.sh
+#
+# Environment: SIGNMOTION_SHARED (shared data; default ../shared), CARGO_TARGET_DIR (default target),
+# SIGNMOTION_E2E_JOB_TIMEOUT_MS (per job; default 240000).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$PWD
+
+if [ ! -x /usr/bin/chromium ]; then
+  echo "e2e: installing Debian's chromium"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq chromium fonts-dejavu-core >/dev/null
+fi
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  echo "e2e: installing node and npm"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq nodejs npm >/dev/null
+fi
+(cd tests/e2e && npm ci --no-audit --no-fund --loglevel=error)
+
+TARGET=${CARGO_TARGET_DIR:-$ROOT/target}
+cargo build --bin signmotion --profile test
+BIN=$TARGET/debug/signmotion
+
+PORT=$(node -e 'const s=require("net").createServer().listen(0,"127.0.0.1",()=>{console.log(s.address().port);s.close()})')
+DATA=$(mktemp -d -t signmotion-e2e-XXXXXX)
+LOG=$DATA.server.log
+SERVER_PID=
+cleanup() {
+  if [ -n "$SERVER_PID" ] && kill -0 "$SERVER_PID" 2>/dev/null; then
+    kill -TERM "$SERVER_PID" 2>/dev/null || true
+    for _ in $(seq 50); do kill -0 "$SERVER_PID" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "$SERVER_PID" 2>/dev/null || true
+  fi
+  rm -rf "$DATA" "$LOG"
+}
+trap cleanup EXIT
+
+SIGNMOTION_STATIC="$ROOT/static" "$BIN" serve --addr "127.0.0.1:$PORT" --data "$DATA" >"$LOG" 2>&1 &
+SERVER_PID=$!
+URL="http://127.0.0.1:$PORT"
+for i in $(seq 300); do
+  if node -e 'fetch(process.argv[1]).then((r) => process.exit(r.ok ? 0 : 1), () => process.exit(1))' "$URL/readyz"; then break; fi
+  if ! kill -0 "$SERVER_PID" 2>/dev/null; then
+    echo "e2e: the server exited before it was ready:"; cat "$LOG"; exit 1
+  fi
+  sleep 0.1
+  if [ "$i" = 300 ]; then echo "e2e: the server was not ready after 30 s:"; cat "$LOG"; exit 1; fi
+done
+echo "e2e: server $URL (data $DATA)"
+
+status=0
+(cd tests/e2e && SIGNMOTION_URL=$URL node --test --test-reporter=spec --test-concurrency=1 page.test.mjs) || status=$?
+if [ "$status" != 0 ]; then echo "e2e: server log (last 60 lines):"; tail -60 "$LOG"; fi
+echo "e2e: screenshots in tests/e2e/screenshots/"
+exit "$status"
