@@ -1,7 +1,7 @@
 // The page: dictionary, submission, job progress, plots, 3D view, downloads.
 
 import { api, ApiError, followJob, jobOf, listItems } from './api.js';
-import { drawDemonstration, drawJoints, drawTrajectories, fitAll } from './plots.js';
+import { drawDemonstration, drawJoints, drawTrajectories, fitAll, setPlayhead } from './plots.js';
 import { jointGroups, jointLimits, outcomeCsv, similarityGroups } from './series.js';
 import { View3D } from './view3d.js';
 
@@ -504,6 +504,7 @@ function setupPlayer() {
   });
   view.onFrame = (frame, t) => {
     $('scrub').value = String(frame);
+    setPlayhead(view.n > 1 ? frame / (view.n - 1) : 0);
     $('frame-readout').textContent = `point ${frame.toFixed(1)} / ${view.n - 1} · t ${t.toFixed(2)} s`;
     const hit = view.current;
     $('clearance').textContent = hit ? `clearance ${(hit.distance * 1000).toFixed(1)} mm < margin ${(view.margin * 1000).toFixed(0)} mm: ${(hit.pair || []).join(' – ')}` : '';

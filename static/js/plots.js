@@ -29,6 +29,40 @@ function chartWidth(container) {
   return Math.max(220, Math.floor(container.clientWidth) - 8);
 }
 
+/** Where the 3D view is, in normalised time (null: nowhere); drawn as a vertical line on every plot. */
+let playhead = null;
+
+const playheadPlugin = {
+  hooks: {
+    draw: (u) => {
+      if (playhead === null) return;
+      const x = u.valToPos(playhead, 'x', true);
+      const { top, height } = u.bbox;
+      const ctx = u.ctx;
+      ctx.save();
+      ctx.strokeStyle = '#e0245e';
+      ctx.lineWidth = 1.5 * (window.devicePixelRatio || 1);
+      ctx.beginPath();
+      ctx.moveTo(x, top);
+      ctx.lineTo(x, top + height);
+      ctx.stroke();
+      ctx.restore();
+    },
+  },
+};
+
+let playheadPending = false;
+/** Moves the playhead to normalised time `s` (redraws at most once per animation frame). */
+export function setPlayhead(s) {
+  playhead = s;
+  if (playheadPending) return;
+  playheadPending = true;
+  requestAnimationFrame(() => {
+    playheadPending = false;
+    for (const u of [...registry.values()].flat()) if (u.root.isConnected && u.playhead) u.redraw(false, false);
+  });
+}
+
 function makeChart(container, title, xs, series, height, extraOpts = {}) {
   const box = document.createElement('figure');
   box.className = 'chart';
@@ -45,9 +79,11 @@ function makeChart(container, title, xs, series, height, extraOpts = {}) {
     ],
     legend: { live: true },
     series: [{ label: 's', value: (u, v) => (v == null ? '–' : v.toFixed(3)) }, ...series.map((s) => s.opts)],
+    plugins: [playheadPlugin],
     ...extraOpts,
   };
   const u = new uPlot(opts, [xs, ...series.map((s) => s.data)], box);
+  u.playhead = true;
   SYNC.sub(u);
   keep(container, u);
   box.dataset.points = String(xs.length);
