@@ -54,13 +54,28 @@ export function listItems(body, ...names) {
 }
 
 export const api = {
-  signs: ({ q = '', language = '', tag = '', limit = 200 } = {}) => {
+  /** One page of the dictionary (the service pages by `limit` 1-100 and `offset`). */
+  signs: ({ q = '', language = '', tag = '', limit = 100, offset = 0 } = {}) => {
     const p = new URLSearchParams();
     if (q) p.set('q', q);
     if (language) p.set('language', language);
     if (tag) p.set('tag', tag);
     p.set('limit', String(limit));
+    if (offset) p.set('offset', String(offset));
     return getJson(`/v1/signs?${p}`);
+  },
+  /** Every sign matching the filters, page after page: `{items, total}`. */
+  allSigns: async (filters = {}) => {
+    const items = [];
+    let total = Infinity;
+    while (items.length < total) {
+      const body = await api.signs({ ...filters, limit: 100, offset: items.length });
+      const page = listItems(body, 'signs');
+      total = Number.isFinite(body?.total) ? body.total : items.length + page.length;
+      items.push(...page);
+      if (!page.length) break;
+    }
+    return { items, total };
   },
   sign: (slug) => getJson(`/v1/signs/${encodeURIComponent(slug)}`),
   /** 200: the result document; 202: a job computing it (`{status: 202, body: job}`). */
@@ -80,6 +95,7 @@ export const api = {
     }),
   postJob: (job) =>
     request('/v1/jobs', { method: 'POST', body: JSON.stringify(job), headers: { 'Content-Type': 'application/json' } }),
+  demonstration: (id) => getJson(`/v1/demonstrations/${encodeURIComponent(id)}`),
   job: (id) => getJson(`/v1/jobs/${encodeURIComponent(id)}`),
   cancelJob: (id) => request(`/v1/jobs/${encodeURIComponent(id)}`, { method: 'DELETE' }),
   jobTrajectory: (id) => getJson(`/v1/jobs/${encodeURIComponent(id)}/trajectory`),

@@ -123,9 +123,8 @@ async function loadSigns() {
   const q = $('sign-search').value.trim();
   const language = $('sign-language').value;
   try {
-    const body = await api.signs({ q, language });
-    const signs = listItems(body, 'signs');
-    renderSigns(signs, body);
+    const body = await api.allSigns({ q, language });
+    renderSigns(body.items, body);
   } catch (e) {
     showProblem(e, 'Searching the dictionary');
   }
@@ -267,6 +266,12 @@ async function loadResults() {
   if (!state.subject) return;
   const generation = ++state.generation;
   clearProblem();
+  if (state.resultsSubject !== state.subject) {
+    // Never show one subject's result under another's name.
+    $('result').hidden = true;
+    view?.pause();
+    state.results = [];
+  }
   state.jobs.clear();
   $('job-log').replaceChildren();
   renderJobStatus();
@@ -284,6 +289,7 @@ async function loadResults() {
   });
   if (!results.length || results[0].key !== 'a') return;
   state.results = results;
+  state.resultsSubject = state.subject;
   showResults();
 }
 
@@ -293,10 +299,9 @@ async function loadResults() {
 function uploadRequest(file) {
   const name = file.name.toLowerCase();
   if (name.endsWith('.csv')) {
-    const q = new URLSearchParams({ mirror: $('mocap-mirror').checked ? 'true' : 'false', name: file.name.replace(/\.csv$/i, '') });
-    return { type: 'text/csv', query: q.toString() };
+    return { type: 'text/csv', query: new URLSearchParams({ mirror: String($('mocap-mirror').checked) }).toString() };
   }
-  if (name.endsWith('.pose')) return { type: 'application/pose', query: new URLSearchParams({ name: file.name.replace(/\.pose$/i, '') }).toString() };
+  if (name.endsWith('.pose')) return { type: 'application/octet-stream', query: '' };
   return { type: 'application/json', query: '' };
 }
 
@@ -310,12 +315,19 @@ async function submitUpload(ev) {
   try {
     const body = await file.arrayBuffer();
     const r = await api.postDemonstration(body, type, query);
-    const demo = r.body?.demonstration || r.body;
-    const id = demo.id || r.body.id;
+    const summary = r.body || {};
+    const id = summary.id;
     state.subject = { kind: 'demo', id, name: file.name };
     for (const b of $('sign-list').querySelectorAll('button')) b.setAttribute('aria-current', 'false');
-    renderSignDetail({ gloss: file.name, slug: id, provenance: 'uploaded' }, r.body?.demonstration?.frames ? r.body.demonstration : null);
-    $('sign-detail').querySelector('#sign-meta').prepend(el('div', {}, el('dt', {}, 'id'), el('dd', {}, String(id))));
+    // The stored demonstration as the service imported it (mirrored, resampled... as it says).
+    let stored = null;
+    try {
+      stored = (await api.demonstration(id)).demonstration;
+    } catch (_) {
+      /* shown without its plot */
+    }
+    renderSignDetail({ gloss: summary.name || file.name, slug: id, provenance: `uploaded (${summary.source || type})` }, stored);
+    $('sign-meta').prepend(el('div', {}, el('dt', {}, 'id'), el('dd', {}, String(id))));
     await loadResults();
   } catch (e) {
     showProblem(e, `Uploading ${file.name}`);
@@ -355,6 +367,9 @@ function showResults() {
   if (view && view.ok) {
     const poses = linkPosesOf(o);
     const margin = o.options?.safety_margin ?? DEFAULT_MARGIN;
+    view.pause();
+    $('play').textContent = 'Play';
+    $('play').setAttribute('aria-pressed', 'false');
     view.setResult(o, poses, margin);
     $('scrub').max = String(o.times.length - 1);
     $('view-note').textContent = poses

@@ -64,8 +64,9 @@ after(async () => {
 
 describe('signmotion web page against the real server', { concurrency: false }, () => {
   test('the dictionary lists the built-in signs and search narrows it', async () => {
-    const api = await (await fetch(`${BASE}/v1/signs?limit=200`)).json();
-    const signs = Array.isArray(api) ? api : api.items || api.signs || api.data;
+    const api = await (await fetch(`${BASE}/v1/signs?limit=100`)).json();
+    const signs = api.items;
+    assert.ok(api.total <= 100, 'all signs fit one page of the API (the page itself pages on)');
     assert.ok(signs.length >= 12, `the service should ship at least 12 signs, has ${signs.length}`);
     await page.waitForSelector('#sign-list button');
     const slugs = await page.$$eval('#sign-list button', (bs) => bs.map((b) => b.dataset.slug));
