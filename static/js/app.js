@@ -99,6 +99,7 @@ async function loadRobots() {
     const body = await api.robots();
     state.robots = listItems(body, 'robots').map((r) => (typeof r === 'string' ? { id: r } : r));
     for (const r of state.robots) $('robot').append(el('option', { value: r.id }, r.name || r.id));
+    if (!state.robots.length) $('robot').append(el('option', { value: '' }, '(service default)'));
     $('service-status').textContent = `service up · ${state.robots.length} robot(s)`;
     await loadRobotDoc();
   } catch (e) {
@@ -258,7 +259,7 @@ async function obtain(method, generation) {
     if (r.status === 202) return runJob(jobOf(r.body), label, generation);
     return { outcome: r.body, jobId: r.body?.job_id || null };
   }
-  const r = await api.postJob({ demonstration_id: s.id, robot, method });
+  const r = await api.postJob({ demonstration_id: s.id, method, ...(robot ? { robot } : {}) });
   return runJob(jobOf(r.body), label, generation);
 }
 

@@ -198,12 +198,13 @@ describe('signmotion web page against the real server', { concurrency: false }, 
   });
 
   test('a broken file shows the API problem document', async () => {
-    // A native demonstration whose frame 1 has a zero quaternion and whose times go backwards.
+    // A native demonstration whose frame 1 lacks the right elbow: the service must say where.
+    const arm = { wrist: [0.3, 0.2, 0], wrist_quat: [1, 0, 0, 0], elbow: [0.1, 0.25, -0.2] };
     const broken = {
       format: 'signmotion.demonstration/v1',
       frames: [
-        { t: 0.0, left: { wrist: [0.3, 0.2, 0], wrist_quat: [1, 0, 0, 0], elbow: [0.1, 0.25, -0.2] }, right: { wrist: [0.3, -0.2, 0], wrist_quat: [1, 0, 0, 0], elbow: [0.1, -0.25, -0.2] } },
-        { t: -1.0, left: { wrist: [0.3, 0.2, 0], wrist_quat: [0, 0, 0, 0], elbow: [0.1, 0.25, -0.2] }, right: { wrist: [0.3, -0.2, 0], wrist_quat: [1, 0, 0, 0], elbow: [0.1, -0.25, -0.2] } },
+        { t: 0.0, left: arm, right: { ...arm, wrist: [0.3, -0.2, 0], elbow: [0.1, -0.25, -0.2] } },
+        { t: 0.1, left: arm, right: { wrist: [0.3, -0.2, 0], wrist_quat: [1, 0, 0, 0] } },
       ],
     };
     const file = path.join(fs.mkdtempSync(path.join(os.tmpdir(), 'signmotion-e2e-')), 'broken.json');
@@ -213,6 +214,7 @@ describe('signmotion web page against the real server', { concurrency: false }, 
     assert.ok(res.status >= 400 && res.status < 500, `the API refuses it (${res.status})`);
     const apiProblem = await res.json();
     assert.ok(apiProblem.title, 'the API answers a problem document with a title');
+    assert.equal(apiProblem.frame, 1, 'the API names the frame');
 
     await page.setInputFiles('#upload-file', file);
     await page.click('#upload-run');
