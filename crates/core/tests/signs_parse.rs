@@ -210,3 +210,27 @@ fn contact_signs_bring_the_hands_together_and_others_do_not() {
     }
     assert!(contact >= 4, "only {contact} signs with the hands touching");
 }
+
+#[test]
+fn every_sign_passes_the_service_validation() {
+    use signmotion_core::demo::validate::{parse_json, validate, ValidationLimits};
+    for (name, e) in load_all() {
+        // The service receives the demonstration as its own document: parse it that way too.
+        let text = serde_json::to_string(&e.demonstration).unwrap();
+        let parsed = parse_json(&text).unwrap_or_else(|err| panic!("{name}: {err}"));
+        assert_eq!(
+            parsed, e.demonstration,
+            "{name}: parse_json differs from serde"
+        );
+        let valid = validate(&parsed, &ValidationLimits::default())
+            .unwrap_or_else(|err| panic!("{name}: {err}"));
+        // Authored from a rigid arm model: it must pass even with (almost) no tolerance.
+        let strict = ValidationLimits {
+            length_tolerance: 1e-9,
+            quat_norm_tolerance: 1e-9,
+            ..ValidationLimits::default()
+        };
+        validate(&parsed, &strict).unwrap_or_else(|err| panic!("{name} (strict limits): {err}"));
+        assert_eq!(valid.frames.len(), parsed.frames.len(), "{name}");
+    }
+}

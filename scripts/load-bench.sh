@@ -1,0 +1,182 @@
+#!/usr/bin/env bash
+# Load benchmark of the service (issue 5). Not a test: it measures and prints, it asserts nothing
+# about speed. For 1 and 2 workers (`serve --workers N`) it starts the release server on a fresh
+# temporary data folder and
+#   A. throughput: submits JOBS retarget jobs of one dictionary sign at once and times them until the
+#      last one has succeeded -> jobs per second;
+#   B. latency under load: submits enough jobs to keep every worker busy for the whole run (sized from
+#      A's rate), waits until all workers are running one, then runs wrk against GET /v1/signs for
+#      DURATION seconds -> p50 / p99 latency; it checks that the workers were still all busy at the
+#      end, then cancels the jobs left and stops the server with SIGTERM.
+# Prints a table and the 2-vs-1-worker speed-up. Targets from the issue: p99 < 10 ms with the
+# workers saturated, 2 workers >= 1.8x the throughput of 1.
+#
+# Usage: scripts/load-bench.sh
+# Environment: JOBS (phase A jobs per run, default 6), DURATION (wrk seconds, default 10),
+# CONNECTIONS (wrk connections, default 4), SIGN (default "more"), WORKERS_LIST (default "1 2"),
+# PORT (default 18181), SIGNMOTION_BIN (use this binary instead of building the release one),
+# JOB_TIMEOUT (s per phase, default 900).
+set -euo pipefail
+
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+JOBS=${JOBS:-6}
+DURATION=${DURATION:-10}
+CONNECTIONS=${CONNECTIONS:-4}
+SIGN=${SIGN:-more}
+WORKERS_LIST=${WORKERS_LIST:-1 2}
+PORT=${PORT:-18181}
+JOB_TIMEOUT=${JOB_TIMEOUT:-900}
+URL=http://127.0.0.1:$PORT
+WORK=$(mktemp -d /tmp/signmotion-bench.XXXXXX)
+SERVER_PID=
+
+log() { printf '[load-bench] %s\n' "$*" >&2; }
+fail() { log "FAIL: $*"; exit 1; }
+now() { date +%s.%N; }
+elapsed() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", b - a }'; }
+
+stop_server() {
+  if [ -n "$SERVER_PID" ]; then
+    kill -TERM "$SERVER_PID" 2>/dev/null || true
+    wait "$SERVER_PID" 2>/dev/null || true
+    SERVER_PID=
+  fi
+}
+cleanup() {
+  local rc=$?
+  stop_server
+  if [ "$rc" -ne 0 ] && [ -f "$WORK/server.log" ]; then
+    log "server log (last 30 lines):"; tail -30 "$WORK/server.log" | sed 's/^/    /' >&2
+  fi
+  rm -rf "$WORK"
+  exit "$rc"
+}
+trap cleanup EXIT
+
+# ------------------------------------------------------------------------------ tools and binary
+need=()
+command -v wrk >/dev/null || need+=(wrk)
+command -v curl >/dev/null || need+=(curl)
+command -v python3 >/dev/null || need+=(python3)
+if [ "${#need[@]}" -gt 0 ]; then
+  [ "$(id -u)" = 0 ] || fail "need root to apt-get install ${need[*]}"
+  log "installing ${need[*]}"
+  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need[@]}" >/dev/null
+fi
+if [ -n "${SIGNMOTION_BIN:-}" ]; then
+  BIN=$SIGNMOTION_BIN
+else
+  log "cargo build --release --bin signmotion"
+  (cd "$ROOT" && cargo build --release --locked --bin signmotion) >&2
+  BIN=$(cd "$ROOT" && cargo metadata --format-version 1 --no-deps \
+    | python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')/release/signmotion
+fi
+[ -x "$BIN" ] || fail "no executable binary at $BIN"
+sign_file=$ROOT/assets/signs/$SIGN.json
+[ -f "$sign_file" ] || fail "no sign $sign_file"
+python3 -c 'import json, sys; json.dump(json.load(open(sys.argv[1]))["demonstration"], open(sys.argv[2], "w"))' \
+  "$sign_file" "$WORK/demo.json"
+
+# ------------------------------------------------------------------------------ API helpers
+# post PATH FILE-or-JSON: prints the id at the end of the Location header (fails on a non-2xx).
+post() {
+  local path=$1 data=$2 code loc
+  code=$(curl -sS -o "$WORK/body" -D "$WORK/headers" -w '%{http_code}' -X POST \
+    -H 'Content-Type: application/json' --data-binary "$data" "$URL$path")
+  case "$code" in 2??) ;; *) head -c 600 "$WORK/body" >&2; echo >&2; fail "POST $path: HTTP $code" ;; esac
+  loc=$(tr -d '\r' <"$WORK/headers" | awk 'tolower($1) == "location:" { print $2 }' | tail -1)
+  [ -n "$loc" ] || fail "POST $path: no Location header"
+  echo "${loc##*/}"
+}
+# statuses ID...: one status per line.
+statuses() {
+  local id
+  for id in "$@"; do
+    curl -sS "$URL/v1/jobs/$id" | python3 -c 'import json, sys; print(json.load(sys.stdin).get("status", "?"))'
+  done
+}
+count() { local want=$1; shift; statuses "$@" | grep -c -x -E "$want" || true; }
+
+start_server() {
+  local workers=$1 data
+  data=$(mktemp -d "$WORK/data.XXXX")
+  "$BIN" serve --addr "127.0.0.1:$PORT" --data "$data" --workers "$workers" >"$WORK/server.log" 2>&1 &
+  SERVER_PID=$!
+  for _ in $(seq 1 100); do
+    curl -sf -o /dev/null "$URL/readyz" && return 0
+    kill -0 "$SERVER_PID" 2>/dev/null || fail "server exited"
+    sleep 0.2
+  done
+  fail "server not ready after 20 s"
+}
+
+# wrk's "Latency Distribution" percentile in milliseconds.
+wrk_pct() {
+  awk -v p="$1%" '$1 == p {
+    v = $2; u = v; sub(/[0-9.]+/, "", u); sub(/[a-z]+$/, "", v);
+    if (u == "us") v /= 1000; else if (u == "s") v *= 1000; else if (u == "m") v *= 60000;
+    printf "%.2f", v }' "$2"
+}
+
+# ------------------------------------------------------------------------------ the runs
+ROWS=()
+declare -A RATE
+for W in $WORKERS_LIST; do
+  log "--- $W worker(s)"
+  start_server "$W"
+  demo=$(post /v1/demonstrations "@$WORK/demo.json")
+
+  # A. throughput
+  ids=()
+  t0=$(now)
+  for _ in $(seq 1 "$JOBS"); do ids+=("$(post /v1/jobs "{\"demonstration_id\": \"$demo\"}")"); done
+  deadline=$(( $(date +%s) + JOB_TIMEOUT ))
+  while :; do
+    done_n=$(count 'succeeded|failed|cancelled' "${ids[@]}")
+    [ "$done_n" -ge "$JOBS" ] && break
+    [ "$(date +%s)" -lt "$deadline" ] || fail "$JOBS jobs not done after $JOB_TIMEOUT s"
+    sleep 0.2
+  done
+  t1=$(now)
+  ok=$(count succeeded "${ids[@]}")
+  [ "$ok" -eq "$JOBS" ] || fail "only $ok of $JOBS jobs succeeded"
+  wall=$(elapsed "$t0" "$t1")
+  rate=$(awk -v n="$JOBS" -v s="$wall" 'BEGIN { printf "%.3f", n / s }')
+  RATE[$W]=$rate
+  log "throughput: $JOBS jobs in $wall s = $rate jobs/s"
+
+  # B. GET /v1/signs latency with every worker busy
+  need_jobs=$(awk -v r="$rate" -v d="$DURATION" -v w="$W" 'BEGIN { n = int(r * (d + 10)) + 2 * w; print (n < 2 * w ? 2 * w : n) }')
+  ids=()
+  for _ in $(seq 1 "$need_jobs"); do ids+=("$(post /v1/jobs "{\"demonstration_id\": \"$demo\"}")"); done
+  deadline=$(( $(date +%s) + 60 ))
+  while [ "$(count running "${ids[@]}")" -lt "$W" ]; do
+    [ "$(date +%s)" -lt "$deadline" ] || fail "workers never all busy"
+    sleep 0.2
+  done
+  curl -sf -o /dev/null "$URL/v1/signs" || fail "GET /v1/signs failed"
+  wrk -t1 -c"$CONNECTIONS" -d"${DURATION}s" --latency "$URL/v1/signs" >"$WORK/wrk.txt" 2>&1 \
+    || { cat "$WORK/wrk.txt" >&2; fail "wrk failed"; }
+  busy_after=$(count running "${ids[@]}")
+  p50=$(wrk_pct 50 "$WORK/wrk.txt")
+  p99=$(wrk_pct 99 "$WORK/wrk.txt")
+  rps=$(awk '/^Requests\/sec:/ { printf "%.0f", $2 }' "$WORK/wrk.txt")
+  errors=$(awk '/Non-2xx or 3xx responses:/ { print $NF } /Socket errors:/ { print }' "$WORK/wrk.txt" | paste -sd' ')
+  log "GET /v1/signs: p50 $p50 ms, p99 $p99 ms, $rps req/s, busy workers after: $busy_after/$W ${errors:+($errors)}"
+  [ "$busy_after" -ge "$W" ] || log "warning: not every worker was busy at the end of the wrk run"
+  ROWS+=("$(printf '| %7s | %4s | %8s | %6s | %17s | %17s | %7s | %11s |' \
+    "$W" "$JOBS" "$wall" "$rate" "$p50" "$p99" "$rps" "$busy_after/$W")")
+
+  for id in "${ids[@]}"; do curl -sS -o /dev/null -X DELETE "$URL/v1/jobs/$id" || true; done
+  stop_server
+done
+
+# ------------------------------------------------------------------------------ report
+echo
+echo "signmotion load benchmark: sign '$SIGN', $(nproc) CPU(s), load average $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "| workers | jobs | wall (s) | jobs/s | signs p50 (ms)    | signs p99 (ms)    |   req/s | busy at end |"
+echo "| ------- | ---- | -------- | ------ | ----------------- | ----------------- | ------- | ----------- |"
+printf '%s\n' "${ROWS[@]}"
+if [ -n "${RATE[1]:-}" ] && [ -n "${RATE[2]:-}" ]; then
+  echo "speed-up 2 workers vs 1: $(awk -v a="${RATE[1]}" -v b="${RATE[2]}" 'BEGIN { printf "%.2fx", b / a }') (target >= 1.8x); p99 target < 10 ms"
+fi
