@@ -24,10 +24,11 @@ RUN groupadd --system --gid 10001 signmotion \
  && mkdir -p /data \
  && chown signmotion:signmotion /data
 ENV SIGNMOTION_ADDR=0.0.0.0:8080 \
-    SIGNMOTION_DATA=/data
+    SIGNMOTION_DATA=/data \
+    SIGNMOTION_HEALTHCHECK_URL=http://127.0.0.1:8080/readyz
 VOLUME ["/data"]
 EXPOSE 8080
-# Slim images have no curl: the binary probes its own /healthz (the address from SIGNMOTION_ADDR).
+# Slim images have no curl: the binary probes its own readiness (SIGNMOTION_HEALTHCHECK_URL).
 HEALTHCHECK --interval=5s --timeout=3s --start-period=10s --retries=3 \
     CMD ["signmotion", "healthcheck"]
 # The server drains in-flight requests, ends event streams and re-queues running jobs on SIGTERM.
