@@ -78,24 +78,69 @@ python3 -c 'import json, sys; json.dump(json.load(open(sys.argv[1]))["demonstrat
   "$sign_file" "$WORK/demo.json"
 
 # ------------------------------------------------------------------------------ API helpers
-# post PATH FILE-or-JSON: prints the id at the end of the Location header (fails on a non-2xx).
-post() {
-  local path=$1 data=$2 code loc
-  code=$(curl -sS -o "$WORK/body" -D "$WORK/headers" -w '%{http_code}' -X POST \
-    -H 'Content-Type: application/json' --data-binary "$data" "$URL$path")
-  case "$code" in 2??) ;; *) head -c 600 "$WORK/body" >&2; echo >&2; fail "POST $path: HTTP $code" ;; esac
-  loc=$(tr -d '\r' <"$WORK/headers" | awk 'tolower($1) == "location:" { print $2 }' | tail -1)
-  [ -n "$loc" ] || fail "POST $path: no Location header"
-  echo "${loc##*/}"
-}
-# statuses ID...: one status per line.
-statuses() {
-  local id
-  for id in "$@"; do
-    curl -sS "$URL/v1/jobs/$id" | python3 -c 'import json, sys; print(json.load(sys.stdin).get("status", "?"))'
-  done
-}
-count() { local want=$1; shift; statuses "$@" | grep -c -x -E "$want" || true; }
+# One Python process drives the jobs (stdlib urllib): starting a process per poll would steal CPU
+# from the workers being measured on a small machine.
+cat >"$WORK/jobs.py" <<'PY'
+import json, sys, time, urllib.request
+
+url, cmd = sys.argv[1], sys.argv[2]
+
+def call(method, path, body=None):
+    req = urllib.request.Request(url + path, method=method, data=body,
+                                 headers={"Content-Type": "application/json"} if body else {})
+    try:
+        with urllib.request.urlopen(req, timeout=30) as r:
+            return r.status, r.headers, r.read()
+    except urllib.error.HTTPError as e:
+        return e.code, e.headers, e.read()
+
+def post(path, body):
+    code, headers, text = call("POST", path, body)
+    if code // 100 != 2 or not headers.get("Location"):
+        sys.exit(f"POST {path}: HTTP {code} {text[:400]!r}")
+    return headers["Location"].rsplit("/", 1)[-1]
+
+def statuses(ids):
+    out = []
+    for i in ids:
+        code, _, text = call("GET", f"/v1/jobs/{i}")
+        out.append(json.loads(text).get("status", "?") if code == 200 else f"http-{code}")
+    return out
+
+def submit(demo, n):
+    body = json.dumps({"demonstration_id": demo}).encode()
+    return [post("/v1/jobs", body) for _ in range(n)]
+
+if cmd == "demo":  # demo FILE -> id
+    print(post("/v1/demonstrations", open(sys.argv[3], "rb").read()))
+elif cmd == "throughput":  # throughput DEMO N TIMEOUT -> "wall_seconds succeeded"
+    demo, n, timeout = sys.argv[3], int(sys.argv[4]), float(sys.argv[5])
+    t0 = time.monotonic()
+    ids = submit(demo, n)
+    while True:
+        st = statuses(ids)
+        if all(s in ("succeeded", "failed", "cancelled") for s in st):
+            break
+        if time.monotonic() - t0 > timeout:
+            sys.exit(f"{n} jobs not done after {timeout} s: {st}")
+        time.sleep(0.1)
+    print(f"{time.monotonic() - t0:.3f} {st.count('succeeded')}")
+elif cmd == "saturate":  # saturate DEMO N WORKERS IDSFILE: submit N, wait until WORKERS run
+    demo, n, w, ids_file = sys.argv[3], int(sys.argv[4]), int(sys.argv[5]), sys.argv[6]
+    ids = submit(demo, n)
+    open(ids_file, "w").write("\n".join(ids))
+    t0 = time.monotonic()
+    while statuses(ids).count("running") < w:
+        if time.monotonic() - t0 > 60:
+            sys.exit("the workers never all became busy")
+        time.sleep(0.1)
+elif cmd == "running":  # running IDSFILE -> number of running jobs
+    print(statuses(open(sys.argv[3]).read().split()).count("running"))
+elif cmd == "cancel":  # cancel IDSFILE
+    for i in open(sys.argv[3]).read().split():
+        call("DELETE", f"/v1/jobs/{i}")
+PY
+jobs() { python3 "$WORK/jobs.py" "$URL" "$@"; }
 
 start_server() {
   local workers=$1 data
@@ -124,58 +169,42 @@ declare -A RATE
 for W in $WORKERS_LIST; do
   log "--- $W worker(s)"
   start_server "$W"
-  demo=$(post /v1/demonstrations "@$WORK/demo.json")
+  demo=$(jobs demo "$WORK/demo.json")
 
   # A. throughput
-  ids=()
-  t0=$(now)
-  for _ in $(seq 1 "$JOBS"); do ids+=("$(post /v1/jobs "{\"demonstration_id\": \"$demo\"}")"); done
-  deadline=$(( $(date +%s) + JOB_TIMEOUT ))
-  while :; do
-    done_n=$(count 'succeeded|failed|cancelled' "${ids[@]}")
-    [ "$done_n" -ge "$JOBS" ] && break
-    [ "$(date +%s)" -lt "$deadline" ] || fail "$JOBS jobs not done after $JOB_TIMEOUT s"
-    sleep 0.2
-  done
-  t1=$(now)
-  ok=$(count succeeded "${ids[@]}")
+  out=$(jobs throughput "$demo" "$JOBS" "$JOB_TIMEOUT") || fail "throughput run failed"
+  read -r wall ok <<<"$out"
   [ "$ok" -eq "$JOBS" ] || fail "only $ok of $JOBS jobs succeeded"
-  wall=$(elapsed "$t0" "$t1")
   rate=$(awk -v n="$JOBS" -v s="$wall" 'BEGIN { printf "%.3f", n / s }')
   RATE[$W]=$rate
   log "throughput: $JOBS jobs in $wall s = $rate jobs/s"
 
-  # B. GET /v1/signs latency with every worker busy
-  need_jobs=$(awk -v r="$rate" -v d="$DURATION" -v w="$W" 'BEGIN { n = int(r * (d + 10)) + 2 * w; print (n < 2 * w ? 2 * w : n) }')
-  ids=()
-  for _ in $(seq 1 "$need_jobs"); do ids+=("$(post /v1/jobs "{\"demonstration_id\": \"$demo\"}")"); done
-  deadline=$(( $(date +%s) + 60 ))
-  while [ "$(count running "${ids[@]}")" -lt "$W" ]; do
-    [ "$(date +%s)" -lt "$deadline" ] || fail "workers never all busy"
-    sleep 0.2
-  done
+  # B. GET /v1/signs latency with every worker busy: enough jobs for DURATION + 10 s at rate A.
+  need_jobs=$(awk -v r="$rate" -v d="$DURATION" -v w="$W" 'BEGIN { print int(r * (d + 10)) + 2 * w }')
+  jobs saturate "$demo" "$need_jobs" "$W" "$WORK/ids" || fail "could not saturate the workers"
   curl -sf -o /dev/null "$URL/v1/signs" || fail "GET /v1/signs failed"
   wrk -t1 -c"$CONNECTIONS" -d"${DURATION}s" --latency "$URL/v1/signs" >"$WORK/wrk.txt" 2>&1 \
     || { cat "$WORK/wrk.txt" >&2; fail "wrk failed"; }
-  busy_after=$(count running "${ids[@]}")
+  busy_after=$(jobs running "$WORK/ids")
   p50=$(wrk_pct 50 "$WORK/wrk.txt")
   p99=$(wrk_pct 99 "$WORK/wrk.txt")
   rps=$(awk '/^Requests\/sec:/ { printf "%.0f", $2 }' "$WORK/wrk.txt")
-  errors=$(awk '/Non-2xx or 3xx responses:/ { print $NF } /Socket errors:/ { print }' "$WORK/wrk.txt" | paste -sd' ')
+  errors=$(awk '/Non-2xx or 3xx responses:/ || /Socket errors:/' "$WORK/wrk.txt" | paste -sd' ')
   log "GET /v1/signs: p50 $p50 ms, p99 $p99 ms, $rps req/s, busy workers after: $busy_after/$W ${errors:+($errors)}"
   [ "$busy_after" -ge "$W" ] || log "warning: not every worker was busy at the end of the wrk run"
-  ROWS+=("$(printf '| %7s | %4s | %8s | %6s | %17s | %17s | %7s | %11s |' \
+  [ -z "$errors" ] || log "warning: wrk saw errors: $errors"
+  ROWS+=("$(printf '| %7s | %4s | %8s | %6s | %14s | %14s | %7s | %11s |' \
     "$W" "$JOBS" "$wall" "$rate" "$p50" "$p99" "$rps" "$busy_after/$W")")
 
-  for id in "${ids[@]}"; do curl -sS -o /dev/null -X DELETE "$URL/v1/jobs/$id" || true; done
+  jobs cancel "$WORK/ids"
   stop_server
 done
 
 # ------------------------------------------------------------------------------ report
 echo
 echo "signmotion load benchmark: sign '$SIGN', $(nproc) CPU(s), load average $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "| workers | jobs | wall (s) | jobs/s | signs p50 (ms)    | signs p99 (ms)    |   req/s | busy at end |"
-echo "| ------- | ---- | -------- | ------ | ----------------- | ----------------- | ------- | ----------- |"
+echo "| workers | jobs | wall (s) | jobs/s | signs p50 (ms) | signs p99 (ms) |   req/s | busy at end |"
+echo "| ------- | ---- | -------- | ------ | -------------- | -------------- | ------- | ----------- |"
 printf '%s\n' "${ROWS[@]}"
 if [ -n "${RATE[1]:-}" ] && [ -n "${RATE[2]:-}" ]; then
   echo "speed-up 2 workers vs 1: $(awk -v a="${RATE[1]}" -v b="${RATE[2]}" 'BEGIN { printf "%.2fx", b / a }') (target >= 1.8x); p99 target < 10 ms"
