@@ -9,7 +9,9 @@
 # The host binary must be built for the runtime's glibc or older (same Debian release is safest).
 #
 # The stages are ordered so that the prebuilt target never needs the Rust image, even with the legacy
-# builder (which builds every stage before its target).
+# builder (which builds every stage before its target). The default, from-source build therefore
+# needs BuildKit (the default builder since Docker 23; DOCKER_BUILDKIT=1 with docker.io 20.10), or
+# the legacy builder would also try to COPY the prebuilt binary.
 
 ARG RUST_IMAGE=rust:1-slim-bookworm
 ARG RUNTIME_IMAGE=debian:bookworm-slim

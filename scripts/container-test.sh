@@ -13,9 +13,13 @@
 #      still served from the volume;
 #   7. prints the time of every step, and cleans up (container, volume, image; the base image stays
 #      cached unless --clean-all; dockerd is stopped if this script started it).
+# With --from-source, step 3 instead builds the Dockerfile's default target (the multi-stage build
+# from source) with a local Rust builder image made from this host's toolchain and cargo cache
+# (offline), to check that path too; it needs BuildKit and takes a full release build.
 #
-# Usage: scripts/container-test.sh [--base-only] [--rebuild-base] [--keep] [--clean-all]
+# Usage: scripts/container-test.sh [--base-only] [--from-source] [--rebuild-base] [--keep] [--clean-all]
 #   --base-only     stop after step 2 (checks docker + debootstrap + import)
+#   --from-source   build the image from source in a local Rust image instead of copying the binary
 #   --rebuild-base  rebuild the base image even when it is cached
 #   --keep          leave the container, volume and image running for inspection
 #   --clean-all     also remove the base image at the end
@@ -26,10 +30,11 @@
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-BASE_ONLY=0 REBUILD_BASE=0 KEEP=0 CLEAN_ALL=0
+BASE_ONLY=0 FROM_SOURCE=0 REBUILD_BASE=0 KEEP=0 CLEAN_ALL=0
 for arg in "$@"; do
   case "$arg" in
     --base-only) BASE_ONLY=1 ;;
+    --from-source) FROM_SOURCE=1 ;;
     --rebuild-base) REBUILD_BASE=1 ;;
     --keep) KEEP=1 ;;
     --clean-all) CLEAN_ALL=1 ;;
@@ -42,6 +47,7 @@ host_codename() { (. /etc/os-release 2>/dev/null && [ "${ID:-}" = debian ] && ec
 SUITE=${SUITE:-$(host_codename)}
 SUITE=${SUITE:-bookworm}
 BASE_IMAGE=${BASE_IMAGE:-signmotion-base:$SUITE}
+RUST_IMAGE=${RUST_IMAGE:-signmotion-rust:local-$SUITE}
 IMAGE=${IMAGE:-signmotion:container-test}
 NAME=signmotion-ct-$$
 VOLUME=signmotion-ct-data-$$
@@ -86,7 +92,7 @@ cleanup() {
     docker rm -f "$NAME" >/dev/null 2>&1
     docker volume rm "$VOLUME" >/dev/null 2>&1
     docker image rm "$IMAGE" >/dev/null 2>&1
-    [ "$CLEAN_ALL" = 1 ] && docker image rm "$BASE_IMAGE" >/dev/null 2>&1
+    [ "$CLEAN_ALL" = 1 ] && docker image rm "$BASE_IMAGE" "$RUST_IMAGE" >/dev/null 2>&1
   fi
   rm -rf "$WORK"
   if [ -n "$DOCKERD_PID" ] && [ "$KEEP" != 1 ]; then
@@ -165,27 +171,73 @@ docker run --rm "$BASE_IMAGE" /bin/sh -c 'test -f /etc/debian_version' || fail "
 if [ "$BASE_ONLY" = 1 ]; then summary; exit 0; fi
 
 # ------------------------------------------------------------------------------ 3. binary and image
-if [ -n "${SIGNMOTION_BIN:-}" ]; then
-  BIN=$SIGNMOTION_BIN
-else
-  log "cargo build --release --bin signmotion"
-  (cd "$ROOT" && cargo build --release --locked --bin signmotion) >&2
-  target_dir=$(cd "$ROOT" && cargo metadata --format-version 1 --no-deps \
-    | python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
-  BIN=$target_dir/release/signmotion
-fi
-[ -x "$BIN" ] || fail "no executable binary at $BIN"
-"$BIN" --version >/dev/null || fail "$BIN --version failed"
-lap "host release binary"
+# A docker client that builds with BuildKit (which builds only the stages the target needs).
+buildkit_build() {
+  if docker buildx version >/dev/null 2>&1; then
+    docker buildx build --load "$@"
+  elif [ -x /usr/bin/docker ] && /usr/bin/docker version --format '{{.Client.Version}}' 2>/dev/null | grep -q '^20\.'; then
+    DOCKER_BUILDKIT=1 /usr/bin/docker build "$@"  # Debian's docker.io 20.10 has BuildKit built in
+  else
+    fail "--from-source needs BuildKit: a docker client with buildx, or docker.io 20.10"
+  fi
+}
 
-# A small build context: the Dockerfile and the binary, not the repository's build products.
-mkdir -p "$WORK/ctx"
-cp "$BIN" "$WORK/ctx/signmotion"
-docker build --target prebuilt --build-arg "RUNTIME_IMAGE=$BASE_IMAGE" --build-arg BINARY=signmotion \
-  -f "$ROOT/Dockerfile" -t "$IMAGE" "$WORK/ctx" >"$WORK/build.log" 2>&1 \
-  || { tail -30 "$WORK/build.log" >&2; fail "docker build failed"; }
+# A Rust builder image without a registry: Debian minbase + gcc + this host's toolchain + its cargo
+# cache (the crates of Cargo.lock), building offline.
+build_rust_image() {
+  if docker image inspect "$RUST_IMAGE" >/dev/null 2>&1 && [ "$REBUILD_BASE" = 0 ]; then
+    log "reusing Rust builder image $RUST_IMAGE"; return
+  fi
+  local rootfs=$WORK/rust-rootfs mirror sysroot cargo_home
+  command -v rustc >/dev/null || fail "--from-source needs rustc on the host"
+  sysroot=$(rustc --print sysroot)
+  cargo_home=${CARGO_HOME:-$HOME/.cargo}
+  mirror=$(apt_mirror)
+  log "debootstrap --variant=minbase --include=gcc,libc6-dev $SUITE (Rust builder)"
+  debootstrap --variant=minbase --include=gcc,libc6-dev "$SUITE" "$rootfs" ${mirror:+"$mirror"} \
+    >"$WORK/debootstrap-rust.log" 2>&1 || { tail -20 "$WORK/debootstrap-rust.log" >&2; fail "debootstrap failed"; }
+  mkdir -p "$rootfs/usr/local/rust" "$rootfs/usr/local/cargo/registry"
+  cp -a "$sysroot/bin" "$sysroot/lib" "$rootfs/usr/local/rust/"
+  cp -a "$cargo_home/registry/index" "$cargo_home/registry/cache" "$rootfs/usr/local/cargo/registry/"
+  rm -rf "$rootfs"/var/cache/apt/archives/*.deb "$rootfs"/var/lib/apt/lists/* "$rootfs"/usr/share/doc/*
+  tar --numeric-owner -C "$rootfs" -c . | docker import \
+    --change 'ENV PATH=/usr/local/rust/bin:/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin' \
+    --change 'ENV CARGO_HOME=/usr/local/cargo' --change 'ENV CARGO_NET_OFFLINE=true' \
+    --message "local Rust builder ($(rustc --version))" - "$RUST_IMAGE" >/dev/null
+  rm -rf "$rootfs"
+}
+
+if [ "$FROM_SOURCE" = 1 ]; then
+  build_rust_image
+  lap "Rust builder image"
+  buildkit_build --build-arg "RUST_IMAGE=$RUST_IMAGE" --build-arg "RUNTIME_IMAGE=$BASE_IMAGE" \
+    -t "$IMAGE" "$ROOT" >"$WORK/build.log" 2>&1 \
+    || { tail -40 "$WORK/build.log" >&2; fail "docker build (from source) failed"; }
+  lap "docker build (from source, release)"
+else
+  if [ -n "${SIGNMOTION_BIN:-}" ]; then
+    BIN=$SIGNMOTION_BIN
+  else
+    log "cargo build --release --bin signmotion"
+    (cd "$ROOT" && cargo build --release --locked --bin signmotion) >&2
+    target_dir=$(cd "$ROOT" && cargo metadata --format-version 1 --no-deps \
+      | python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
+    BIN=$target_dir/release/signmotion
+  fi
+  [ -x "$BIN" ] || fail "no executable binary at $BIN"
+  "$BIN" --version >/dev/null || fail "$BIN --version failed"
+  lap "host release binary"
+
+  # A small build context: the Dockerfile and the binary, not the repository's build products.
+  # The plain `docker build` (legacy builder too) works: the prebuilt target precedes the builder.
+  mkdir -p "$WORK/ctx"
+  cp "$BIN" "$WORK/ctx/signmotion"
+  docker build --target prebuilt --build-arg "RUNTIME_IMAGE=$BASE_IMAGE" --build-arg BINARY=signmotion \
+    -f "$ROOT/Dockerfile" -t "$IMAGE" "$WORK/ctx" >"$WORK/build.log" 2>&1 \
+    || { tail -30 "$WORK/build.log" >&2; fail "docker build failed"; }
+  lap "docker build (prebuilt target)"
+fi
 log "image $IMAGE: $(docker image inspect -f '{{.Size}}' "$IMAGE" | awk '{ printf "%.1f MB", $1 / 1e6 }'), user $(docker image inspect -f '{{.Config.User}}' "$IMAGE")"
-lap "docker build (prebuilt target)"
 
 # ------------------------------------------------------------------------------ 4. start, healthy
 wait_healthy() {
