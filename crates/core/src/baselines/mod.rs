@@ -1,1 +1,7 @@
-//! (being written)
+//! The paper's baselines (Section IV-A), beside the `dmp` method: direct mapping by nullspace IK
+//! (`pure-ik`), position scaling about the shoulders (`position-scaling`) and affine deformation of
+//! the human joint trajectories (`affine`). All use the same robot model, limits, feasibility check
+//! and result document as `dmp`, through [`crate::retarget::retarget`].
+
+pub mod human_arm;
+pub mod lm;

@@ -1,0 +1,139 @@
+//! A small dense Levenberg-Marquardt solver for the baselines' little problems (the human-arm fit:
+//! 7 unknowns; the affine fit: 56 unknowns per arm). The joint-trajectory problem of the `dmp`
+//! method is banded and has its own solver in [`crate::optim`].
+
+use nalgebra::{DMatrix, DVector};
+
+/// Settings of a run.
+#[derive(Debug, Clone, Copy)]
+pub struct LmSettings {
+    /// Iterations (accepted or rejected steps) before giving up.
+    pub max_iterations: usize,
+    /// Stop when a step is shorter than this (in the unknowns' units).
+    pub step_tolerance: f64,
+    /// Stop when the relative decrease of the cost of an accepted step is below this.
+    pub cost_tolerance: f64,
+    /// Initial damping relative to the largest diagonal entry of J^T J.
+    pub initial_damping: f64,
+}
+
+impl Default for LmSettings {
+    fn default() -> Self {
+        LmSettings {
+            max_iterations: 100,
+            step_tolerance: 1e-10,
+            cost_tolerance: 1e-12,
+            initial_damping: 1e-4,
+        }
+    }
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LmReport {
+    /// Final cost, 0.5 |r|^2.
+    pub cost: f64,
+    pub initial_cost: f64,
+    pub iterations: usize,
+    pub termination: &'static str,
+}
+
+/// Minimises 0.5 |r(x)|^2 from `x`. `eval(x, jac)` returns r(x) and, when `jac` is true, the Jacobian
+/// dr/dx. A non-finite residual counts as a rejected step (so no NaN is ever accepted).
+pub fn minimise<F>(x: &mut DVector<f64>, settings: &LmSettings, mut eval: F) -> LmReport
+where
+    F: FnMut(&DVector<f64>, bool) -> (DVector<f64>, Option<DMatrix<f64>>),
+{
+    let (mut r, j) = eval(x, true);
+    let mut jac = j.expect("eval must return a Jacobian when asked");
+    let mut cost = 0.5 * r.norm_squared();
+    let initial_cost = cost;
+    if !cost.is_finite() {
+        return LmReport {
+            cost,
+            initial_cost,
+            iterations: 0,
+            termination: "non-finite initial residual",
+        };
+    }
+    let n = x.len();
+    let mut jtj = jac.tr_mul(&jac);
+    let mut g = jac.tr_mul(&r);
+    let mut lambda = settings.initial_damping * (0..n).map(|i| jtj[(i, i)]).fold(1e-12, f64::max);
+    let mut termination = "iteration limit";
+    let mut iterations = 0;
+    while iterations < settings.max_iterations {
+        iterations += 1;
+        if g.amax() < 1e-14 {
+            termination = "gradient vanished";
+            break;
+        }
+        let mut a = jtj.clone();
+        for i in 0..n {
+            a[(i, i)] += lambda * (1.0 + jtj[(i, i)]);
+        }
+        let Some(chol) = a.cholesky() else {
+            lambda *= 10.0;
+            continue;
+        };
+        let step = -chol.solve(&g);
+        let candidate = &*x + &step;
+        let (rc, _) = eval(&candidate, false);
+        let cc = 0.5 * rc.norm_squared();
+        if cc.is_finite() && cc < cost {
+            let decrease = (cost - cc) / cost.max(1e-300);
+            *x = candidate;
+            let (r2, j2) = eval(x, true);
+            r = r2;
+            jac = j2.expect("eval must return a Jacobian when asked");
+            cost = 0.5 * r.norm_squared();
+            jtj = jac.tr_mul(&jac);
+            g = jac.tr_mul(&r);
+            lambda = (lambda / 3.0).max(1e-15);
+            if step.norm() < settings.step_tolerance {
+                termination = "step below tolerance";
+                break;
+            }
+            if decrease < settings.cost_tolerance {
+                termination = "cost decrease below tolerance";
+                break;
+            }
+        } else {
+            lambda *= 4.0;
+            if lambda > 1e12 {
+                termination = "damping limit (no descent)";
+                break;
+            }
+        }
+    }
+    LmReport {
+        cost,
+        initial_cost,
+        iterations,
+        termination,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solves_rosenbrock() {
+        let mut x = DVector::from_vec(vec![-1.2, 1.0]);
+        let settings = LmSettings {
+            max_iterations: 500,
+            ..Default::default()
+        };
+        let rep = minimise(&mut x, &settings, |x, jac| {
+            let r = DVector::from_vec(vec![10.0 * (x[1] - x[0] * x[0]), 1.0 - x[0]]);
+            let j = jac.then(|| DMatrix::from_row_slice(2, 2, &[-20.0 * x[0], 10.0, -1.0, 0.0]));
+            (r, j)
+        });
+        assert!(
+            (x[0] - 1.0).abs() < 1e-6 && (x[1] - 1.0).abs() < 1e-6,
+            "{x:?} {rep:?}"
+        );
+        assert!(rep.cost < 1e-12);
+    }
+}
