@@ -29,7 +29,12 @@ pub enum Method {
 }
 
 impl Method {
-    pub const ALL: [Method; 4] = [Method::Dmp, Method::PureIk, Method::PositionScaling, Method::Affine];
+    pub const ALL: [Method; 4] = [
+        Method::Dmp,
+        Method::PureIk,
+        Method::PositionScaling,
+        Method::Affine,
+    ];
 
     pub fn as_str(self) -> &'static str {
         match self {
@@ -47,7 +52,11 @@ impl std::str::FromStr for Method {
         Method::ALL
             .into_iter()
             .find(|m| m.as_str() == s)
-            .ok_or_else(|| format!("unknown method {s:?}; expected one of dmp, pure-ik, position-scaling, affine"))
+            .ok_or_else(|| {
+                format!(
+                    "unknown method {s:?}; expected one of dmp, pure-ik, position-scaling, affine"
+                )
+            })
     }
 }
 

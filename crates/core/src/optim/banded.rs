@@ -1,0 +1,263 @@
+//! Block-tridiagonal symmetric systems and their O(N) block Cholesky (block Thomas) solve.
+//!
+//! The normal equations `J^T J + lambda D` of a trajectory problem whose residuals couple only
+//! consecutive path points `q_n`, `q_{n+1}` are block-tridiagonal: `N` diagonal blocks of size
+//! `m x m` and `N - 1` off-diagonal blocks. Factoring them as `L L^T` with block-bidiagonal `L`
+//! costs O(N m^3) instead of the O(N^3 m^3) of a dense solve. Blocks are stored row-major in flat
+//! vectors so the factor and solve allocate nothing.
+
+/// A symmetric block-tridiagonal matrix: `diag[n]` = A_{n,n}, `off[n]` = A_{n,n+1} (= A_{n+1,n}^T).
+#[derive(Debug, Clone)]
+pub struct BlockTridiag {
+    /// Number of diagonal blocks (path points).
+    pub n: usize,
+    /// Block size (variables per path point).
+    pub m: usize,
+    /// `n` blocks of `m * m`, row-major.
+    pub diag: Vec<f64>,
+    /// `n - 1` blocks of `m * m`, row-major; block `k` couples point `k` (rows) with `k + 1` (columns).
+    pub off: Vec<f64>,
+}
+
+impl BlockTridiag {
+    pub fn zeros(n: usize, m: usize) -> Self {
+        BlockTridiag {
+            n,
+            m,
+            diag: vec![0.0; n * m * m],
+            off: vec![0.0; n.saturating_sub(1) * m * m],
+        }
+    }
+
+    pub fn clear(&mut self) {
+        self.diag.iter_mut().for_each(|v| *v = 0.0);
+        self.off.iter_mut().for_each(|v| *v = 0.0);
+    }
+
+    pub fn diag_block_mut(&mut self, k: usize) -> &mut [f64] {
+        let s = self.m * self.m;
+        &mut self.diag[k * s..(k + 1) * s]
+    }
+
+    pub fn off_block_mut(&mut self, k: usize) -> &mut [f64] {
+        let s = self.m * self.m;
+        &mut self.off[k * s..(k + 1) * s]
+    }
+
+    /// The diagonal entry of variable `i` (global index `n * m + j`).
+    pub fn diagonal(&self, i: usize) -> f64 {
+        let (k, j) = (i / self.m, i % self.m);
+        self.diag[k * self.m * self.m + j * self.m + j]
+    }
+
+    /// The full matrix (tests and debugging only).
+    pub fn to_dense(&self) -> nalgebra::DMatrix<f64> {
+        let (n, m) = (self.n, self.m);
+        let mut a = nalgebra::DMatrix::zeros(n * m, n * m);
+        for k in 0..n {
+            for i in 0..m {
+                for j in 0..m {
+                    a[(k * m + i, k * m + j)] = self.diag[k * m * m + i * m + j];
+                    if k + 1 < n {
+                        let v = self.off[k * m * m + i * m + j];
+                        a[(k * m + i, (k + 1) * m + j)] = v;
+                        a[((k + 1) * m + j, k * m + i)] = v;
+                    }
+                }
+            }
+        }
+        a
+    }
+
+    /// `y = A x`.
+    pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
+        let (n, m) = (self.n, self.m);
+        y.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..n {
+            let d = &self.diag[k * m * m..(k + 1) * m * m];
+            for i in 0..m {
+                y[k * m + i] += dot(&d[i * m..(i + 1) * m], &x[k * m..(k + 1) * m]);
+            }
+            if k + 1 < n {
+                let u = &self.off[k * m * m..(k + 1) * m * m];
+                for i in 0..m {
+                    y[k * m + i] += dot(&u[i * m..(i + 1) * m], &x[(k + 1) * m..(k + 2) * m]);
+                    for j in 0..m {
+                        y[(k + 1) * m + j] += u[i * m + j] * x[k * m + i];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The factor was not positive definite (a pivot was not positive or not finite).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("block {block} of the normal equations is not positive definite")]
+pub struct NotPositiveDefinite {
+    pub block: usize,
+}
+
+/// Preallocated block Cholesky factor `L` of a [`BlockTridiag`]: `diag[k]` = L_{k,k} (lower
+/// triangular), `sub[k]` = L_{k+1,k}.
+#[derive(Debug, Clone)]
+pub struct BlockCholesky {
+    n: usize,
+    m: usize,
+    diag: Vec<f64>,
+    sub: Vec<f64>,
+    /// Scratch vector of length `n * m` for the solve.
+    y: Vec<f64>,
+}
+
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// In-place dense Cholesky of the lower triangle of a row-major `m x m` block.
+fn chol_in_place(a: &mut [f64], m: usize) -> bool {
+    for j in 0..m {
+        let (head, rest) = a.split_at_mut(j * m);
+        let _ = head;
+        let row_j = &rest[..m];
+        let s = row_j[j] - dot(&row_j[..j], &row_j[..j]);
+        if !(s > 0.0) || !s.is_finite() {
+            return false;
+        }
+        let ljj = s.sqrt();
+        rest[j] = ljj;
+        for i in j + 1..m {
+            let (rj, ri) = rest.split_at_mut((i - j) * m);
+            let v = (ri[j] - dot(&ri[..j], &rj[..j])) / ljj;
+            ri[j] = v;
+        }
+    }
+    // Zero the strict upper triangle so the block is exactly L.
+    for i in 0..m {
+        for j in i + 1..m {
+            a[i * m + j] = 0.0;
+        }
+    }
+    true
+}
+
+/// Solve `L z = c` in place (L lower, row-major).
+fn forward(l: &[f64], m: usize, z: &mut [f64]) {
+    for i in 0..m {
+        let s = z[i] - dot(&l[i * m..i * m + i], &z[..i]);
+        z[i] = s / l[i * m + i];
+    }
+}
+
+/// Solve `L^T z = c` in place.
+fn backward(l: &[f64], m: usize, z: &mut [f64]) {
+    for i in (0..m).rev() {
+        let mut s = z[i];
+        for k in i + 1..m {
+            s -= l[k * m + i] * z[k];
+        }
+        z[i] = s / l[i * m + i];
+    }
+}
+
+impl BlockCholesky {
+    pub fn new(n: usize, m: usize) -> Self {
+        BlockCholesky {
+            n,
+            m,
+            diag: vec![0.0; n * m * m],
+            sub: vec![0.0; n.saturating_sub(1) * m * m],
+            y: vec![0.0; n * m],
+        }
+    }
+
+    /// Factor `A + diag(shift)` (shift has one entry per variable, e.g. lambda * D).
+    pub fn factor(&mut self, a: &BlockTridiag, shift: &[f64]) -> Result<(), NotPositiveDefinite> {
+        let (n, m) = (self.n, self.m);
+        assert!(
+            a.n == n && a.m == m && shift.len() == n * m,
+            "dimension mismatch"
+        );
+        let s = m * m;
+        self.diag.copy_from_slice(&a.diag);
+        for k in 0..n {
+            {
+                let d = &mut self.diag[k * s..(k + 1) * s];
+                for j in 0..m {
+                    d[j * m + j] += shift[k * m + j];
+                }
+            }
+            if k > 0 {
+                // S_k = A_kk - X X^T with X = L_{k,k-1} (lower triangle only).
+                let x = &self.sub[(k - 1) * s..k * s];
+                let d = &mut self.diag[k * s..(k + 1) * s];
+                for i in 0..m {
+                    for j in 0..=i {
+                        d[i * m + j] -= dot(&x[i * m..(i + 1) * m], &x[j * m..(j + 1) * m]);
+                    }
+                }
+            }
+            if !chol_in_place(&mut self.diag[k * s..(k + 1) * s], m) {
+                return Err(NotPositiveDefinite { block: k });
+            }
+            if k + 1 < n {
+                // X = L_{k+1,k} solves X L_kk^T = U_k^T: row i of X solves L_kk x_i = (column i of U_k).
+                let l = &self.diag[k * s..(k + 1) * s];
+                let u = &a.off[k * s..(k + 1) * s];
+                let x = &mut self.sub[k * s..(k + 1) * s];
+                for i in 0..m {
+                    let xi = &mut x[i * m..(i + 1) * m];
+                    for j in 0..m {
+                        xi[j] = u[j * m + i];
+                    }
+                    forward(l, m, xi);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Solve `(A + diag(shift)) x = b` with the last factorisation.
+    pub fn solve(&mut self, b: &[f64], x: &mut [f64]) {
+        let (n, m) = (self.n, self.m);
+        let s = m * m;
+        let y = &mut self.y;
+        y.copy_from_slice(b);
+        for k in 0..n {
+            if k > 0 {
+                let sub = &self.sub[(k - 1) * s..k * s];
+                let (prev, cur) = y.split_at_mut(k * m);
+                let yp = &prev[(k - 1) * m..];
+                for i in 0..m {
+                    cur[i] -= dot(&sub[i * m..(i + 1) * m], yp);
+                }
+            }
+            forward(
+                &self.diag[k * s..(k + 1) * s],
+                m,
+                &mut y[k * m..(k + 1) * m],
+            );
+        }
+        x.copy_from_slice(y);
+        for k in (0..n).rev() {
+            if k + 1 < n {
+                let sub = &self.sub[k * s..(k + 1) * s];
+                let (cur, next) = x.split_at_mut((k + 1) * m);
+                let xn = &next[..m];
+                let c = &mut cur[k * m..];
+                for i in 0..m {
+                    let v = xn[i];
+                    for j in 0..m {
+                        c[j] -= sub[i * m + j] * v;
+                    }
+                }
+            }
+            backward(
+                &self.diag[k * s..(k + 1) * s],
+                m,
+                &mut x[k * m..(k + 1) * m],
+            );
+        }
+    }
+}
