@@ -9,11 +9,7 @@ use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 pub fn log_so3(r: &Matrix3<f64>) -> Vector3<f64> {
     let tr = r.trace();
     let cos = ((tr - 1.0) * 0.5).clamp(-1.0, 1.0);
-    let skew = Vector3::new(
-        r[(2, 1)] - r[(1, 2)],
-        r[(0, 2)] - r[(2, 0)],
-        r[(1, 0)] - r[(0, 1)],
-    );
+    let skew = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]);
     let sin = 0.5 * skew.norm();
     let angle = sin.atan2(cos);
     if angle < 1e-8 {
