@@ -347,6 +347,11 @@ fn files_without_3d_world_landmarks_are_refused_with_what_is_missing() {
     flat.header.components[i].format = "XYKC".into();
     let e = import_pose(&bytes_of(&flat), &PoseImportOptions::default()).unwrap_err();
     assert!(matches!(&e, PoseError::NoDepth { letter: 'Z', .. }), "{e}");
+    // A format whose letters do not match the stored values (no confidence letter, Z beyond them).
+    let mut odd = f.clone();
+    odd.header.components[i].format = "AXYZ".into();
+    let e = import_pose(&bytes_of(&odd), &PoseImportOptions::default()).unwrap_err();
+    assert!(matches!(&e, PoseError::BadFormat { dims: 3, .. }), "{e}");
     // A needed point missing.
     let mut renamed = f.clone();
     renamed.header.components[i].points[13] = "ELBOW_L".into();

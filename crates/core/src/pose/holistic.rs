@@ -56,6 +56,10 @@ use super::{
 use crate::demo::{ArmSample, BodyMeasurements, DemoFrame, Demonstration, Frame, Side, FORMAT};
 use crate::math::{project_so3, rotation_angle};
 
+/// Highest frame rate accepted (video is at most a few hundred fps; the bound also keeps the
+/// smoothing window, which is a fixed time span, small).
+pub const MAX_FPS: f64 = 1000.0;
+
 /// Frames with both a hand-landmark and a body-point orientation needed before the body-point
 /// orientations are corrected by their mean offset.
 pub const MIN_FRAMES_FOR_CORRECTION: usize = 5;
@@ -130,7 +134,15 @@ impl<'a> Layout<'a> {
         let mut xyz = [0; 3];
         for (k, letter) in ['X', 'Y', 'Z'].into_iter().enumerate() {
             match component.dim_index(letter) {
-                Some(i) => xyz[k] = i,
+                // A format without the confidence letter has one letter more than stored values.
+                Some(i) if i < file.body.dims => xyz[k] = i,
+                Some(_) => {
+                    return Some(Err(PoseError::BadFormat {
+                        component: name.into(),
+                        format: component.format.clone(),
+                        dims: file.body.dims,
+                    }))
+                }
                 None => {
                     return Some(Err(PoseError::NoDepth {
                         component: name.into(),
@@ -409,7 +421,7 @@ pub(crate) fn import(
         return Err(PoseError::TooFewFrames { frames: n });
     }
     let fps = f64::from(body.fps);
-    if !(fps.is_finite() && fps > 0.0 && fps <= 10_000.0) {
+    if !(fps.is_finite() && fps > 0.0 && fps <= MAX_FPS) {
         return Err(PoseError::BadFps { fps: body.fps });
     }
     let dims = file.header.dimensions;
@@ -768,10 +780,10 @@ mod tests {
                 p[k + j] = p[k + j - 1] + (d0 * a.cos() + down * a.sin()) * 0.025;
             }
         }
-        p[1] = Vector3::new(0.02, 0.03, 0.0);
-        p[2] = Vector3::new(0.04, 0.06, 0.0);
-        p[3] = Vector3::new(0.06, 0.08, 0.0);
-        p[4] = Vector3::new(0.08, 0.10, 0.0);
+        // A straight thumb in the palm plane.
+        for k in 1..5 {
+            p[k] = Vector3::new(0.02, 0.02, 0.0) * k as f64;
+        }
         p
     }
 
@@ -784,6 +796,16 @@ mod tests {
             assert!(v.abs() < 1e-9, "{c:?}");
         }
         assert!(c[4] < 1e-9 && c[5] < 1e-9, "{c:?}");
+        // The thumb's metacarpal tilted 30° toward the palm: rotation 30/60, bend unchanged.
+        let mut opposed = flat;
+        let d = Vector3::new(1.0, 1.0, 0.0).normalize();
+        let a = 30f64.to_radians();
+        let m = (d * a.cos() + Vector3::new(0.0, 0.0, -a.sin())) * 0.03;
+        opposed[2] = opposed[1] + m;
+        opposed[3] = opposed[2] + m;
+        opposed[4] = opposed[3] + m;
+        let c = closures(&opposed, &r);
+        assert!((c[5] - 0.5).abs() < 1e-9 && c[4] < 1e-9, "{c:?}");
         let bent = hand(60f64.to_radians());
         let c = closures(&bent, &r);
         // Three joints of 60° each = 180° of 260°.

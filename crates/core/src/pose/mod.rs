@@ -115,7 +115,7 @@ pub enum PoseError {
     PersonOutOfRange { person: usize, people: usize },
     #[error("the clip has {frames} frames; at least 2 are needed")]
     TooFewFrames { frames: usize },
-    #[error("implausible frame rate {fps} fps (must be finite, > 0 and <= 10000)")]
+    #[error("implausible frame rate {fps} fps (must be finite, > 0 and <= 1000)")]
     BadFps { fps: f32 },
     #[error(
         "no {WORLD_COMPONENT} component (the file has: {}); the importer needs MediaPipe Holistic's \
@@ -128,6 +128,12 @@ pub enum PoseError {
         component: String,
         format: String,
         letter: char,
+    },
+    #[error("component {component} has point format {format:?}, but the body stores {dims} values per point: the format's coordinate letters must come first, then C")]
+    BadFormat {
+        component: String,
+        format: String,
+        dims: usize,
     },
     #[error("component {component} has no point named {point}")]
     MissingPoint { component: String, point: String },
