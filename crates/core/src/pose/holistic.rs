@@ -34,6 +34,10 @@
 //! direction when those two nearly coincide), corrected by the constant rotation that best maps the
 //! body-point estimate onto the hand-landmark estimate over the frames having both (needs at least
 //! [`MIN_FRAMES_FOR_CORRECTION`]), so that switching between the sources does not jump.
+//! The body model's hand points are coarse: on the shared clips the two estimates differ by
+//! 83-101° on average before the correction and 14-18° after it (`hand_body_angle_deg` in the
+//! report). An arm whose hand is never seen gets the uncorrected body-point orientation, with errors
+//! of that size; the report's notes say so.
 //!
 //! **Fingers** (`hand`: closures in [0, 1] of little, ring, middle, index, thumb bend, thumb
 //! rotation), from the hand landmarks: a finger's closure is the sum of its three joint flexion
@@ -588,6 +592,14 @@ pub(crate) fn import(
                 .sum::<f64>()
                 / k;
             report_angle[s] = Some([before.to_degrees(), after.to_degrees()]);
+        }
+        if pairs.len() < MIN_FRAMES_FOR_CORRECTION && from_hand.iter().any(Option::is_none) {
+            notes.push(format!(
+                "{}: hand seen in only {} frames, so the wrist orientation of the other frames comes \
+                 from the body's coarse hand points without correction (errors of tens of degrees)",
+                prefix(side),
+                pairs.len()
+            ));
         }
         filter::fill_short_gaps(&mut from_hand, max_gap, filter::lerp_rotation);
         let mut rot: Vec<Option<Matrix3<f64>>> = from_hand
