@@ -78,8 +78,13 @@ const MAX_RELATIVE_STD: f64 = 0.10;
 fn both_clips_import_with_plausible_steady_bodies() {
     for (name, frames, fps) in CLIPS {
         let Some(bytes) = clip(name) else { return };
-        let (demo, report) = import_pose_with_report(&bytes, &PoseImportOptions::default())
-            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        // The estimates as filled and smoothed, before the bones are made rigid.
+        let raw = PoseImportOptions {
+            rigid_bones: false,
+            ..Default::default()
+        };
+        let (demo, report) =
+            import_pose_with_report(&bytes, &raw).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(demo.frames.len(), frames, "{name}: every frame is filled");
         assert_eq!(demo.format.as_deref(), Some(signmotion_core::demo::FORMAT));
         for (i, f) in demo.frames.iter().enumerate() {
@@ -139,12 +144,41 @@ fn both_clips_import_with_plausible_steady_bodies() {
                 "{name}: {what} not steady: {s:?}"
             );
         }
-        let body = demo.body.as_ref().unwrap();
-        println!(
-            "{name}: upper arm {:.3} m, forearm {:.3} m (medians); {report:?}",
-            body.upper_arm_length.unwrap(),
-            body.forearm_length.unwrap()
-        );
+        // With rigid bones (the default): every frame has the clip's median lengths, and the bones
+        // keep the directions of the estimates.
+        let rigid = import_pose(&bytes, &PoseImportOptions::default()).unwrap();
+        let body = rigid.body.as_ref().unwrap();
+        let (lu, lf) = (body.upper_arm_length.unwrap(), body.forearm_length.unwrap());
+        println!("{name}: rigid upper arm {lu:.3} m, forearm {lf:.3} m (medians of both arms)");
+        for (what, v) in [("upper arm", lu), ("forearm", lf)] {
+            assert!(v > ARM_BONE.0 && v < ARM_BONE.1, "{name}: {what} {v}");
+        }
+        for (i, (a, b)) in rigid.frames.iter().zip(&demo.frames).enumerate() {
+            for (ra, ea) in [(&a.left, &b.left), (&a.right, &b.right)] {
+                let sh = ra.shoulder.unwrap();
+                assert!(
+                    (norm(sh, ra.elbow) - lu).abs() < 1e-9
+                        && (norm(ra.elbow, ra.wrist) - lf).abs() < 1e-9
+                );
+                let dir = |p: [f64; 3], q: [f64; 3]| {
+                    nalgebra::Vector3::from(q) - nalgebra::Vector3::from(p)
+                };
+                let cos = dir(sh, ra.elbow)
+                    .normalize()
+                    .dot(&dir(ea.shoulder.unwrap(), ea.elbow).normalize());
+                assert!(
+                    cos > 1.0 - 1e-9,
+                    "{name} frame {i}: upper arm direction changed"
+                );
+                let cos = dir(ra.elbow, ra.wrist)
+                    .normalize()
+                    .dot(&dir(ea.elbow, ea.wrist).normalize());
+                assert!(
+                    cos > 1.0 - 1e-9,
+                    "{name} frame {i}: forearm direction changed"
+                );
+            }
+        }
     }
 }
 
@@ -427,4 +461,16 @@ fn the_demonstration_round_trips_through_json() {
         back.source.as_deref(),
         Some("mediapipe-holistic (.pose v0.2)")
     );
+}
+
+#[test]
+fn imported_clips_pass_demonstration_validation() {
+    use signmotion_core::demo::validate::{validate, ValidationLimits};
+    for (name, frames, _) in CLIPS {
+        let Some(bytes) = clip(name) else { return };
+        let demo = import_pose(&bytes, &PoseImportOptions::default()).unwrap();
+        let checked =
+            validate(&demo, &ValidationLimits::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(checked.frames.len(), frames);
+    }
 }

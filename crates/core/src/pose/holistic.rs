@@ -49,6 +49,14 @@
 //!
 //! **Filling and smoothing**: see [`super::filter`] and [`super::PoseImportOptions`]. Positions,
 //! rotations and closures are smoothed with the same Savitzky–Golay filter after filling.
+//!
+//! **Rigid bones** ([`super::PoseImportOptions::rigid_bones`], on by default): video depth errors
+//! make the estimated upper arm and forearm stretch and shrink by up to ~30 % over a clip (the
+//! report's `bones` are measured before this step), which the retargeting would otherwise read as
+//! wrist motion. Each frame's elbow is moved along the shoulder-to-elbow direction, and the wrist
+//! along the elbow-to-wrist direction, to the clip's median lengths (over both arms, which are
+//! equally long in a person; these are the `body` measurements). Bone directions, which the
+//! estimator gets better than depths, are kept.
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
@@ -682,6 +690,29 @@ pub(crate) fn import(
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
+    let (upper_len, fore_len) = (median(&upper[0], &upper[1]), median(&fore[0], &fore[1]));
+    if opts.rigid_bones {
+        // Keep each bone's direction, give it the clip's (both arms') median length.
+        for side_pts in arm.iter_mut() {
+            for f in 0..n {
+                let (sh, el, wr) = (
+                    side_pts[SHOULDER][f],
+                    side_pts[ELBOW][f],
+                    side_pts[WRIST][f],
+                );
+                let new_el = match (el - sh).try_normalize(1e-9) {
+                    Some(d) => sh + d * upper_len,
+                    None => el,
+                };
+                let new_wr = match (wr - el).try_normalize(1e-9) {
+                    Some(d) => new_el + d * fore_len,
+                    None => wr + (new_el - el),
+                };
+                side_pts[ELBOW][f] = new_el;
+                side_pts[WRIST][f] = new_wr;
+            }
+        }
+    }
 
     // Assemble.
     let mut frames = Vec::with_capacity(n);
@@ -736,8 +767,8 @@ pub(crate) fn import(
         placement: None,
         body: Some(BodyMeasurements {
             hand_length: None,
-            upper_arm_length: Some(median(&upper[0], &upper[1])),
-            forearm_length: Some(median(&fore[0], &fore[1])),
+            upper_arm_length: Some(upper_len),
+            forearm_length: Some(fore_len),
         }),
         glove_calibration: None,
         source: Some(format!("mediapipe-holistic (.pose v{})", version.as_str())),

@@ -19,6 +19,8 @@
 //! 4. Builds each wrist's orientation from the hand landmarks where the hand was seen, else from
 //!    the body's wrist/index/pinky/thumb points; finger closures from the hand landmarks.
 //! 5. Smooths with a Savitzky–Golay filter (default: degree 2, half window 0.15 s).
+//! 6. Gives the upper arms and forearms their clip-median lengths, keeping their directions
+//!    ([`PoseImportOptions::rigid_bones`]).
 
 pub mod filter;
 pub mod format;
@@ -86,6 +88,9 @@ pub struct PoseImportOptions {
     pub world_scaled_by_video_size: bool,
     /// Smoothing, or none.
     pub smoothing: Option<Smoothing>,
+    /// Give the upper arms and forearms constant lengths (the clip's medians), keeping their
+    /// directions: video depth errors stretch them by up to ~30 % otherwise (see [`holistic`]).
+    pub rigid_bones: bool,
 }
 
 impl Default for PoseImportOptions {
@@ -98,6 +103,7 @@ impl Default for PoseImportOptions {
             min_confidence: 0.0,
             world_scaled_by_video_size: true,
             smoothing: Some(Smoothing::default()),
+            rigid_bones: true,
         }
     }
 }
@@ -187,7 +193,8 @@ impl LengthStats {
     }
 }
 
-/// Bone lengths of the imported (filled and smoothed) clip, `[left, right]` per arm.
+/// Bone lengths of the filled and smoothed clip, before [`PoseImportOptions::rigid_bones`];
+/// `[left, right]` per arm.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BoneStats {
     pub shoulder_width: LengthStats,
@@ -218,7 +225,7 @@ pub struct ImportReport {
     pub hand_body_angle_deg: [Option<[f64; 2]>; 2],
     /// Largest angle (deg) between a frame's own shoulder-based torso frame and the clip's frame.
     pub torso_frame_spread_deg: f64,
-    /// Bone lengths after filling and smoothing.
+    /// Bone lengths after filling and smoothing (before making the bones rigid).
     pub bones: BoneStats,
     /// Remarks (e.g. a hand never seen, so no finger data for that arm).
     pub notes: Vec<String>,
