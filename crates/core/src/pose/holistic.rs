@@ -34,6 +34,10 @@
 //! direction when those two nearly coincide), corrected by the constant rotation that best maps the
 //! body-point estimate onto the hand-landmark estimate over the frames having both (needs at least
 //! [`MIN_FRAMES_FOR_CORRECTION`]), so that switching between the sources does not jump.
+//! The body model's hand points are coarse: on the shared clips the two estimates differ by
+//! 83-101° on average before the correction and 14-18° after it (`hand_body_angle_deg` in the
+//! report). An arm whose hand is never seen gets the uncorrected body-point orientation, with errors
+//! of that size; the report's notes say so.
 //!
 //! **Fingers** (`hand`: closures in [0, 1] of little, ring, middle, index, thumb bend, thumb
 //! rotation), from the hand landmarks: a finger's closure is the sum of its three joint flexion
@@ -45,6 +49,14 @@
 //!
 //! **Filling and smoothing**: see [`super::filter`] and [`super::PoseImportOptions`]. Positions,
 //! rotations and closures are smoothed with the same Savitzky–Golay filter after filling.
+//!
+//! **Rigid bones** ([`super::PoseImportOptions::rigid_bones`], on by default): video depth errors
+//! make the estimated upper arm and forearm stretch and shrink by up to ~30 % over a clip (the
+//! report's `bones` are measured before this step), which the retargeting would otherwise read as
+//! wrist motion. Each frame's elbow is moved along the shoulder-to-elbow direction, and the wrist
+//! along the elbow-to-wrist direction, to the clip's median lengths (over both arms, which are
+//! equally long in a person; these are the `body` measurements). Bone directions, which the
+//! estimator gets better than depths, are kept.
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
@@ -55,6 +67,10 @@ use super::{
 };
 use crate::demo::{ArmSample, BodyMeasurements, DemoFrame, Demonstration, Frame, Side, FORMAT};
 use crate::math::{project_so3, rotation_angle};
+
+/// Highest frame rate accepted (video is at most a few hundred fps; the bound also keeps the
+/// smoothing window, which is a fixed time span, small).
+pub const MAX_FPS: f64 = 1000.0;
 
 /// Frames with both a hand-landmark and a body-point orientation needed before the body-point
 /// orientations are corrected by their mean offset.
@@ -130,7 +146,15 @@ impl<'a> Layout<'a> {
         let mut xyz = [0; 3];
         for (k, letter) in ['X', 'Y', 'Z'].into_iter().enumerate() {
             match component.dim_index(letter) {
-                Some(i) => xyz[k] = i,
+                // A format without the confidence letter has one letter more than stored values.
+                Some(i) if i < file.body.dims => xyz[k] = i,
+                Some(_) => {
+                    return Some(Err(PoseError::BadFormat {
+                        component: name.into(),
+                        format: component.format.clone(),
+                        dims: file.body.dims,
+                    }))
+                }
                 None => {
                     return Some(Err(PoseError::NoDepth {
                         component: name.into(),
@@ -409,7 +433,7 @@ pub(crate) fn import(
         return Err(PoseError::TooFewFrames { frames: n });
     }
     let fps = f64::from(body.fps);
-    if !(fps.is_finite() && fps > 0.0 && fps <= 10_000.0) {
+    if !(fps.is_finite() && fps > 0.0 && fps <= MAX_FPS) {
         return Err(PoseError::BadFps { fps: body.fps });
     }
     let dims = file.header.dimensions;
@@ -577,6 +601,14 @@ pub(crate) fn import(
                 / k;
             report_angle[s] = Some([before.to_degrees(), after.to_degrees()]);
         }
+        if pairs.len() < MIN_FRAMES_FOR_CORRECTION && from_hand.iter().any(Option::is_none) {
+            notes.push(format!(
+                "{}: hand seen in only {} frames, so the wrist orientation of the other frames comes \
+                 from the body's coarse hand points without correction (errors of tens of degrees)",
+                prefix(side),
+                pairs.len()
+            ));
+        }
         filter::fill_short_gaps(&mut from_hand, max_gap, filter::lerp_rotation);
         let mut rot: Vec<Option<Matrix3<f64>>> = from_hand
             .iter()
@@ -658,6 +690,29 @@ pub(crate) fn import(
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
+    let (upper_len, fore_len) = (median(&upper[0], &upper[1]), median(&fore[0], &fore[1]));
+    if opts.rigid_bones {
+        // Keep each bone's direction, give it the clip's (both arms') median length.
+        for side_pts in arm.iter_mut() {
+            for f in 0..n {
+                let (sh, el, wr) = (
+                    side_pts[SHOULDER][f],
+                    side_pts[ELBOW][f],
+                    side_pts[WRIST][f],
+                );
+                let new_el = match (el - sh).try_normalize(1e-9) {
+                    Some(d) => sh + d * upper_len,
+                    None => el,
+                };
+                let new_wr = match (wr - el).try_normalize(1e-9) {
+                    Some(d) => new_el + d * fore_len,
+                    None => wr + (new_el - el),
+                };
+                side_pts[ELBOW][f] = new_el;
+                side_pts[WRIST][f] = new_wr;
+            }
+        }
+    }
 
     // Assemble.
     let mut frames = Vec::with_capacity(n);
@@ -712,8 +767,8 @@ pub(crate) fn import(
         placement: None,
         body: Some(BodyMeasurements {
             hand_length: None,
-            upper_arm_length: Some(median(&upper[0], &upper[1])),
-            forearm_length: Some(median(&fore[0], &fore[1])),
+            upper_arm_length: Some(upper_len),
+            forearm_length: Some(fore_len),
         }),
         glove_calibration: None,
         source: Some(format!("mediapipe-holistic (.pose v{})", version.as_str())),
@@ -768,10 +823,10 @@ mod tests {
                 p[k + j] = p[k + j - 1] + (d0 * a.cos() + down * a.sin()) * 0.025;
             }
         }
-        p[1] = Vector3::new(0.02, 0.03, 0.0);
-        p[2] = Vector3::new(0.04, 0.06, 0.0);
-        p[3] = Vector3::new(0.06, 0.08, 0.0);
-        p[4] = Vector3::new(0.08, 0.10, 0.0);
+        // A straight thumb in the palm plane.
+        for k in 1..5 {
+            p[k] = Vector3::new(0.02, 0.02, 0.0) * k as f64;
+        }
         p
     }
 
@@ -784,6 +839,16 @@ mod tests {
             assert!(v.abs() < 1e-9, "{c:?}");
         }
         assert!(c[4] < 1e-9 && c[5] < 1e-9, "{c:?}");
+        // The thumb's metacarpal tilted 30° toward the palm: rotation 30/60, bend unchanged.
+        let mut opposed = flat;
+        let d = Vector3::new(1.0, 1.0, 0.0).normalize();
+        let a = 30f64.to_radians();
+        let m = (d * a.cos() + Vector3::new(0.0, 0.0, -a.sin())) * 0.03;
+        opposed[2] = opposed[1] + m;
+        opposed[3] = opposed[2] + m;
+        opposed[4] = opposed[3] + m;
+        let c = closures(&opposed, &r);
+        assert!((c[5] - 0.5).abs() < 1e-9 && c[4] < 1e-9, "{c:?}");
         let bent = hand(60f64.to_radians());
         let c = closures(&bent, &r);
         // Three joints of 60° each = 180° of 260°.
