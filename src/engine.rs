@@ -2,7 +2,7 @@
 //!
 //! Robots are built once and shared (`Arc<Robot>` is immutable and `Send + Sync`).
 
-use signmotion_core::demo::validate::DemoError;
+use signmotion_core::demo::validate::{self, DemoError};
 use signmotion_core::demo::Demonstration;
 use signmotion_core::retarget::{Observer, Options, Outcome, RetargetError};
 
@@ -33,10 +33,10 @@ impl Engine {
         None
     }
 
-    /// Checks a parsed demonstration beyond its JSON shape.
-    pub fn validate(&self, _demo: &Demonstration) -> Result<(), DemoError> {
-        // Wired to `demo::validate::validate` when it lands.
-        Ok(())
+    /// Checks a parsed demonstration beyond its JSON shape; returns the normalised copy to store
+    /// (quaternions normalised and sign-continuous, format tag set).
+    pub fn validate(&self, demo: &Demonstration) -> Result<Demonstration, DemoError> {
+        validate::validate(demo, &validate::ValidationLimits::default())
     }
 
     /// Runs one retargeting (CPU-bound: call only from a worker thread).

@@ -8,7 +8,31 @@ use crate::engine::Engine;
 use crate::error::ApiError;
 use crate::store::{now, DemoRow, SignRow, Store};
 
-include!(concat!(env!("OUT_DIR"), "/signs.rs"));
+/// The built-in signs, `(file name, JSON)`: every file of `assets/signs/` (a test checks that none is
+/// missing from this list).
+pub static SIGNS: &[(&str, &str)] = &[
+    ("book.json", include_str!("../assets/signs/book.json")),
+    ("finish.json", include_str!("../assets/signs/finish.json")),
+    ("friend.json", include_str!("../assets/signs/friend.json")),
+    ("hello.json", include_str!("../assets/signs/hello.json")),
+    ("help.json", include_str!("../assets/signs/help.json")),
+    ("more.json", include_str!("../assets/signs/more.json")),
+    ("nice.json", include_str!("../assets/signs/nice.json")),
+    ("no.json", include_str!("../assets/signs/no.json")),
+    ("please.json", include_str!("../assets/signs/please.json")),
+    ("school.json", include_str!("../assets/signs/school.json")),
+    ("sign.json", include_str!("../assets/signs/sign.json")),
+    (
+        "thank-you.json",
+        include_str!("../assets/signs/thank-you.json"),
+    ),
+    (
+        "together.json",
+        include_str!("../assets/signs/together.json"),
+    ),
+    ("want.json", include_str!("../assets/signs/want.json")),
+    ("yes.json", include_str!("../assets/signs/yes.json")),
+];
 
 /// A dictionary entry as written in `assets/signs/*.json` and sent to `POST`/`PUT /v1/signs`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -35,8 +59,9 @@ pub struct SignDoc {
     pub demonstration: Demonstration,
 }
 
-/// Checks what the JSON shape does not: slug, non-empty texts, tags, and the demonstration itself.
-pub fn check(doc: &SignDoc, engine: &Engine) -> Result<(), ApiError> {
+/// Checks what the JSON shape does not: slug, non-empty texts, tags, and the demonstration itself
+/// (which it replaces by its normalised copy).
+pub fn check(doc: &mut SignDoc, engine: &Engine) -> Result<(), ApiError> {
     let bad = |path: &str, message: &str| ApiError::InvalidBody {
         path: path.into(),
         message: message.into(),
@@ -67,10 +92,11 @@ pub fn check(doc: &SignDoc, engine: &Engine) -> Result<(), ApiError> {
             return Err(bad(&format!("tags[{i}]"), "tags are 1-64 characters"));
         }
     }
-    engine.validate(&doc.demonstration).map_err(|mut e| {
+    doc.demonstration = engine.validate(&doc.demonstration).map_err(|mut e| {
         e.path = format!("demonstration.{}", e.path);
         ApiError::InvalidDemonstration(e)
-    })
+    })?;
+    Ok(())
 }
 
 pub fn valid_slug(s: &str) -> bool {
@@ -122,7 +148,7 @@ pub fn builtin(engine: &Engine) -> (Vec<SignDoc>, Vec<String>) {
     let mut errors = Vec::new();
     for (file, text) in SIGNS {
         match crate::error::parse_json::<SignDoc>(text.as_bytes())
-            .and_then(|d| check(&d, engine).map(|_| d))
+            .and_then(|mut d| check(&mut d, engine).map(|_| d))
         {
             Ok(d) => ok.push(d),
             Err(e) => errors.push(format!("assets/signs/{file}: {e}")),
@@ -147,6 +173,33 @@ pub fn seed(store: &Store, engine: &Engine) -> anyhow::Result<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_sign_file_is_embedded() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/signs");
+        let mut files: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|f| f.ends_with(".json"))
+            .collect();
+        files.sort();
+        let embedded: Vec<&str> = SIGNS.iter().map(|(f, _)| *f).collect();
+        assert_eq!(embedded, files, "add new files of assets/signs to SIGNS");
+    }
+
+    #[test]
+    fn builtin_signs_parse_and_validate() {
+        let (ok, errors) = builtin(&Engine::new());
+        assert!(errors.is_empty(), "{errors:#?}");
+        assert_eq!(ok.len(), SIGNS.len());
+        for (doc, (file, _)) in ok.iter().zip(SIGNS) {
+            assert_eq!(
+                format!("{}.json", doc.slug.as_deref().unwrap()),
+                *file,
+                "slug is the file stem"
+            );
+        }
+    }
 
     #[test]
     fn slugs() {

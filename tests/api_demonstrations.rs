@@ -101,3 +101,22 @@ async fn bad_bodies_get_problem_documents() {
     // Unknown id: 404.
     app.get("/v1/demonstrations/no-such-id").await.problem(404);
 }
+
+#[tokio::test]
+async fn invalid_demonstrations_say_where() {
+    let app = spawn_app().await;
+    let mut d = demo(5);
+    d["frames"][3]["left"]["wrist_quat"] = json!([2.0, 0.0, 0.0, 0.0]);
+    let p = app.post_json("/v1/demonstrations", &d).await.problem(422);
+    assert_eq!(p["path"], "frames[3].left.wrist_quat");
+    assert_eq!(p["frame"], 3);
+    let mut d = demo(5);
+    d["frames"][2]["t"] = json!(0.1);
+    let p = app.post_json("/v1/demonstrations", &d).await.problem(422);
+    assert_eq!(p["frame"], 2, "{p}");
+    let p = app
+        .post_json("/v1/demonstrations", &demo(1))
+        .await
+        .problem(422);
+    assert_eq!(p["path"], "frames");
+}

@@ -58,9 +58,9 @@ fn decode(media: Option<&str>, bytes: &[u8]) -> Result<Demonstration, ApiError> 
 
 /// Validates and stores a parsed demonstration (blocking: call from the blocking pool).
 pub fn store_demonstration(state: &AppState, demo: &Demonstration) -> Result<DemoRow, ApiError> {
-    state.engine.validate(demo)?;
-    let row = demo_row(demo);
-    let body = serde_json::to_string(demo).map_err(anyhow::Error::from)?;
+    let demo = state.engine.validate(demo)?;
+    let row = demo_row(&demo);
+    let body = serde_json::to_string(&demo).map_err(anyhow::Error::from)?;
     state.store.insert_demonstration(&row, &body)?;
     Ok(row)
 }

@@ -111,10 +111,10 @@ async fn show(
 }
 
 /// Checks and stores an entry; `true` when it replaced one.
-async fn save(state: &AppState, doc: SignDoc) -> Result<(SignRow, bool), ApiError> {
+async fn save(state: &AppState, mut doc: SignDoc) -> Result<(SignRow, bool), ApiError> {
     let st = state.clone();
     tokio::task::spawn_blocking(move || {
-        check(&doc, &st.engine)?;
+        check(&mut doc, &st.engine)?;
         let (sign, demo, body) = rows(&doc, false)?;
         let existed = st.store.put_sign(&sign, &demo, &body)?;
         Ok((st.store.get_sign(&sign.slug)?.unwrap_or(sign), existed))

@@ -26,10 +26,7 @@ pub struct TestApp {
 /// Starts the server on 127.0.0.1:0 with a fresh temporary data folder; `tweak` adjusts the config.
 pub async fn spawn_app_with(tweak: impl FnOnce(&mut Config)) -> TestApp {
     let dir = tempfile::tempdir().expect("temp dir");
-    let mut config = Config::for_data(dir.path().to_path_buf());
-    config.workers = Some(1);
-    tweak(&mut config);
-    let server = Server::start(config).await.expect("server starts");
+    let server = start(dir.path(), tweak).await;
     TestApp {
         base: format!("http://{}", server.addr),
         client: reqwest::Client::new(),
@@ -37,6 +34,13 @@ pub async fn spawn_app_with(tweak: impl FnOnce(&mut Config)) -> TestApp {
         server: Some(server),
         dir,
     }
+}
+
+async fn start(data: &Path, tweak: impl FnOnce(&mut Config)) -> Server {
+    let mut config = Config::for_data(data.to_path_buf());
+    config.workers = Some(1);
+    tweak(&mut config);
+    Server::start(config).await.expect("server starts")
 }
 
 pub async fn spawn_app() -> TestApp {
@@ -77,6 +81,16 @@ impl Resp {
 }
 
 impl TestApp {
+    /// Stops the server gracefully and starts a new one on the same data folder.
+    pub async fn restart(&mut self, tweak: impl FnOnce(&mut Config)) {
+        if let Some(s) = self.server.take() {
+            s.stop().await.expect("server stops");
+        }
+        let server = start(self.dir.path(), tweak).await;
+        self.base = format!("http://{}", server.addr);
+        self.server = Some(server);
+    }
+
     pub fn url(&self, path: &str) -> String {
         format!("{}{path}", self.base)
     }
