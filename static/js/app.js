@@ -4,6 +4,7 @@ import { api, ApiError, followJob, jobOf, listItems } from './api.js';
 import { drawDemonstration, drawJoints, drawTrajectories, fitAll, setPlayhead } from './plots.js';
 import { jointGroups, jointLimits, outcomeCsv, similarityGroups } from './series.js';
 import { View3D } from './view3d.js';
+import { checkAgainst, makeFk, robotModel } from './kinematics.js';
 
 /** The methods the engine offers (crates/core `Method::ALL`), with the labels shown. */
 const METHODS = [
@@ -112,7 +113,8 @@ async function loadRobotDoc() {
   const id = $('robot').value;
   if (!id) return;
   state.robotDoc = await api.robot(id);
-  if (view) view.setRobot(state.robotDoc);
+  state.fk = makeFk(robotModel(state.robotDoc));
+  if (view) view.setRobot(robotModel(state.robotDoc) || state.robotDoc);
 }
 
 // ---------- dictionary ----------
@@ -339,14 +341,31 @@ async function submitUpload(ev) {
 
 // ---------- results ----------
 
-/** Per path point and link, the pose the server computed; null when the result carries none. */
+/** Largest distance (m) allowed between the page's posed model and the server's achieved points. */
+const FK_TOLERANCE = 1e-4;
+
+/**
+ * Per path point and link (robot document order), the link poses to draw, and a sentence saying
+ * where they come from: the result's own `link_poses` when it has them; else the page's forward
+ * kinematics of the served model, used only when it agrees with the server's achieved wrists and
+ * elbows (every one of them on a link origin within FK_TOLERANCE); else none.
+ */
 function linkPosesOf(outcome) {
   const lp = outcome.link_poses;
-  if (!Array.isArray(lp) || !lp.length) return null;
-  // Either [[pose per link] per point] in the robot document's link order, or
-  // {links: [names], poses: [[...]]}: reorder the latter to the robot's link order.
-  if (Array.isArray(lp[0])) return lp;
-  return null;
+  if (Array.isArray(lp) && lp.length === outcome.times.length && Array.isArray(lp[0])) {
+    return { poses: lp, how: "collision primitives at the result's link poses" };
+  }
+  if (!state.fk) return { poses: null, how: 'the robot document has no kinematic model and the result no link poses, so the links are not drawn' };
+  const poses = outcome.positions.map((row) => state.fk(row, outcome.joint_names));
+  const dev = checkAgainst(poses, outcome.achieved);
+  state.fkDeviation = dev;
+  if (!(dev <= FK_TOLERANCE)) {
+    return { poses: null, how: `the served model posed here misses the server's achieved wrists/elbows by ${(dev * 1000).toFixed(2)} mm, so the links are not drawn` };
+  }
+  return {
+    poses,
+    how: `collision primitives posed by forward kinematics of the served model; it meets the server's achieved wrists and elbows within ${(dev * 1e6).toFixed(2)} µm`,
+  };
 }
 
 function showResults() {
@@ -366,16 +385,15 @@ function showResults() {
   renderSimilarity();
   renderDownloads();
   if (view && view.ok) {
-    const poses = linkPosesOf(o);
+    const { poses, how } = linkPosesOf(o);
     const margin = o.options?.safety_margin ?? DEFAULT_MARGIN;
     view.pause();
     $('play').textContent = 'Play';
     $('play').setAttribute('aria-pressed', 'false');
     view.setResult(o, poses, margin);
     $('scrub').max = String(o.times.length - 1);
-    $('view-note').textContent = poses
-      ? `Robot: collision primitives at the server's link poses (${a.label}). Orange: demonstrator; blue dots: robot elbows and wrists.`
-      : `The result carries no per-frame link poses, so the robot's links are not drawn; blue dots: the robot's elbows and wrists (${a.label}); orange: the demonstrator's arms.`;
+    $('view-note').textContent = `Robot (${a.label}): ${how}. Blue dots: the robot's elbows and wrists; orange: the demonstrator's arms and wrist paths.`;
+    $('view-note').dataset.links = poses ? 'drawn' : 'absent';
   }
 }
 

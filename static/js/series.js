@@ -134,9 +134,10 @@ function range(a, b) {
 export function jointLimits(robot) {
   const out = {};
   if (!robot) return out;
-  const joints = robot.joints || robot.view?.joints || [];
+  const m = robot.view || robot.geometry || robot;
+  const joints = [...(m.actuated || []), ...(robot.actuated || []), ...(m.joints || []), ...(robot.joints || [])];
   for (const j of joints) {
-    if (!j || !j.name) continue;
+    if (!j || !j.name || j.name in out) continue;
     const lo = j.lower ?? j.limits?.lower ?? j.limit?.lower;
     const hi = j.upper ?? j.limits?.upper ?? j.limit?.upper;
     if (Number.isFinite(lo) && Number.isFinite(hi)) out[j.name] = [lo, hi];
