@@ -364,7 +364,7 @@ function linkPosesOf(outcome) {
   }
   return {
     poses,
-    how: `collision primitives posed by forward kinematics of the served model; it meets the server's achieved wrists and elbows within ${(dev * 1e6).toFixed(2)} µm`,
+    how: `collision primitives posed by forward kinematics of the served model; it meets the server's achieved wrists and elbows to ${dev.toExponential(1)} m`,
   };
 }
 
