@@ -147,6 +147,10 @@ describe('signmotion web page against the real server', { concurrency: false }, 
     // The 3D view moves: play, and both the frame counter and the canvas pixels change.
     const ok = await page.evaluate(() => window.__signmotion.view.ok);
     assert.ok(ok, 'WebGL is available to the 3D view');
+    const note = await page.$eval('#view-note', (e) => ({ links: e.dataset.links, text: e.textContent }));
+    assert.equal(note.links, 'drawn', `the robot's links are posed and drawn: ${note.text}`);
+    const meshes = await page.evaluate(() => window.__signmotion.view.robotGroup.children.filter((g) => g.visible && g.children.length).length);
+    assert.ok(meshes >= 10, `links with collision primitives are visible (${meshes})`);
     const before = await page.evaluate(() => window.__signmotion.view.frame);
     const png1 = await canvasPng('#view3d canvas');
     await page.click('#play');
