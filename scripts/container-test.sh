@@ -20,6 +20,8 @@
 # Usage: scripts/container-test.sh [--base-only] [--from-source] [--rebuild-base] [--keep] [--clean-all]
 #   --base-only     stop after step 2 (checks docker + debootstrap + import)
 #   --from-source   build the image from source in a local Rust image instead of copying the binary
+#   --no-job        skip the retargeting job (step 5 and the job checks of 6), for a build whose
+#                   engine cannot run jobs yet; the demonstration and the restart are still checked
 #   --rebuild-base  rebuild the base image even when it is cached
 #   --keep          leave the container, volume and image running for inspection
 #   --clean-all     also remove the base image at the end
@@ -30,11 +32,12 @@
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-BASE_ONLY=0 FROM_SOURCE=0 REBUILD_BASE=0 KEEP=0 CLEAN_ALL=0
+BASE_ONLY=0 FROM_SOURCE=0 NO_JOB=0 REBUILD_BASE=0 KEEP=0 CLEAN_ALL=0
 for arg in "$@"; do
   case "$arg" in
     --base-only) BASE_ONLY=1 ;;
     --from-source) FROM_SOURCE=1 ;;
+    --no-job) NO_JOB=1 ;;
     --rebuild-base) REBUILD_BASE=1 ;;
     --keep) KEEP=1 ;;
     --clean-all) CLEAN_ALL=1 ;;
@@ -286,38 +289,43 @@ python3 -c 'import json, sys; json.dump(json.load(open(sys.argv[1]))["demonstrat
 code=$(request POST /v1/demonstrations -H 'Content-Type: application/json' --data-binary "@$WORK/demo.json")
 expect 201 "$code" "POST /v1/demonstrations"
 DEMO_ID=$(location_id)
-code=$(request POST /v1/jobs -H 'Content-Type: application/json' --data-binary "{\"demonstration_id\": \"$DEMO_ID\"}")
-expect 202 "$code" "POST /v1/jobs"
-JOB_ID=$(location_id)
-log "demonstration $DEMO_ID ($SIGN), job $JOB_ID"
-lap "POST demonstration and job"
+if [ "$NO_JOB" = 1 ]; then
+  log "demonstration $DEMO_ID ($SIGN); job steps SKIPPED (--no-job)"
+  lap "POST demonstration"
+else
+  code=$(request POST /v1/jobs -H 'Content-Type: application/json' --data-binary "{\"demonstration_id\": \"$DEMO_ID\"}")
+  expect 202 "$code" "POST /v1/jobs"
+  JOB_ID=$(location_id)
+  log "demonstration $DEMO_ID ($SIGN), job $JOB_ID"
+  lap "POST demonstration and job"
 
-deadline=$(( $(date +%s) + JOB_TIMEOUT ))
-while :; do
-  code=$(request GET "/v1/jobs/$JOB_ID")
-  expect 200 "$code" "GET /v1/jobs/$JOB_ID"
-  status=$(json_field status)
-  case "$status" in
-    succeeded) break ;;
-    failed|cancelled) head -c 1000 "$WORK/body" >&2; echo >&2; fail "job ended $status" ;;
-    queued|running) ;;
-    *) head -c 600 "$WORK/body" >&2; echo >&2; fail "unexpected job status '$status'" ;;
-  esac
-  [ "$(date +%s)" -lt "$deadline" ] || fail "job not done after ${JOB_TIMEOUT} s (status $status)"
-  sleep 1
-done
-lap "job runs to succeeded"
+  deadline=$(( $(date +%s) + JOB_TIMEOUT ))
+  while :; do
+    code=$(request GET "/v1/jobs/$JOB_ID")
+    expect 200 "$code" "GET /v1/jobs/$JOB_ID"
+    status=$(json_field status)
+    case "$status" in
+      succeeded) break ;;
+      failed|cancelled) head -c 1000 "$WORK/body" >&2; echo >&2; fail "job ended $status" ;;
+      queued|running) ;;
+      *) head -c 600 "$WORK/body" >&2; echo >&2; fail "unexpected job status '$status'" ;;
+    esac
+    [ "$(date +%s)" -lt "$deadline" ] || fail "job not done after ${JOB_TIMEOUT} s (status $status)"
+    sleep 1
+  done
+  lap "job runs to succeeded"
 
-code=$(request GET "/v1/jobs/$JOB_ID/trajectory" -H 'Accept: application/json')
-expect 200 "$code" "GET trajectory (JSON)"
-python3 -c 'import json, sys; json.load(open(sys.argv[1]))' "$WORK/body" || fail "trajectory is not JSON"
-cp "$WORK/body" "$WORK/trajectory.json"
-code=$(request GET "/v1/jobs/$JOB_ID/trajectory" -H 'Accept: text/csv')
-expect 200 "$code" "GET trajectory (CSV)"
-rows=$(($(wc -l <"$WORK/body") - 1))
-[ "$rows" -gt 0 ] || fail "CSV trajectory has no rows"
-log "trajectory: $(wc -c <"$WORK/trajectory.json") bytes of JSON, $rows CSV rows"
-lap "GET trajectory (JSON, CSV)"
+  code=$(request GET "/v1/jobs/$JOB_ID/trajectory" -H 'Accept: application/json')
+  expect 200 "$code" "GET trajectory (JSON)"
+  python3 -c 'import json, sys; json.load(open(sys.argv[1]))' "$WORK/body" || fail "trajectory is not JSON"
+  cp "$WORK/body" "$WORK/trajectory.json"
+  code=$(request GET "/v1/jobs/$JOB_ID/trajectory" -H 'Accept: text/csv')
+  expect 200 "$code" "GET trajectory (CSV)"
+  rows=$(($(wc -l <"$WORK/body") - 1))
+  [ "$rows" -gt 0 ] || fail "CSV trajectory has no rows"
+  log "trajectory: $(wc -c <"$WORK/trajectory.json") bytes of JSON, $rows CSV rows"
+  lap "GET trajectory (JSON, CSV)"
+fi
 
 # ------------------------------------------------------------------------------ 6. restart, data kept
 t0=$(date +%s.%N)
@@ -333,15 +341,21 @@ lap "SIGTERM stop, start, wait healthy"
 
 code=$(request GET "/v1/demonstrations/$DEMO_ID")
 expect 200 "$code" "GET /v1/demonstrations/$DEMO_ID after restart"
-code=$(request GET "/v1/jobs/$JOB_ID")
-expect 200 "$code" "GET /v1/jobs/$JOB_ID after restart"
-[ "$(json_field status)" = succeeded ] || fail "job status after restart: $(json_field status)"
-code=$(request GET "/v1/jobs/$JOB_ID/trajectory" -H 'Accept: application/json')
-expect 200 "$code" "GET trajectory after restart"
-cmp -s "$WORK/body" "$WORK/trajectory.json" || fail "trajectory after restart differs from before"
+if [ "$NO_JOB" = 0 ]; then
+  code=$(request GET "/v1/jobs/$JOB_ID")
+  expect 200 "$code" "GET /v1/jobs/$JOB_ID after restart"
+  [ "$(json_field status)" = succeeded ] || fail "job status after restart: $(json_field status)"
+  code=$(request GET "/v1/jobs/$JOB_ID/trajectory" -H 'Accept: application/json')
+  expect 200 "$code" "GET trajectory after restart"
+  cmp -s "$WORK/body" "$WORK/trajectory.json" || fail "trajectory after restart differs from before"
+fi
 code=$(request GET "/v1/signs/$SIGN")
 expect 200 "$code" "GET /v1/signs/$SIGN"
 lap "data still there after restart"
 
 summary
-echo "PASS: container test ($IMAGE on $BASE_IMAGE)"
+if [ "$NO_JOB" = 1 ]; then
+  echo "PASS (without the job steps, --no-job): container test ($IMAGE on $BASE_IMAGE)"
+else
+  echo "PASS: container test ($IMAGE on $BASE_IMAGE)"
+fi
