@@ -5,7 +5,7 @@
 use nalgebra::{DMatrix, DVector};
 
 /// Settings of a run.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LmSettings {
     /// Iterations (accepted or rejected steps) before giving up.
     pub max_iterations: usize,
