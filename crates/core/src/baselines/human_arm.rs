@@ -155,6 +155,11 @@ impl HumanArm {
         )
     }
 
+    /// Each joint's axis in the arm frame at joint angles `q`.
+    pub fn joint_axes(&self, q: &[f64; DOF]) -> [Vector3<f64>; DOF] {
+        self.fk_full(q).1
+    }
+
     /// Forward kinematics: elbow, wrist and hand frame for joint angles `q`.
     pub fn fk(&self, q: &[f64; DOF]) -> ArmPose {
         self.fk_full(q).0
