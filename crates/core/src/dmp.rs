@@ -30,19 +30,30 @@
 //! (shared by the axes, `A + B = 1`) and a vector `C` (the forcing term's and the initial velocity's
 //! response) — see [`Dmp3::rollout_basis`]. Steps 2-3 and the optimiser use this.
 //!
-//! **Gains.** Default `K = 100` with critical damping `D = 2 sqrt(K) = 20`. The authors used K = 64
+//! **Gains.** Default `K = 400` with critical damping `D = 2 sqrt(K) = 40`. The authors used K = 64
 //! with `D = sqrt(2K)`, a damping ratio of 0.71: when the goal is moved the trajectory overshoots it
 //! (by about 4 %) and rings before settling; a critically damped system approaches the goal
 //! monotonically (the blend weights A, B stay in [0, 1]), which is what a reference for a robot near
-//! its limits should do. K = 100 rather than 64 makes the rollout lag less behind a moved goal (the
-//! share of a goal move reached at the demonstration's end, B(tau), is 0.985 instead of 0.973).
+//! its limits should do. The stiffer spring lets the rollout follow a moved goal closely (the share
+//! of a goal move reached at the demonstration's end, B(tau), is 0.97 with K = 400 and alpha = 4;
+//! 0.95 with K = 100) and lets the forcing term reproduce signs that end abruptly.
 //!
-//! **Phase and bases.** Default `alpha = 6` (x = e^-6 = 0.0025 at the end of the demonstration, so
-//! the forcing term has faded and the system converges to g; the authors' alpha = 1 leaves x = 0.37
-//! and the system still far from converged at the end), 50 Gaussian bases with centres equally spaced in
-//! *time* (`c_i = exp(-alpha t_i / tau)`), widths such that neighbouring bases cross at
-//! [`DmpConfig::overlap`] of their peak (0.5). Weights by locally weighted regression (per basis,
-//! `w_i = sum_t psi_i x_t F_t / sum_t psi_i x_t^2`).
+//! **Phase and bases.** Default `alpha = 4` (x = e^-4 = 0.018 at the end of the demonstration: the
+//! forcing term has faded, and the system converges to g afterwards; the authors' alpha = 1 leaves
+//! x = 0.37 and the system far from converged at the end; a larger alpha leaves the forcing term too
+//! little authority near the end to reproduce a fast stop), 50 Gaussian bases with centres equally
+//! spaced in *time* (`c_i = exp(-alpha t_i / tau)`), widths such that neighbouring bases cross at
+//! [`DmpConfig::overlap`] of their peak (0.5).
+//!
+//! **Weights.** Locally weighted regression on the forcing targets (`w_i = sum_t psi_i x_t F_t /
+//! sum_t psi_i x_t^2`, the targets from finite-difference velocities and accelerations) is computed
+//! first ([`WeightFit::Lwr`]). By default ([`WeightFit::Trajectory`]) the weights are then refitted
+//! by least squares on the reproduced positions, which the linearity of the rollout in the weights
+//! makes one small linear solve (one response integration per basis). Why: on the authors' mocap
+//! recordings (fast motions, 50 path points) the accelerations from finite differences are poor and
+//! LWR's reproduction error is 10-37 mm; the trajectory fit reproduces them within 0.35 mm (see the
+//! test `dmp_mocap`). A small ridge (1e-6 of the normal matrix's mean diagonal) keeps the solve
+//! well-posed.
 //!
 //! **Initial velocity.** The rollout starts with the demonstration's initial velocity (estimated by
 //! finite differences) instead of at rest: recordings start mid-motion, and starting at rest would
@@ -53,7 +64,7 @@
 //! outputs at the requested times (e.g. the N path points) are cubic Hermite interpolants of the
 //! step nodes (position and velocity), so their error is of the integrator's order.
 
-use nalgebra::Vector3;
+use nalgebra::{DMatrix, DVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 mod starts_goals;
@@ -66,11 +77,11 @@ pub use starts_goals::{
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DmpConfig {
-    /// Spring gain K. Default 100.
+    /// Spring gain K. Default 400.
     pub k: f64,
     /// Damper D; `None` = critically damped `2 sqrt(K)`.
     pub d: Option<f64>,
-    /// Canonical-system decay alpha. Default 6.
+    /// Canonical-system decay alpha. Default 4.
     pub alpha: f64,
     /// Number of Gaussian bases. Default 50.
     pub basis: usize,
@@ -78,17 +89,36 @@ pub struct DmpConfig {
     pub overlap: f64,
     /// RK4 steps over the demonstration's duration. Default 400.
     pub steps: usize,
+    /// How the weights are fitted. Default [`WeightFit::Trajectory`].
+    pub fit: WeightFit,
+    /// Ridge of the trajectory fit, relative to the mean diagonal of its normal matrix. Default 1e-6.
+    pub ridge: f64,
+}
+
+/// How the weights are fitted.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WeightFit {
+    /// Locally weighted regression on the forcing targets (finite-difference accelerations).
+    Lwr,
+    /// Least squares on the reproduced *positions*: the rollout is linear in the weights too, so the
+    /// weights minimising `sum_t |Y(t) - y_demo(t)|^2` (plus a small ridge) come from one linear
+    /// solve; no second derivatives of the (noisy) data are needed.
+    #[default]
+    Trajectory,
 }
 
 impl Default for DmpConfig {
     fn default() -> Self {
         DmpConfig {
-            k: 100.0,
+            k: 400.0,
             d: None,
-            alpha: 6.0,
+            alpha: 4.0,
             basis: 50,
             overlap: 0.5,
             steps: 400,
+            fit: WeightFit::Trajectory,
+            ridge: 1e-6,
         }
     }
 }
@@ -118,6 +148,9 @@ impl DmpConfig {
                 "overlap",
                 format!("must be in (0, 1), got {}", self.overlap),
             );
+        }
+        if !(self.ridge.is_finite() && self.ridge >= 0.0) {
+            return bad("ridge", format!("must be non-negative, got {}", self.ridge));
         }
         if !(10..=1_000_000).contains(&self.steps) {
             return bad("steps", format!("must be 10..=1000000, got {}", self.steps));
@@ -289,7 +322,7 @@ impl Dmp3 {
                 })
                 .collect();
         }
-        Ok(Dmp3 {
+        let mut dmp = Dmp3 {
             config: config.clone(),
             tau,
             centres,
@@ -297,7 +330,64 @@ impl Dmp3 {
             weights,
             demo,
             v0: yd[0],
-        })
+        };
+        if config.fit == WeightFit::Trajectory {
+            dmp.fit_trajectory(&t, y);
+        }
+        Ok(dmp)
+    }
+
+    /// Refits the weights by least squares on the positions (see [`WeightFit::Trajectory`]); keeps
+    /// the locally weighted regression's weights if the solve fails.
+    fn fit_trajectory(&mut self, t: &[f64], y: &[Vector3<f64>]) {
+        let (nb, n) = (self.centres.len(), t.len());
+        let zero = Vector3::zeros();
+        let none = |_: f64| Vector3::zeros();
+        let fixed = self.integrate(t, self.demo.start, self.demo.goal, self.v0, &none);
+        // The normalised bases on the RK4 half-step grid (the only phases the integrator asks for
+        // up to tau), so that the nb response integrations need no exponentials.
+        let (alpha, tau) = (self.config.alpha, self.tau);
+        let half = tau / (2 * self.config.steps) as f64;
+        let grid: Vec<Vec<f64>> = (0..=2 * self.config.steps)
+            .map(|j| {
+                let x = (-alpha * (j as f64 * half) / tau).exp();
+                let phi: Vec<f64> = self
+                    .centres
+                    .iter()
+                    .zip(&self.widths)
+                    .map(|(c, h)| (-h * (x - c) * (x - c)).exp())
+                    .collect();
+                let sum: f64 = phi.iter().sum();
+                phi.iter()
+                    .map(|p| if sum > 1e-300 { x * p / sum } else { 0.0 })
+                    .collect()
+            })
+            .collect();
+        let index = |x: f64| -> usize {
+            let j = (-(x.max(1e-300)).ln() * tau / alpha / half).round();
+            (j.max(0.0) as usize).min(2 * self.config.steps)
+        };
+        let mut phi = DMatrix::zeros(n, nb);
+        for i in 0..nb {
+            let f = |x: f64| Vector3::new(grid[index(x)][i], 0.0, 0.0);
+            let r = self.integrate(t, zero, zero, zero, &f);
+            for k in 0..n {
+                phi[(k, i)] = r[k].x;
+            }
+        }
+        let mut ata = phi.transpose() * &phi;
+        let lambda = self.config.ridge * ata.trace() / nb as f64 + 1e-300;
+        for d in 0..nb {
+            ata[(d, d)] += lambda;
+        }
+        let Some(chol) = ata.cholesky() else { return };
+        for axis in 0..3 {
+            let b = DVector::from_iterator(n, (0..n).map(|k| y[k][axis] - fixed[k][axis]));
+            let w = chol.solve(&(phi.transpose() * b));
+            if w.iter().all(|v| v.is_finite()) {
+                self.weights[axis] = w.iter().copied().collect();
+            }
+        }
     }
 
     /// F(x) of Eq. 1 (in metres), per axis.
@@ -318,7 +408,7 @@ impl Dmp3 {
     /// Rolls out from `y0` to `g` by integrating Eq. 1-2; `times` are measured from the start (0 =
     /// start, `tau` = the demonstration's end), non-decreasing and non-negative.
     pub fn rollout(&self, sg: &StartGoal, times: &[f64]) -> Vec<Vector3<f64>> {
-        self.integrate(times, sg.start, sg.goal, self.v0, true)
+        self.integrate(times, sg.start, sg.goal, self.v0, &|x| self.forcing(x))
     }
 
     /// The linear form `Y(n) = a[n] y0 + b[n] g + c[n]` of [`Dmp3::rollout`] at `times`, computed
@@ -326,17 +416,18 @@ impl Dmp3 {
     pub fn rollout_basis(&self, times: &[f64]) -> RolloutBasis {
         let one = Vector3::new(1.0, 0.0, 0.0);
         let z = Vector3::zeros();
+        let none = |_: f64| Vector3::zeros();
         let a = self
-            .integrate(times, one, z, z, false)
+            .integrate(times, one, z, z, &none)
             .iter()
             .map(|v| v.x)
             .collect();
         let b = self
-            .integrate(times, z, one, z, false)
+            .integrate(times, z, one, z, &none)
             .iter()
             .map(|v| v.x)
             .collect();
-        let c = self.integrate(times, z, z, self.v0, true);
+        let c = self.integrate(times, z, z, self.v0, &|x| self.forcing(x));
         RolloutBasis { a, b, c }
     }
 
@@ -352,7 +443,7 @@ impl Dmp3 {
         y0: Vector3<f64>,
         g: Vector3<f64>,
         v0: Vector3<f64>,
-        forcing: bool,
+        forcing: &dyn Fn(f64) -> Vector3<f64>,
     ) -> Vec<Vector3<f64>> {
         let (k, d, alpha, tau) = (
             self.config.k,
@@ -365,9 +456,7 @@ impl Dmp3 {
         let accel = |t: f64, y: &Vector3<f64>, z: &Vector3<f64>| -> Vector3<f64> {
             let x = (-alpha * t / tau).exp();
             let mut a = (g - y) * k - z * d - (g - y0) * (k * x);
-            if forcing {
-                a += self.forcing(x) * k;
-            }
+            a += forcing(x) * k;
             a / tau
         };
         let mut out = Vec::with_capacity(times.len());

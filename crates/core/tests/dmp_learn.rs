@@ -31,17 +31,16 @@ fn max_err(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Reproduction with the original start and goal, at the 50 path points: max error below 1.5 mm on
-/// a fast 2-s, 15 x 20 x 16 cm loop (measured 1.07 mm with the defaults; the floor is locally weighted
-/// regression's bias and the finite differences of 50 samples).
+/// Reproduction with the original start and goal, at the 50 path points: max error below 0.05 mm on
+/// a fast 2-s, 15 x 20 x 16 cm loop (measured 0.004 mm with the defaults, trajectory fit).
 #[test]
-fn reproduces_its_demonstration_within_1_5mm() {
+fn reproduces_its_demonstration_within_0_05mm() {
     let (t, y) = stroke(50);
     let dmp = Dmp3::learn(&t, &y, &DmpConfig::default()).unwrap();
     let out = dmp.rollout(&dmp.demo, &t);
     let e = max_err(&out, &y);
     println!("reproduction max error {:.3} mm", e * 1e3);
-    assert!(e < 1.5e-3, "{e}");
+    assert!(e < 5e-5, "{e}");
 }
 
 /// Converges to its goal (a moved one): the distance to the goal is below 1e-5 m three durations
@@ -144,7 +143,7 @@ fn an_axis_with_equal_start_and_goal_is_fine() {
         .zip(&y)
         .map(|(a, b)| (a.z - b.z).abs())
         .fold(0.0, f64::max);
-    assert!(ez < 1.5e-3, "{ez}");
+    assert!(ez < 5e-5, "{ez}");
 }
 
 /// Leader-follower decomposition and superposition return the original trajectories (1e-12 m), and
@@ -189,7 +188,7 @@ fn leader_follower_superposition_is_exact_and_reproduces() {
         "leader-follower reproduction max errors (mm): {:?}",
         e.map(|v| v * 1e3)
     );
-    assert!(e.iter().all(|&v| v < 3e-3), "{e:?}");
+    assert!(e.iter().all(|&v| v < 5e-5), "{e:?}");
     assert_eq!(lf.records(&lf.demo_starts_goals()).len(), 4);
 }
 
