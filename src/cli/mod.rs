@@ -3,6 +3,8 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+pub mod bench;
+//WIP pub mod retarget;
 pub mod serve;
 
 #[derive(Debug, Parser)]
@@ -22,6 +24,11 @@ pub enum Command {
     Serve(crate::config::Config),
     /// Exit 0 when the service answers 2xx (for a container HEALTHCHECK).
     Healthcheck(serve::HealthcheckArgs),
+    /// Retarget a demonstration to the robot; writes the result document.
+//WIP    Retarget(retarget::RetargetArgs),
+    /// Benchmarks (`bench trk`: the TRK-N problem).
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
 }
 
 pub fn main() -> ExitCode {
@@ -29,5 +36,18 @@ pub fn main() -> ExitCode {
     match cli.command {
         Command::Serve(config) => serve::serve(config),
         Command::Healthcheck(args) => serve::healthcheck(args),
+//WIP        Command::Retarget(args) => report(retarget::run(args)),
+        Command::Bench(cmd) => report(bench::run(cmd)),
+    }
+}
+
+/// Exit status of the analysis subcommands: 0 on success, 2 with the error chain on stderr.
+fn report(result: anyhow::Result<()>) -> ExitCode {
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
     }
 }

@@ -3,6 +3,8 @@
 
 pub mod banded;
 pub mod lm;
+pub mod timing;
+pub mod track;
 
 pub use banded::{BlockCholesky, BlockTridiag, NotPositiveDefinite};
 pub use lm::{
