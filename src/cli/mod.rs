@@ -4,7 +4,8 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 pub mod bench;
-//WIP pub mod retarget;
+pub mod retarget;
+pub mod robot;
 pub mod serve;
 
 #[derive(Debug, Parser)]
@@ -20,12 +21,14 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Robot models: `robot show`.
+    Robot(robot::RobotCommand),
     /// Run the HTTP service.
     Serve(crate::config::Config),
     /// Exit 0 when the service answers 2xx (for a container HEALTHCHECK).
     Healthcheck(serve::HealthcheckArgs),
     /// Retarget a demonstration to the robot; writes the result document.
-//WIP    Retarget(retarget::RetargetArgs),
+    Retarget(retarget::RetargetArgs),
     /// Benchmarks (`bench trk`: the TRK-N problem).
     #[command(subcommand)]
     Bench(bench::BenchCommand),
@@ -34,9 +37,10 @@ pub enum Command {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Robot(c) => robot::run(c),
         Command::Serve(config) => serve::serve(config),
         Command::Healthcheck(args) => serve::healthcheck(args),
-//WIP        Command::Retarget(args) => report(retarget::run(args)),
+        Command::Retarget(args) => report(retarget::run(args)),
         Command::Bench(cmd) => report(bench::run(cmd)),
     }
 }
