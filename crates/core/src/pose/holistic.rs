@@ -44,7 +44,8 @@
 //! angles (MCP from the wrist-MCP line, PIP, DIP) over 260° (90° + 100° + 70°, the anatomical
 //! ranges); thumb bend is the MCP + IP flexion over 140° (60° + 80°); thumb rotation is the angle of
 //! the thumb's metacarpal (CMC -> MCP) out of the palm plane toward the palm side, over 60°. Angles
-//! are scale-free, so pixel units do not matter. Short gaps are interpolated, longer ones bridged
+//! are scale-free, so pixel units do not matter; they are unsigned, so a hyperextended joint counts
+//! as slightly bent. Short gaps are interpolated, longer ones bridged
 //! (interior linearly, the ends held); an arm whose hand is never seen has no `hand` data.
 //!
 //! **Filling and smoothing**: see [`super::filter`] and [`super::PoseImportOptions`]. Positions,
@@ -299,7 +300,7 @@ fn hand_track(
     side: Side,
     pose_image: Option<&Layout>,
     notes: &mut Vec<String>,
-) -> Result<Option<HandTrack>, PoseError> {
+) -> Option<HandTrack> {
     let name = format!("{}_HAND_LANDMARKS", prefix(side));
     let layout = match Layout::find(file, &name) {
         None => {
@@ -307,14 +308,14 @@ fn hand_track(
                 "no {name} component: {} wrist orientation from body points, no finger data",
                 prefix(side)
             ));
-            return Ok(None);
+            return None;
         }
         Some(Err(e)) => {
             notes.push(format!(
                 "{e}: {} wrist orientation from body points, no finger data",
                 prefix(side)
             ));
-            return Ok(None);
+            return None;
         }
         Some(Ok(l)) => l,
     };
@@ -327,7 +328,7 @@ fn hand_track(
                     "{e}: {} wrist orientation from body points, no finger data",
                     prefix(side)
                 ));
-                return Ok(None);
+                return None;
             }
         }
     }
@@ -338,13 +339,11 @@ fn hand_track(
         .iter()
         .map(|&i| layout.track(file, opts.person, i, scale, opts.min_confidence))
         .collect();
-    let body_wrist = match pose_image {
-        Some(l) => {
-            let i = l.point(&format!("{}_WRIST", prefix(side)))?;
-            Some(l.track(file, opts.person, i, [1.0, 1.0, 0.0], opts.min_confidence))
-        }
-        None => None,
-    };
+    // The body's wrist in the image, for the check of the hand's identity (skipped without it).
+    let body_wrist = pose_image.and_then(|l| {
+        let i = l.point(&format!("{}_WRIST", prefix(side))).ok()?;
+        Some(l.track(file, opts.person, i, [1.0, 1.0, 0.0], opts.min_confidence))
+    });
     let n = file.body.frames;
     let mut rotation = vec![None; n];
     let mut closure = vec![None; n];
@@ -367,11 +366,11 @@ fn hand_track(
             rotation[f] = Some(r);
         }
     }
-    Ok(Some(HandTrack {
+    Some(HandTrack {
         rotation,
         closures: closure,
         rejected,
-    }))
+    })
 }
 
 pub(crate) fn import(
@@ -568,7 +567,7 @@ pub(crate) fn import(
                     .or_else(|| hand_frame(side, &w, &mid, &(t - w)))
             })
             .collect();
-        let hand = hand_track(file, opts, side, pose_image.as_ref(), &mut notes)?;
+        let hand = hand_track(file, opts, side, pose_image.as_ref(), &mut notes);
         let (mut from_hand, mut closure) = match hand {
             Some(h) => {
                 report_rejected[s] = h.rejected;
