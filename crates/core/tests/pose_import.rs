@@ -474,3 +474,47 @@ fn imported_clips_pass_demonstration_validation() {
         assert_eq!(checked.frames.len(), frames);
     }
 }
+
+/// The depth interpretation: world z is stored as metres (x and y were multiplied by the video size,
+/// z was not). Under the alternative reading (z multiplied by the width like x, so z / width metres)
+/// the arms would lose their depth: bone lengths would then vary far more over the clip, since the
+/// arms swing toward and away from the camera while signing.
+#[test]
+fn world_depth_is_metres() {
+    for (name, _, _) in CLIPS {
+        let Some(bytes) = clip(name) else { return };
+        let f = read_pose(&bytes).unwrap();
+        let (offset, c) = f.header.component("POSE_WORLD_LANDMARKS").unwrap();
+        let (w, h) = (
+            f64::from(f.header.dimensions.width),
+            f64::from(f.header.dimensions.height),
+        );
+        let at = |fr: usize, point: &str, zscale: f64| {
+            let p = f.body.point(fr, 0, offset + c.point_index(point).unwrap());
+            [
+                f64::from(p[0]) / w,
+                f64::from(p[1]) / h,
+                f64::from(p[2]) * zscale,
+            ]
+        };
+        let spread = |zscale: f64| {
+            let mut rel = 0.0;
+            for (a, b) in [
+                ("LEFT_SHOULDER", "LEFT_ELBOW"),
+                ("RIGHT_SHOULDER", "RIGHT_ELBOW"),
+                ("LEFT_ELBOW", "LEFT_WRIST"),
+                ("RIGHT_ELBOW", "RIGHT_WRIST"),
+            ] {
+                let v: Vec<f64> = (0..f.body.frames)
+                    .map(|fr| norm(at(fr, a, zscale), at(fr, b, zscale)))
+                    .collect();
+                let s = signmotion_core::pose::LengthStats::of(&v);
+                rel += s.std / s.mean / 4.0;
+            }
+            rel
+        };
+        let (metres, scaled) = (spread(1.0), spread(1.0 / w));
+        println!("{name}: mean relative spread of arm bones: z as metres {metres:.3}, z / width {scaled:.3}");
+        assert!(metres < scaled, "{name}: {metres} vs {scaled}");
+    }
+}
