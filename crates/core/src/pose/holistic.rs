@@ -59,6 +59,11 @@
 //! equally long in a person; these are the `body` measurements). Bone directions, which the
 //! estimator gets better than depths, are kept.
 
+// `!(x > t)` is deliberate throughout: unlike `x <= t` it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Several tracks of the same clip are indexed by frame together.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
 use super::filter::{self, SavitzkyGolay};
