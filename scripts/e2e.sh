@@ -55,6 +55,9 @@ for i in $(seq 300); do
   if [ "$i" = 300 ]; then echo "e2e: the server was not ready after 30 s:"; cat "$LOG"; exit 1; fi
 done
 echo "e2e: server $URL (data $DATA)"
+if ! node -e 'fetch(process.argv[1]).then(async (r) => process.exit(r.ok && (await r.text()).includes("signmotion") ? 0 : 1), () => process.exit(1))' "$URL/"; then
+  echo "e2e: the server does not serve the page (static/) at $URL/"; exit 1
+fi
 
 status=0
 (cd tests/e2e && SIGNMOTION_URL=$URL node --test --test-reporter=spec --test-concurrency=1 series.test.mjs kinematics.test.mjs page.test.mjs) || status=$?
