@@ -9,6 +9,9 @@
 //! (round, stage, cost) and is asked between iterations whether to stop; a stopped run returns an
 //! outcome with [`Status::Cancelled`].
 
+pub mod assess;
+pub mod dmp_method;
+
 use serde::{Deserialize, Serialize};
 
 use crate::demo::Demonstration;
@@ -266,5 +269,15 @@ impl Default for Options {
             safety_margin: 0.01,
             placement: None,
         }
+    }
+}
+
+/// Retarget `demo` to `robot` with `options.method`.
+///
+/// Errors are bad input only; an infeasible or cancelled run is an [`Outcome`] with its status.
+pub fn retarget(robot: &crate::robot::Robot, demo: &Demonstration, options: &Options, observer: &mut dyn Observer) -> Result<Outcome, RetargetError> {
+    match options.method {
+        Method::Dmp => dmp_method::run(robot, demo, options, observer),
+        other => Err(RetargetError::MethodUnavailable(other.as_str())),
     }
 }

@@ -209,7 +209,7 @@ impl<'a> TrkProblem<'a> {
             let st = &mut self.states[k];
             if self.cached[k * DIM..(k + 1) * DIM] != *qk {
                 self.q[..DIM].copy_from_slice(qk);
-                self.robot.fk(&self.q, st);
+                self.robot.fk_arms(&self.q, st);
                 self.cached[k * DIM..(k + 1) * DIM].copy_from_slice(qk);
             }
             for (a, side) in Side::BOTH.into_iter().enumerate() {
@@ -271,7 +271,7 @@ impl<'a> TrkProblem<'a> {
         let mut r = [0.0; 9];
         for k in 0..n {
             self.q[..DIM].copy_from_slice(&x[k * DIM..(k + 1) * DIM]);
-            self.robot.fk(&self.q, &mut self.st);
+            self.robot.fk_arms(&self.q, &mut self.st);
             for (a, side) in Side::BOTH.into_iter().enumerate() {
                 arm_residuals(
                     self.robot,

@@ -2,6 +2,7 @@
 //! joint-trajectory problem of step 1 of the method (paper Section III-C).
 
 pub mod banded;
+pub mod joint;
 pub mod lm;
 pub mod timing;
 pub mod track;

@@ -1,0 +1,385 @@
+//! Step 1 of the method: the joint trajectory that tracks the references (paper Section III-C,
+//! the minimisation over Q), solved over all path points at once with banded Levenberg-Marquardt.
+//!
+//! Variables: all `dof` (26) joints per path point, hands included, so that finger-finger and
+//! finger-arm collisions can be resolved by moving the fingers too.
+//!
+//! Residuals (every one couples at most two consecutive path points, so the normal equations stay
+//! block-tridiagonal):
+//! - tracking, per point and arm: `w_p (p_W - p*_W)`, `w_o Log(R*_W^T R_W)`, `w_e (p_E - p*_E)`;
+//! - hand joints tracked to their paper Eq. (8) targets (or the neutral pose): `w_h (q_h - q*_h)`;
+//! - collision, per point and per checked link pair closer than the safety margin:
+//!   `w_c (margin - d)` (a one-sided quadratic potential, smooth enough for Gauss-Newton: its
+//!   Jacobian is `-w_c dd/dq` from the robot's distance gradient);
+//! - dense collision between path points: after a solve, every segment is checked by the robot's
+//!   conservative segment check; where a segment comes closer than half the margin at an interior
+//!   point `s`, a collision residual at the interpolated configuration `(1-s) q_n + s q_{n+1}` is
+//!   added (it couples `q_n` and `q_{n+1}`, keeping the band) and the problem is re-solved, warm;
+//! - smoothness: `w_s (q_{n+1,j} - q_{n,j})`;
+//! - position limits: `w_l max(0, q - (ub - b)) + w_l max(0, (lb + b) - q)` with a small inner
+//!   band `b`, and the result is finally clamped into `[lb, ub]`.
+//!
+//! Priority of the wrist over the elbow: a weighted scheme rather than the paper's nullspace
+//! projection. The elbow weight is a tenth of the wrist position weight (a hundredth in cost), so
+//! where both cannot be met the wrist wins and the elbow takes what the redundancy leaves; a
+//! weighted scheme keeps one least-squares problem (and the band) where a nullspace projection of
+//! the update would couple the whole trajectory's step through per-point pseudo-inverses.
+
+use crate::demo::Side;
+use crate::optim::track::{arm_residuals, ArmTarget, TrackWeights};
+use crate::optim::{
+    solve, LmOptions, LmReport, LmWorkspace, NormalEquations, Problem, Termination,
+};
+use crate::robot::{ArmJacobians, KinState, PairDistance, Robot};
+
+/// Weights of the step-1 residuals.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointWeights {
+    /// Wrist position (per metre).
+    pub wrist_position: f64,
+    /// Wrist orientation (per radian).
+    pub wrist_orientation: f64,
+    /// Elbow position (per metre); smaller than the wrist's: the wrist takes priority.
+    pub elbow: f64,
+    /// Hand joints to their targets (per radian).
+    pub hand: f64,
+    /// Differences between consecutive path points (per radian).
+    pub smoothness: f64,
+    /// Position-limit violation (per radian).
+    pub limits: f64,
+    /// Collision potential (per metre of margin violated).
+    pub collision: f64,
+}
+
+impl Default for JointWeights {
+    fn default() -> Self {
+        JointWeights {
+            wrist_position: 1.0,
+            wrist_orientation: 0.3,
+            elbow: 0.1,
+            hand: 0.3,
+            smoothness: 0.3,
+            limits: 10.0,
+            collision: 10.0,
+        }
+    }
+}
+
+/// Settings of step 1.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointSettings {
+    pub weights: JointWeights,
+    /// Safety margin of the collision potential (m).
+    pub margin: f64,
+    /// Inner band of the limit penalty (rad), so the penalised optimum lies inside the limits.
+    pub limit_band: f64,
+    /// Solve/dense-check passes (each pass may add segment collision residuals).
+    pub dense_passes: usize,
+    pub lm: LmOptions,
+}
+
+impl Default for JointSettings {
+    fn default() -> Self {
+        JointSettings {
+            weights: JointWeights::default(),
+            margin: 0.01,
+            limit_band: 0.01,
+            dense_passes: 3,
+            lm: LmOptions {
+                max_iterations: 60,
+                cost_tolerance: 1e-6,
+                ..LmOptions::default()
+            },
+        }
+    }
+}
+
+/// The references of step 1 at every path point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointTargets {
+    /// `[left, right]` arm targets per path point.
+    pub arms: Vec<[ArmTarget; 2]>,
+    /// Hand joint targets per path point, in the robot's hand joint order (left 6 then right 6).
+    pub hands: Vec<[f64; 12]>,
+}
+
+/// The four cost terms (each `1/2 |r|^2`).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CostTerms {
+    pub tracking: f64,
+    pub collision: f64,
+    pub smoothness: f64,
+    pub limits: f64,
+}
+
+impl CostTerms {
+    pub fn total(&self) -> f64 {
+        self.tracking + self.collision + self.smoothness + self.limits
+    }
+}
+
+/// The step-1 least-squares problem. Point-major variables `x[n * dof + j]`.
+pub struct JointProblem<'a> {
+    robot: &'a Robot,
+    targets: &'a JointTargets,
+    settings: JointSettings,
+    /// Interpolated configurations `(segment, s)` carrying collision residuals.
+    samples: Vec<(usize, f64)>,
+    /// Per-problem scratch, reused by every evaluation.
+    st: KinState,
+    aj: ArmJacobians,
+    pds: Vec<PairDistance>,
+    grad: Vec<f64>,
+    ja: Vec<f64>,
+    jb: Vec<f64>,
+    qs: Vec<f64>,
+    /// Kinematic state (with its collision cache) of every path point and the configuration it
+    /// was computed for: an accepted trial point is linearised without FK or collision set-up again.
+    states: Vec<KinState>,
+    cached: Vec<f64>,
+}
+
+impl<'a> JointProblem<'a> {
+    pub fn new(robot: &'a Robot, targets: &'a JointTargets, settings: JointSettings) -> Self {
+        let dof = robot.dof();
+        JointProblem {
+            robot,
+            targets,
+            settings,
+            samples: Vec::new(),
+            st: robot.new_state(),
+            aj: ArmJacobians::default(),
+            pds: Vec::new(),
+            grad: vec![0.0; dof],
+            ja: vec![0.0; dof],
+            jb: vec![0.0; dof],
+            qs: vec![0.0; dof],
+            states: (0..targets.arms.len()).map(|_| robot.new_state()).collect(),
+            cached: vec![f64::NAN; targets.arms.len() * dof],
+        }
+    }
+
+    /// The interpolated configurations that carry collision residuals.
+    pub fn samples(&self) -> &[(usize, f64)] {
+        &self.samples
+    }
+
+    /// Evaluate every residual at `x`: the cost terms, and with `ne` the normal equations.
+    pub fn evaluate(&mut self, x: &[f64], mut ne: Option<&mut NormalEquations>) -> CostTerms {
+        let robot = self.robot;
+        let dof = robot.dof();
+        let n = self.targets.arms.len();
+        let w = self.settings.weights;
+        let tw = TrackWeights {
+            wrist_position: w.wrist_position,
+            wrist_orientation: w.wrist_orientation,
+            elbow: w.elbow,
+        };
+        let margin = self.settings.margin;
+        let band = self.settings.limit_band;
+        let (lower, upper) = (robot.lower(), robot.upper());
+        let mut terms = CostTerms::default();
+        let mut r = [0.0; 9];
+        let mut jac = [0.0; 63];
+        let hand0 = robot.hand_joints(Side::Left).start;
+        for k in 0..n {
+            let q = &x[k * dof..(k + 1) * dof];
+            let st = &mut self.states[k];
+            if self.cached[k * dof..(k + 1) * dof] != *q {
+                robot.fk(q, st);
+                self.cached[k * dof..(k + 1) * dof].copy_from_slice(q);
+            }
+            let st = &self.states[k];
+            for (a, side) in Side::BOTH.into_iter().enumerate() {
+                let t = &self.targets.arms[k][a];
+                match ne.as_deref_mut() {
+                    Some(ne) => {
+                        arm_residuals(
+                            robot,
+                            st,
+                            side,
+                            t,
+                            &tw,
+                            &mut r,
+                            Some((&mut self.aj, &mut jac)),
+                        );
+                        ne.add_unary(k, robot.arm_joints(side).start, 7, &r, &jac);
+                    }
+                    None => arm_residuals(robot, st, side, t, &tw, &mut r, None),
+                }
+                terms.tracking += 0.5 * r.iter().map(|v| v * v).sum::<f64>();
+            }
+            for h in 0..12 {
+                let j = hand0 + h;
+                let res = w.hand * (q[j] - self.targets.hands[k][h]);
+                terms.tracking += 0.5 * res * res;
+                if let Some(ne) = ne.as_deref_mut() {
+                    ne.add_scalar(k, j, res, w.hand);
+                }
+            }
+            for j in 0..dof {
+                let (hi, lo) = (upper[j] - band, lower[j] + band);
+                let (res, d) = if q[j] > hi {
+                    (w.limits * (q[j] - hi), w.limits)
+                } else if q[j] < lo {
+                    (w.limits * (lo - q[j]), -w.limits)
+                } else {
+                    continue;
+                };
+                terms.limits += 0.5 * res * res;
+                if let Some(ne) = ne.as_deref_mut() {
+                    ne.add_scalar(k, j, res, d);
+                }
+            }
+            robot.distances(st, margin, &mut self.pds);
+            for pd in &self.pds {
+                let res = w.collision * (margin - pd.distance);
+                terms.collision += 0.5 * res * res;
+                if let Some(ne) = ne.as_deref_mut() {
+                    robot.distance_gradient(st, pd, &mut self.grad);
+                    for g in self.grad.iter_mut() {
+                        *g *= -w.collision;
+                    }
+                    ne.add_unary(k, 0, dof, &[res], &self.grad);
+                }
+            }
+            if k + 1 < n {
+                for j in 0..dof {
+                    let res = w.smoothness * (x[(k + 1) * dof + j] - q[j]);
+                    terms.smoothness += 0.5 * res * res;
+                    if let Some(ne) = ne.as_deref_mut() {
+                        ne.add_difference(k, j, w.smoothness, res);
+                    }
+                }
+            }
+        }
+        for si in 0..self.samples.len() {
+            let (k, s) = self.samples[si];
+            for j in 0..dof {
+                self.qs[j] = (1.0 - s) * x[k * dof + j] + s * x[(k + 1) * dof + j];
+            }
+            robot.fk(&self.qs, &mut self.st);
+            robot.distances(&self.st, margin, &mut self.pds);
+            for pd in &self.pds {
+                let res = w.collision * (margin - pd.distance);
+                terms.collision += 0.5 * res * res;
+                if let Some(ne) = ne.as_deref_mut() {
+                    robot.distance_gradient(&self.st, pd, &mut self.grad);
+                    for j in 0..dof {
+                        self.ja[j] = -w.collision * (1.0 - s) * self.grad[j];
+                        self.jb[j] = -w.collision * s * self.grad[j];
+                    }
+                    ne.add_binary(k, &[res], &self.ja, &self.jb);
+                }
+            }
+        }
+        terms
+    }
+
+    /// Dense check of every segment; adds a sample where a segment dips below half the margin
+    /// between its end points. Returns how many samples were added.
+    fn add_segment_samples(&mut self, x: &[f64]) -> usize {
+        let dof = self.robot.dof();
+        let n = self.targets.arms.len();
+        let mut added = 0;
+        for k in 0..n.saturating_sub(1) {
+            let (qa, qb) = (&x[k * dof..(k + 1) * dof], &x[(k + 1) * dof..(k + 2) * dof]);
+            let seg = self
+                .robot
+                .check_segment(qa, qb, &mut self.st, self.settings.margin);
+            if seg.min_distance >= 0.5 * self.settings.margin
+                || seg.at <= 1e-6
+                || seg.at >= 1.0 - 1e-6
+            {
+                continue;
+            }
+            if self
+                .samples
+                .iter()
+                .any(|&(kk, s)| kk == k && (s - seg.at).abs() < 0.02)
+            {
+                continue;
+            }
+            self.samples.push((k, seg.at));
+            added += 1;
+        }
+        added
+    }
+}
+
+impl Problem for JointProblem<'_> {
+    fn points(&self) -> usize {
+        self.targets.arms.len()
+    }
+    fn dim(&self) -> usize {
+        self.robot.dof()
+    }
+    fn cost(&mut self, x: &[f64]) -> f64 {
+        self.evaluate(x, None).total()
+    }
+    fn linearize(&mut self, x: &[f64], ne: &mut NormalEquations) {
+        self.evaluate(x, Some(ne));
+    }
+}
+
+/// The result of step 1.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointSolution {
+    /// Joint positions, point-major, clamped into the position limits.
+    pub x: Vec<f64>,
+    /// Cost terms at `x`.
+    pub terms: CostTerms,
+    /// LM iterations over all passes.
+    pub iterations: usize,
+    /// Why the last LM pass stopped.
+    pub termination: Termination,
+    /// Reports of every pass.
+    pub passes: Vec<LmReport>,
+    /// Interpolated configurations that carried collision residuals.
+    pub segment_samples: usize,
+}
+
+/// Solve step 1 from `x0` (point-major, `dof` per point). `callback(iteration, cost)` is called
+/// after each LM iteration; returning `false` stops (the termination is then `Cancelled`).
+pub fn solve_joint_trajectory(
+    robot: &Robot,
+    targets: &JointTargets,
+    x0: &[f64],
+    settings: &JointSettings,
+    ws: &mut LmWorkspace,
+    callback: &mut dyn FnMut(usize, f64) -> bool,
+) -> JointSolution {
+    let dof = robot.dof();
+    let mut problem = JointProblem::new(robot, targets, settings.clone());
+    let mut x = x0.to_vec();
+    let mut passes = Vec::new();
+    let mut iterations = 0;
+    let mut termination = Termination::MaxIterations;
+    for pass in 0..settings.dense_passes.max(1) {
+        let rep = solve(&mut problem, &mut x, &settings.lm, ws, &mut |info| {
+            callback(iterations + info.iteration, info.cost)
+        });
+        iterations += rep.iterations;
+        termination = rep.termination;
+        passes.push(rep);
+        if termination == Termination::Cancelled || termination == Termination::NonFiniteStart {
+            break;
+        }
+        if pass + 1 == settings.dense_passes.max(1) || problem.add_segment_samples(&x) == 0 {
+            break;
+        }
+    }
+    let (lower, upper) = (robot.lower(), robot.upper());
+    for (i, v) in x.iter_mut().enumerate() {
+        *v = v.clamp(lower[i % dof], upper[i % dof]);
+    }
+    let terms = problem.evaluate(&x, None);
+    JointSolution {
+        x,
+        terms,
+        iterations,
+        termination,
+        passes,
+        segment_samples: problem.samples.len(),
+    }
+}

@@ -1,0 +1,155 @@
+//! Pieces every method shares: the dense feasibility verdict of a joint trajectory and the
+//! assembly of the [`Outcome`] document.
+
+use std::collections::BTreeMap;
+
+use super::{
+    ArmTrajectories, DmpRecord, Feasibility, Method, Outcome, RoundReport, Status, OUTCOME_FORMAT,
+};
+use crate::demo::Side;
+use crate::math::quat_to_wxyz;
+use crate::optim::timing::velocity_ratio;
+use crate::robot::Robot;
+
+/// Tolerance on the position limits (rad): a joint exactly at its limit is within it.
+pub const LIMIT_TOLERANCE: f64 = 1e-9;
+
+/// The feasibility of a joint trajectory (`positions` point-major, `robot.dof()` per point, at
+/// `times`): every segment between consecutive points is checked densely by the robot's
+/// conservative segment check (it cannot step over a thin collision, so it is at least as strict
+/// as the authors' 50 interpolated configurations per segment); feasible = no colliding segment,
+/// every joint within its position limits and within its velocity limit.
+pub fn assess(robot: &Robot, times: &[f64], positions: &[f64]) -> Feasibility {
+    let dof = robot.dof();
+    let n = positions.len() / dof;
+    let mut st = robot.new_state();
+    let (lower, upper) = (robot.lower(), robot.upper());
+    let within_position_limits = positions.iter().enumerate().all(|(i, v)| {
+        *v >= lower[i % dof] - LIMIT_TOLERANCE && *v <= upper[i % dof] + LIMIT_TOLERANCE
+    });
+    let within_velocity_limits = times.len() == n
+        && velocity_ratio(times, positions, dof, robot.velocity_limits()) <= 1.0 + 1e-9;
+    let mut min_distance = f64::INFINITY;
+    let mut pair = None;
+    let mut at = 0.0;
+    let mut colliding = 0;
+    let mut checked = 0;
+    if n == 1 {
+        robot.fk(positions, &mut st);
+        let pd = robot.min_distance(&st);
+        min_distance = pd.distance;
+        pair = Some((pd.a, pd.b));
+        checked = 1;
+        if pd.distance < 0.0 {
+            colliding = 1;
+        }
+    }
+    for k in 0..n.saturating_sub(1) {
+        let seg = robot.check_segment(
+            &positions[k * dof..(k + 1) * dof],
+            &positions[(k + 1) * dof..(k + 2) * dof],
+            &mut st,
+            0.0,
+        );
+        checked += seg.configurations;
+        if seg.collides {
+            colliding += 1;
+        }
+        if seg.min_distance < min_distance {
+            min_distance = seg.min_distance;
+            pair = seg.pair;
+            at = k as f64 + seg.at;
+        }
+    }
+    let names = robot.link_names();
+    let min_distance_pair = match pair {
+        Some((a, b)) => [names[a].clone(), names[b].clone()],
+        None => [String::new(), String::new()],
+    };
+    let collision_free = colliding == 0;
+    Feasibility {
+        feasible: collision_free && within_position_limits && within_velocity_limits,
+        collision_free,
+        within_position_limits,
+        within_velocity_limits,
+        min_distance,
+        min_distance_pair,
+        min_distance_at: at,
+        colliding_segments: colliding,
+        checked_configurations: checked,
+    }
+}
+
+/// What the robot's wrists and elbows do along `positions` (point-major).
+pub fn achieved_trajectories(robot: &Robot, positions: &[f64]) -> ArmTrajectories {
+    let dof = robot.dof();
+    let mut st = robot.new_state();
+    let mut out = ArmTrajectories::default();
+    for q in positions.chunks_exact(dof) {
+        robot.fk(q, &mut st);
+        for side in Side::BOTH {
+            let w = robot.wrist_pose(&st, side);
+            let e = robot.elbow_position(&st, side);
+            let p = [w.translation.x, w.translation.y, w.translation.z];
+            let o = quat_to_wxyz(&w.rotation);
+            let e = [e.x, e.y, e.z];
+            match side {
+                Side::Left => {
+                    out.lw.push(p);
+                    out.lwo.push(o);
+                    out.le.push(e);
+                }
+                Side::Right => {
+                    out.rw.push(p);
+                    out.rwo.push(o);
+                    out.re.push(e);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Everything a method contributes to its [`Outcome`]; [`build_outcome`] fills in the rest
+/// (joint names, achieved trajectories).
+pub struct OutcomeParts {
+    pub method: Method,
+    pub status: Status,
+    pub times: Vec<f64>,
+    /// Point-major joint positions.
+    pub positions: Vec<f64>,
+    pub reference: ArmTrajectories,
+    pub human: ArmTrajectories,
+    pub feasibility: Feasibility,
+    pub history: Vec<RoundReport>,
+    pub rounds_used: usize,
+    pub timings_ms: BTreeMap<String, f64>,
+    pub dmps: Vec<DmpRecord>,
+}
+
+/// Assemble the result document.
+pub fn build_outcome(robot: &Robot, parts: OutcomeParts) -> Outcome {
+    let dof = robot.dof();
+    Outcome {
+        format: OUTCOME_FORMAT.to_string(),
+        robot: robot.id().to_string(),
+        method: parts.method,
+        status: parts.status,
+        joint_names: robot.joint_names().to_vec(),
+        times: parts.times,
+        positions: parts
+            .positions
+            .chunks_exact(dof)
+            .map(|c| c.to_vec())
+            .collect(),
+        achieved: achieved_trajectories(robot, &parts.positions),
+        reference: parts.reference,
+        human: parts.human,
+        feasibility: parts.feasibility,
+        similarity: None,
+        history: parts.history,
+        rounds_used: parts.rounds_used,
+        timings_ms: parts.timings_ms,
+        dmps: parts.dmps,
+    }
+}

@@ -1,0 +1,420 @@
+//! The paper's method (Section III): pre-processing, four leader-follower DMPs, and rounds of
+//! {step 1 joint trajectory; dense feasibility check; step 2 shift; step 3 start/goal optimisation}
+//! until the trajectory is feasible or the rounds are spent; the best round is kept.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::assess::{achieved_trajectories, assess, build_outcome, OutcomeParts};
+use super::{
+    ArmTrajectories, Method, Observer, Options, Outcome, Progress, RetargetError, RoundReport,
+    Stage, Status,
+};
+use crate::demo::validate::{validate, DemoError, ValidationLimits};
+use crate::demo::{Demonstration, Placement, Side};
+use crate::dmp::{optimise_starts_goals, shift_starts_goals, StartGoalOptions};
+use crate::dmp::{ArmPoints, DmpConfig, LeaderFollower, StartGoal};
+use crate::math::quat_to_wxyz;
+use crate::optim::joint::{solve_joint_trajectory, JointSettings, JointSolution, JointTargets};
+use crate::optim::timing::respect_velocity_limits;
+use crate::optim::track::ArmTarget;
+use crate::optim::{LmWorkspace, Termination};
+use crate::preprocess::{
+    map_glove, map_hand_closure, preprocess, GloveMap, HumanPaths, PreprocessError, RobotHand,
+};
+use crate::robot::Robot;
+
+/// Largest number of path points accepted.
+pub const MAX_POINTS: usize = 5000;
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+fn preprocess_error(e: PreprocessError) -> RetargetError {
+    match e {
+        PreprocessError::TooFewPoints(n) => RetargetError::InvalidOptions {
+            field: "points".into(),
+            message: format!("at least 3 path points are needed, got {n}"),
+        },
+        PreprocessError::Invalid { field, message } => {
+            RetargetError::InvalidDemonstration(DemoError::new(field, message))
+        }
+    }
+}
+
+/// The robot's side of Eq. (4), wrist translation, `[left, right]`.
+pub fn robot_hands(robot: &Robot) -> [RobotHand; 2] {
+    Side::BOTH.map(|s| RobotHand {
+        hand_length: robot.hand_length(),
+        pointing_axis: robot.hand_axis(),
+        fixed_rotation: robot.hand_frame_offset(s).to_rotation_matrix().into_inner(),
+    })
+}
+
+/// The robot configuration's default placement of the demonstrator.
+pub fn default_placement(robot: &Robot) -> Placement {
+    let iso = robot.default_torso_placement();
+    let t = iso.translation.vector;
+    Placement {
+        translation: [t.x, t.y, t.z],
+        rotation: Some(quat_to_wxyz(&iso.rotation)),
+    }
+}
+
+/// Hand joint targets per path point (left 6, right 6): Eq. (8) from glove angles, closures mapped
+/// onto the joint ranges, or the robot's neutral hand pose when the demonstration has no finger data.
+pub fn hand_targets(
+    robot: &Robot,
+    demo: &Demonstration,
+    paths: &HumanPaths,
+) -> Result<Vec<[f64; 12]>, RetargetError> {
+    let n = paths.times.len();
+    let mut out = vec![[0.0; 12]; n];
+    for (a, side) in Side::BOTH.into_iter().enumerate() {
+        let range = robot.hand_joints(side);
+        let lower: [f64; 6] = std::array::from_fn(|j| robot.lower()[range.start + j]);
+        let upper: [f64; 6] = std::array::from_fn(|j| robot.upper()[range.start + j]);
+        let arm = paths.arm(side);
+        let neutral = robot.hand_neutral(side);
+        for k in 0..n {
+            let q = if let Some(h) = &arm.hand {
+                map_hand_closure(&h[k], &lower, &upper)
+            } else if let Some(g) = &arm.glove {
+                let calib = demo.glove_calibration.as_ref().ok_or_else(|| {
+                    RetargetError::InvalidDemonstration(DemoError::new(
+                        "glove_calibration",
+                        "required when frames have glove data",
+                    ))
+                })?;
+                map_glove(&g[k], calib, &GloveMap::glove14(), &lower, &upper)
+                    .map_err(preprocess_error)?
+            } else {
+                neutral
+            };
+            out[k][6 * a..6 * a + 6].copy_from_slice(&q);
+        }
+    }
+    Ok(out)
+}
+
+/// Step-1 targets: DMP reference positions with the demonstration's wrist orientations.
+fn joint_targets(reference: &ArmPoints, paths: &HumanPaths, hands: &[[f64; 12]]) -> JointTargets {
+    let arms = (0..reference.rw.len())
+        .map(|k| {
+            [
+                ArmTarget {
+                    wrist: reference.lw[k],
+                    rotation: paths.left.wrist_rot[k],
+                    elbow: reference.le[k],
+                },
+                ArmTarget {
+                    wrist: reference.rw[k],
+                    rotation: paths.right.wrist_rot[k],
+                    elbow: reference.re[k],
+                },
+            ]
+        })
+        .collect();
+    JointTargets {
+        arms,
+        hands: hands.to_vec(),
+    }
+}
+
+/// Position trajectories with orientations, as the result document stores them.
+pub fn arm_trajectories(
+    points: &ArmPoints,
+    left_rot: &[Matrix3<f64>],
+    right_rot: &[Matrix3<f64>],
+) -> ArmTrajectories {
+    let v = |p: &[Vector3<f64>]| p.iter().map(|x| [x.x, x.y, x.z]).collect::<Vec<_>>();
+    let q = |r: &[Matrix3<f64>]| {
+        r.iter()
+            .map(|m| quat_to_wxyz(&nalgebra::UnitQuaternion::from_matrix(m)))
+            .collect::<Vec<_>>()
+    };
+    ArmTrajectories {
+        lw: v(&points.lw),
+        rw: v(&points.rw),
+        le: v(&points.le),
+        re: v(&points.re),
+        lwo: q(left_rot),
+        rwo: q(right_rot),
+    }
+}
+
+/// The robot's wrist and elbow positions along `x`.
+fn tracked_points(robot: &Robot, x: &[f64]) -> ArmPoints {
+    let a = achieved_trajectories(robot, x);
+    let v = |p: &[[f64; 3]]| {
+        p.iter()
+            .map(|x| Vector3::new(x[0], x[1], x[2]))
+            .collect::<Vec<_>>()
+    };
+    ArmPoints {
+        lw: v(&a.lw),
+        rw: v(&a.rw),
+        le: v(&a.le),
+        re: v(&a.re),
+    }
+}
+
+/// An initial guess: the first path point solved from the home pose (IK), for every point.
+fn initial_guess(robot: &Robot, targets: &JointTargets, settings: &JointSettings) -> Vec<f64> {
+    let first = JointTargets {
+        arms: vec![targets.arms[0]],
+        hands: vec![targets.hands[0]],
+    };
+    let mut ws = LmWorkspace::new(1, robot.dof());
+    let s = JointSettings {
+        dense_passes: 1,
+        ..settings.clone()
+    };
+    let sol = solve_joint_trajectory(robot, &first, &robot.home(), &s, &mut ws, &mut |_, _| true);
+    let n = targets.arms.len();
+    (0..n).flat_map(|_| sol.x.iter().copied()).collect()
+}
+
+/// Order of rounds: feasible first, then fewer colliding segments, then within limits, then cost.
+fn better(a: &RoundReport, a_cost: f64, b: &RoundReport, b_cost: f64) -> bool {
+    let key = |r: &RoundReport| (!r.feasible, r.colliding_segments, !r.within_position_limits);
+    let (ka, kb) = (key(a), key(b));
+    ka < kb || (ka == kb && a_cost < b_cost)
+}
+
+struct Best {
+    report: RoundReport,
+    cost: f64,
+    x: Vec<f64>,
+    times: Vec<f64>,
+    reference: ArmPoints,
+    sg: [StartGoal; 4],
+    feasibility: super::Feasibility,
+}
+
+pub(super) fn run(
+    robot: &Robot,
+    demo: &Demonstration,
+    opts: &Options,
+    observer: &mut dyn Observer,
+) -> Result<Outcome, RetargetError> {
+    if opts.points < 3 || opts.points > MAX_POINTS {
+        return Err(RetargetError::InvalidOptions {
+            field: "points".into(),
+            message: format!("must be in 3..={MAX_POINTS}, got {}", opts.points),
+        });
+    }
+    if opts.max_rounds == 0 {
+        return Err(RetargetError::InvalidOptions {
+            field: "max_rounds".into(),
+            message: "must be at least 1".into(),
+        });
+    }
+    if !(opts.safety_margin.is_finite() && opts.safety_margin >= 0.0 && opts.safety_margin < 0.2) {
+        return Err(RetargetError::InvalidOptions {
+            field: "safety_margin".into(),
+            message: format!(
+                "must be a distance in [0, 0.2) m, got {}",
+                opts.safety_margin
+            ),
+        });
+    }
+    let mut timings = BTreeMap::new();
+    let t_all = Instant::now();
+    let t = Instant::now();
+    observer.progress(&Progress {
+        round: 0,
+        stage: Stage::Preprocess,
+        iteration: 0,
+        cost: 0.0,
+    });
+    let limits = ValidationLimits {
+        max_frames: opts.max_frames,
+        ..ValidationLimits::default()
+    };
+    let demo = validate(demo, &limits)?;
+    let paths = preprocess(
+        &demo,
+        opts.placement.as_ref(),
+        &default_placement(robot),
+        opts.points,
+        &robot_hands(robot),
+    )
+    .map_err(preprocess_error)?;
+    let hands = hand_targets(robot, &demo, &paths)?;
+    timings.insert("preprocess".to_string(), ms(t));
+
+    let t = Instant::now();
+    observer.progress(&Progress {
+        round: 0,
+        stage: Stage::LearnDmp,
+        iteration: 0,
+        cost: 0.0,
+    });
+    let t0 = paths.times[0];
+    let rel: Vec<f64> = paths.times.iter().map(|t| t - t0).collect();
+    let lf = LeaderFollower::learn(&rel, &paths.points(), &DmpConfig::default())
+        .map_err(|e| RetargetError::Internal(format!("learning the DMPs: {e}")))?;
+    let basis = lf.rollout_basis(&rel);
+    let original = lf.demo_starts_goals();
+    timings.insert("learn_dmp".to_string(), ms(t));
+
+    let settings = JointSettings {
+        margin: opts.safety_margin,
+        ..JointSettings::default()
+    };
+    let dof = robot.dof();
+    let mut ws = LmWorkspace::new(paths.times.len(), dof);
+    let mut sg = original;
+    let mut x: Option<Vec<f64>> = None;
+    let mut history = Vec::new();
+    let mut best: Option<Best> = None;
+    let mut cancelled = false;
+    let (mut t_step1, mut t_check, mut t_sg) = (0.0, 0.0, 0.0);
+    for round in 1..=opts.max_rounds {
+        let t = Instant::now();
+        let reference = LeaderFollower::reproduce(&basis, &sg);
+        let targets = joint_targets(&reference, &paths, &hands);
+        let x0 = match x.take() {
+            Some(prev) => prev,
+            None => initial_guess(robot, &targets, &settings),
+        };
+        let sol: JointSolution =
+            solve_joint_trajectory(robot, &targets, &x0, &settings, &mut ws, &mut |it, cost| {
+                observer.progress(&Progress {
+                    round,
+                    stage: Stage::JointTrajectory,
+                    iteration: it,
+                    cost,
+                });
+                !observer.should_stop()
+            });
+        t_step1 += ms(t);
+        cancelled = sol.termination == Termination::Cancelled;
+
+        let t = Instant::now();
+        observer.progress(&Progress {
+            round,
+            stage: Stage::Check,
+            iteration: 0,
+            cost: sol.terms.total(),
+        });
+        let times =
+            respect_velocity_limits(&paths.times, &sol.x, dof, robot.velocity_limits(), 1.0);
+        let feasibility = assess(robot, &times, &sol.x);
+        t_check += ms(t);
+        let report = RoundReport {
+            round,
+            tracking_cost: sol.terms.tracking,
+            collision_cost: sol.terms.collision,
+            smoothness_cost: sol.terms.smoothness,
+            limit_cost: sol.terms.limits,
+            iterations: sol.iterations,
+            starts_goals_cost: None,
+            min_distance: feasibility.min_distance,
+            colliding_segments: feasibility.colliding_segments,
+            within_position_limits: feasibility.within_position_limits,
+            feasible: feasibility.feasible,
+            termination: sol.termination.as_str().to_string(),
+        };
+        let cost = sol.terms.total();
+        if best
+            .as_ref()
+            .is_none_or(|b| better(&report, cost, &b.report, b.cost))
+        {
+            best = Some(Best {
+                report: report.clone(),
+                cost,
+                x: sol.x.clone(),
+                times,
+                reference: reference.clone(),
+                sg,
+                feasibility: feasibility.clone(),
+            });
+        }
+        history.push(report);
+        if feasibility.feasible || cancelled || observer.should_stop() {
+            cancelled |= !feasibility.feasible && observer.should_stop();
+            break;
+        }
+        if round == opts.max_rounds {
+            break;
+        }
+        // Step 2: move the references towards what the robot tracked.
+        let t = Instant::now();
+        observer.progress(&Progress {
+            round,
+            stage: Stage::ShiftStartsGoals,
+            iteration: 0,
+            cost,
+        });
+        let tracked = tracked_points(robot, &sol.x);
+        let shifted = shift_starts_goals(&sg, &reference, &tracked);
+        // Step 3: pull the starts and goals back towards the demonstration's shape (Eq. 5-7).
+        observer.progress(&Progress {
+            round,
+            stage: Stage::OptimiseStartsGoals,
+            iteration: 0,
+            cost,
+        });
+        let (next, c3) = optimise_starts_goals(&shifted, &original, &StartGoalOptions::default());
+        if c3.is_finite() {
+            sg = next;
+            if let Some(last) = history.last_mut() {
+                last.starts_goals_cost = Some(c3);
+            }
+        } else {
+            sg = shifted;
+        }
+        t_sg += ms(t);
+        x = Some(sol.x);
+    }
+    timings.insert("joint_trajectory".to_string(), t_step1);
+    timings.insert("check".to_string(), t_check);
+    timings.insert("starts_goals".to_string(), t_sg);
+    let best = best.expect("at least one round ran");
+    let status = if best.feasibility.feasible {
+        Status::Feasible
+    } else if cancelled {
+        Status::Cancelled
+    } else {
+        Status::Infeasible
+    };
+    observer.progress(&Progress {
+        round: history.len(),
+        stage: Stage::Done,
+        iteration: 0,
+        cost: best.cost,
+    });
+    let reference = arm_trajectories(
+        &best.reference,
+        &paths.left.wrist_rot,
+        &paths.right.wrist_rot,
+    );
+    let human = arm_trajectories(
+        &paths.points(),
+        &paths.left.wrist_rot,
+        &paths.right.wrist_rot,
+    );
+    let dmps = lf.records(&best.sg);
+    timings.insert("total".to_string(), ms(t_all));
+    Ok(build_outcome(
+        robot,
+        OutcomeParts {
+            method: Method::Dmp,
+            status,
+            times: best.times,
+            positions: best.x,
+            reference,
+            human,
+            feasibility: best.feasibility,
+            rounds_used: history.len(),
+            history,
+            timings_ms: timings,
+            dmps,
+        },
+    ))
+}

@@ -1,0 +1,134 @@
+//! `signmotion retarget INPUT`: a demonstration (native JSON or mocap CSV) in, the result document out.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use signmotion_core::demo::mocap::{import_csv, MocapOptions};
+use signmotion_core::demo::validate::parse_json;
+use signmotion_core::demo::Demonstration;
+use signmotion_core::retarget::{retarget, Method, Observer, Options, Progress};
+use signmotion_core::robot::Robot;
+
+#[derive(Debug, Args)]
+pub struct RetargetArgs {
+    /// The demonstration: `.json` (signmotion.demonstration/v1) or `.csv` (mocap layout).
+    pub input: PathBuf,
+    /// Robot model.
+    #[arg(long, default_value = "yumi-inspire")]
+    pub robot: String,
+    /// Retargeting method: dmp, pure-ik, position-scaling, affine.
+    #[arg(long, default_value = "dmp")]
+    pub method: Method,
+    /// Number of path points the demonstration is resampled to.
+    #[arg(long)]
+    pub points: Option<usize>,
+    /// Build the missing arm of a one-armed mocap file by mirroring through the sagittal plane.
+    #[arg(long)]
+    pub mirror: bool,
+    /// Options as a JSON file (fields of the retarget options; command-line flags override it).
+    #[arg(long)]
+    pub options: Option<PathBuf>,
+    /// Where to write the result (default: standard output).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+}
+
+/// Prints progress on one terminal line.
+struct TerminalProgress {
+    tty: bool,
+}
+
+impl Observer for TerminalProgress {
+    fn progress(&mut self, p: &Progress) {
+        if self.tty {
+            eprint!(
+                "\r\x1b[Kround {} · {:?} · iteration {} · cost {:.6}",
+                p.round, p.stage, p.iteration, p.cost
+            );
+        }
+    }
+}
+
+pub fn load_demonstration(path: &PathBuf, mirror: bool) -> Result<Demonstration> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    match ext.as_str() {
+        "json" => {
+            if mirror {
+                bail!(
+                    "--mirror applies to one-armed mocap CSV files, not to {}",
+                    path.display()
+                );
+            }
+            parse_json(&text).with_context(|| format!("{}", path.display()))
+        }
+        "csv" => {
+            let name = path
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .map(str::to_string);
+            let opts = MocapOptions {
+                mirror,
+                name,
+                ..MocapOptions::default()
+            };
+            Ok(import_csv(&text, &opts)
+                .with_context(|| format!("{}", path.display()))?
+                .demo)
+        }
+        _ => bail!(
+            "{}: unsupported input format {ext:?} (expected .json or .csv)",
+            path.display()
+        ),
+    }
+}
+
+pub fn run(args: RetargetArgs) -> Result<()> {
+    let robot = Robot::builtin(&args.robot).with_context(|| format!("--robot {}", args.robot))?;
+    let mut options = match &args.options {
+        Some(p) => {
+            let text =
+                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            serde_json::from_str::<Options>(&text)
+                .with_context(|| format!("{}: invalid options", p.display()))?
+        }
+        None => Options::default(),
+    };
+    options.method = args.method;
+    if let Some(n) = args.points {
+        options.points = n;
+    }
+    let demo = load_demonstration(&args.input, args.mirror)?;
+    let tty = std::io::stderr().is_terminal();
+    let mut observer = TerminalProgress { tty };
+    let outcome = retarget(&robot, &demo, &options, &mut observer)?;
+    if tty {
+        eprintln!();
+    }
+    let f = &outcome.feasibility;
+    eprintln!(
+        "{:?}: {} rounds, min distance {:.4} m ({} / {}), colliding segments {}, within limits {}",
+        outcome.status,
+        outcome.rounds_used,
+        f.min_distance,
+        f.min_distance_pair[0],
+        f.min_distance_pair[1],
+        f.colliding_segments,
+        f.within_position_limits
+    );
+    let json = serde_json::to_string_pretty(&outcome)?;
+    match &args.output {
+        Some(p) => {
+            std::fs::write(p, json + "\n").with_context(|| format!("writing {}", p.display()))?
+        }
+        None => println!("{json}"),
+    }
+    Ok(())
+}
