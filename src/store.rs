@@ -28,7 +28,9 @@ CREATE TABLE demonstrations (
     frames INTEGER NOT NULL,
     duration REAL NOT NULL,
     created_at TEXT NOT NULL,
-    body TEXT NOT NULL
+    body TEXT NOT NULL,
+    -- 'upload' (POST /v1/demonstrations, jobs) or 'sign' (a dictionary entry's motion)
+    origin TEXT NOT NULL DEFAULT 'upload'
 );
 CREATE TABLE jobs (
     seq INTEGER PRIMARY KEY AUTOINCREMENT,
@@ -435,17 +437,21 @@ impl Store {
             .is_some())
     }
 
-    /// Newest first.
+    /// Uploaded demonstrations (not the signs'), newest first.
     pub fn list_demonstrations(
         &self,
         limit: i64,
         offset: i64,
     ) -> anyhow::Result<(Vec<DemoRow>, i64)> {
         let conn = self.conn()?;
-        let total = conn.query_row("SELECT COUNT(*) FROM demonstrations", [], |r| r.get(0))?;
+        let total = conn.query_row(
+            "SELECT COUNT(*) FROM demonstrations WHERE origin = 'upload'",
+            [],
+            |r| r.get(0),
+        )?;
         let mut stmt = conn.prepare(
             "SELECT id, name, source, frames, duration, created_at FROM demonstrations \
-             ORDER BY rowid DESC LIMIT ?1 OFFSET ?2",
+             WHERE origin = 'upload' ORDER BY rowid DESC LIMIT ?1 OFFSET ?2",
         )?;
         let rows = stmt
             .query_map([limit, offset], demo_from_row)?
@@ -884,8 +890,8 @@ fn put_sign_tx(
     demo_body: &str,
 ) -> anyhow::Result<bool> {
     tx.execute(
-        "INSERT INTO demonstrations (id, name, source, frames, duration, created_at, body) \
-         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
+        "INSERT INTO demonstrations (id, name, source, frames, duration, created_at, body, origin) \
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, 'sign')",
         params![
             demo.id,
             demo.name,

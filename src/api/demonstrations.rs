@@ -7,7 +7,9 @@ use axum::routing::get;
 use axum::{Json, Router};
 use serde::Deserialize;
 use serde_json::{json, Value};
-use signmotion_core::demo::Demonstration;
+use signmotion_core::demo::mocap::MocapOptions;
+use signmotion_core::demo::{DemoFrame, Demonstration};
+use signmotion_core::pose::{PoseError, PoseImportOptions};
 
 use super::{content_type, is_json, AppQuery, AppState, Paging, RawBody};
 use crate::error::{parse_json, ApiError};
@@ -34,25 +36,60 @@ pub fn summary(row: &DemoRow) -> Value {
 }
 
 /// Options of the importers, as query parameters.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct ImportQuery {
-    /// Mirror left and right (mocap CSV of a left-dominant signer).
+pub struct ImportQuery {
+    /// Name of the demonstration (CSV and `.pose`).
+    name: Option<String>,
+    /// CSV: build the missing arm by mirroring the recorded one.
     #[serde(default)]
-    #[allow(dead_code)]
     mirror: bool,
+    /// CSV: sampling rate (Hz) when the file has no `t` column (default 30).
+    rate_hz: Option<f64>,
+    /// CSV: the frame the positions are in, `robot_base` (default) or `torso`.
+    frame: Option<DemoFrame>,
 }
 
-/// Parses a body by its content type.
-fn decode(media: Option<&str>, bytes: &[u8]) -> Result<Demonstration, ApiError> {
+/// Parses a body by its content type: the native JSON, a mocap CSV, or a `.pose` file.
+fn decode(
+    state: &AppState,
+    media: Option<&str>,
+    query: &ImportQuery,
+    bytes: &[u8],
+) -> Result<Demonstration, ApiError> {
     match media {
         Some(m) if is_json(m) => parse_json(bytes),
+        Some("text/csv") => {
+            let text = std::str::from_utf8(bytes).map_err(|e| ApiError::InvalidBody {
+                path: "$".into(),
+                message: format!("CSV is not UTF-8: {e}"),
+                frame: None,
+            })?;
+            let mut opts = MocapOptions { mirror: query.mirror, name: query.name.clone(), ..MocapOptions::default() };
+            if let Some(r) = query.rate_hz {
+                opts.rate_hz = r;
+            }
+            if let Some(f) = query.frame {
+                opts.frame = f;
+            }
+            Ok(state.engine.import_csv(text, &opts)?)
+        }
+        Some("application/octet-stream" | "application/x-pose") => {
+            let opts = PoseImportOptions { name: query.name.clone(), ..PoseImportOptions::default() };
+            state.engine.import_pose(bytes, &opts).map_err(|e| {
+                let frame = match &e {
+                    PoseError::GapTooLong { start, .. } => Some(*start),
+                    PoseError::NonFinite { frame, .. } => Some(*frame),
+                    _ => None,
+                };
+                ApiError::InvalidBody { path: "$".into(), message: e.to_string(), frame }
+            })
+        }
         Some(m) => Err(ApiError::UnsupportedMediaType(format!(
-            "cannot import {m}; this build accepts application/json (signmotion.demonstration/v1)"
+            "cannot import {m}; send application/json (signmotion.demonstration/v1), text/csv (mocap) or \
+             application/x-pose (.pose)"
         ))),
-        None => Err(ApiError::UnsupportedMediaType(
-            "missing Content-Type; send application/json".into(),
-        )),
+        None => Err(ApiError::UnsupportedMediaType("missing Content-Type".into())),
     }
 }
 
@@ -67,14 +104,14 @@ pub fn store_demonstration(state: &AppState, demo: &Demonstration) -> Result<Dem
 
 async fn create(
     State(state): State<AppState>,
-    AppQuery(_query): AppQuery<ImportQuery>,
+    AppQuery(query): AppQuery<ImportQuery>,
     headers: HeaderMap,
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
     let media = content_type(&headers);
     let st = state.clone();
     let row = tokio::task::spawn_blocking(move || {
-        let demo = decode(media.as_deref(), &bytes)?;
+        let demo = decode(&st, media.as_deref(), &query, &bytes)?;
         store_demonstration(&st, &demo)
     })
     .await

@@ -1,0 +1,88 @@
+//! Other formats of `POST /v1/demonstrations`: mocap CSV (`text/csv`, `?mirror=true`) and `.pose`
+//! files (`application/x-pose`), on the shared recordings.
+
+mod common;
+
+use common::spawn_app;
+use std::path::PathBuf;
+
+fn shared() -> Option<PathBuf> {
+    let p = std::env::var("SIGNMOTION_SHARED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared")));
+    if p.join("data").is_dir() {
+        Some(p)
+    } else {
+        eprintln!("skipped: shared data not found at {}", p.display());
+        None
+    }
+}
+
+#[tokio::test]
+async fn mocap_csv_with_mirror() {
+    let Some(shared) = shared() else { return };
+    let app = spawn_app().await;
+    let csv =
+        std::fs::read_to_string(shared.join("data/mocap/left_arm_circle_motion.csv")).unwrap();
+    let rows = csv.lines().count() - 1;
+    let post = |q: &str, body: String| {
+        app.client
+            .post(app.url(&format!("/v1/demonstrations{q}")))
+            .header("content-type", "text/csv")
+            .body(body)
+    };
+    let r = app
+        .send(post("?mirror=true&name=circle", csv.clone()))
+        .await;
+    assert_eq!(r.status, 201, "{}", r.text);
+    let s = r.json();
+    assert_eq!(s["frames"], rows);
+    assert_eq!(s["name"], "circle");
+    let doc = app
+        .get(&format!("/v1/demonstrations/{}", s["id"].as_str().unwrap()))
+        .await
+        .json();
+    let f0 = &doc["demonstration"]["frames"][0];
+    assert_eq!(
+        f0["left"]["wrist"][1].as_f64().unwrap(),
+        -f0["right"]["wrist"][1].as_f64().unwrap(),
+        "mirrored"
+    );
+
+    // A broken row says where.
+    let mut lines: Vec<String> = csv.lines().map(String::from).collect();
+    lines[5] = lines[5].replacen("0.", "x.", 1);
+    let p = app
+        .send(post("?mirror=true", lines.join("\n")))
+        .await
+        .problem(422);
+    assert!(p["path"].as_str().unwrap().contains("line"), "{p}");
+    app.send(post("?colour=red", csv)).await.problem(400);
+}
+
+#[tokio::test]
+async fn pose_files() {
+    let Some(shared) = shared() else { return };
+    let app = spawn_app().await;
+    let bytes = std::fs::read(shared.join("data/pose/sign_example_97f.pose")).unwrap();
+    let r = app
+        .send(
+            app.client
+                .post(app.url("/v1/demonstrations?name=example"))
+                .header("content-type", "application/x-pose")
+                .body(bytes.clone()),
+        )
+        .await;
+    assert_eq!(r.status, 201, "{}", r.text);
+    assert!(r.json()["frames"].as_u64().unwrap() >= 2);
+    let p = app
+        .send(
+            app.client
+                .post(app.url("/v1/demonstrations"))
+                .header("content-type", "application/octet-stream")
+                .body(bytes[..100].to_vec()),
+        )
+        .await
+        .problem(422);
+    assert!(!p["detail"].as_str().unwrap().is_empty());
+}

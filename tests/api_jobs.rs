@@ -1,0 +1,363 @@
+//! Jobs: queue, follow (status and Server-Sent Events), cancel, get the trajectory as JSON and CSV;
+//! idempotent retries; every error case as a problem document.
+
+mod common;
+
+use std::time::Duration;
+
+use common::{demo, read_events, spawn_app, spawn_app_with, TestApp};
+use serde_json::{json, Value};
+
+async fn post_demo(app: &TestApp, n: usize) -> String {
+    let r = app.post_json("/v1/demonstrations", &demo(n)).await;
+    assert_eq!(r.status, 201, "{}", r.text);
+    r.json()["id"].as_str().unwrap().to_string()
+}
+
+async fn post_job(app: &TestApp, body: &Value) -> Value {
+    let r = app.post_json("/v1/jobs", body).await;
+    assert_eq!(r.status, 202, "{}", r.text);
+    let job = r.json();
+    assert_eq!(
+        r.header("location").unwrap(),
+        format!("/v1/jobs/{}", job["id"].as_str().unwrap())
+    );
+    job
+}
+
+#[tokio::test]
+#[ignore = "needs retarget (lands with the optimiser)"]
+async fn post_job_follow_events_get_trajectory_as_json_and_csv() {
+    let app = spawn_app().await;
+    let demo_id = post_demo(&app, 40).await;
+    let job = post_job(&app, &json!({"demonstration_id": demo_id, "method": "dmp"})).await;
+    let id = job["id"].as_str().unwrap();
+    assert!(["queued", "running"].contains(&job["status"].as_str().unwrap()));
+
+    let res = app
+        .client
+        .get(app.url(&format!("/v1/jobs/{id}/events")))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(res.status(), 200);
+    assert!(res.headers()["content-type"]
+        .to_str()
+        .unwrap()
+        .starts_with("text/event-stream"));
+    let events = read_events(res, Duration::from_secs(600)).await;
+    assert_eq!(events[0].0, "status", "starts with the job's status");
+    let (last_kind, last) = events.last().unwrap();
+    assert_eq!(last_kind, "status");
+    let last: Value = serde_json::from_str(last).unwrap();
+    assert_eq!(last["status"], "succeeded", "{last}");
+    for (kind, data) in &events {
+        let v: Value = serde_json::from_str(data).unwrap();
+        let schema = if kind == "progress" {
+            "Progress"
+        } else {
+            "Job"
+        };
+        app.spec
+            .validate(
+                &json!({"$ref": format!("#/components/schemas/{schema}")}),
+                &v,
+                "$",
+            )
+            .unwrap_or_else(|e| panic!("{kind} event does not match openapi.yaml: {e}"));
+    }
+    assert!(
+        events.iter().any(|(k, _)| k == "progress"),
+        "progress was reported"
+    );
+
+    let traj = app.get(&format!("/v1/jobs/{id}/trajectory")).await;
+    assert_eq!(traj.status, 200);
+    let doc = traj.json();
+    assert_eq!(doc["format"], "signmotion.result/v1");
+    let joints = doc["joint_names"].as_array().unwrap().len();
+    let times = doc["times"].as_array().unwrap().len();
+    assert_eq!(joints, 26);
+
+    let csv = app
+        .send(
+            app.client
+                .get(app.url(&format!("/v1/jobs/{id}/trajectory")))
+                .header("accept", "text/csv"),
+        )
+        .await;
+    assert_eq!(csv.status, 200);
+    assert!(csv.header("content-type").unwrap().starts_with("text/csv"));
+    let lines: Vec<&str> = csv.text.lines().collect();
+    assert_eq!(lines.len(), times + 1);
+    let header: Vec<&str> = lines[0].split(',').collect();
+    assert_eq!(header[0], "time");
+    assert_eq!(
+        header[1..],
+        doc["joint_names"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|j| j.as_str().unwrap())
+            .collect::<Vec<_>>()[..]
+    );
+    let row: Vec<f64> = lines[1].split(',').map(|v| v.parse().unwrap()).collect();
+    assert_eq!(row.len(), joints + 1);
+    assert_eq!(row[1], doc["positions"][0][0].as_f64().unwrap());
+
+    let metrics = app.get("/metrics").await.text;
+    assert!(
+        metrics.contains(
+            "signmotion_retarget_duration_seconds_count{method=\"dmp\",result=\"succeeded\"} 1"
+        ),
+        "{metrics}"
+    );
+}
+
+#[tokio::test]
+async fn inline_demonstration_and_idempotent_retries() {
+    let app = spawn_app().await;
+    let body =
+        json!({"demonstration": demo(10), "robot": "yumi-inspire", "options": {"points": 20}});
+    let send = |b: &Value, key: &str| {
+        app.send(
+            app.client
+                .post(app.url("/v1/jobs"))
+                .header("idempotency-key", key)
+                .json(b),
+        )
+    };
+    let first = send(&body, "retry-1").await;
+    assert_eq!(first.status, 202, "{}", first.text);
+    let job = first.json();
+    assert_eq!(job["options"]["points"], 20);
+    assert_eq!(job["method"], "dmp");
+    let again = send(&body, "retry-1").await;
+    assert_eq!(again.status, 202);
+    assert_eq!(
+        again.json()["id"],
+        job["id"],
+        "a retried POST returns the same job"
+    );
+    assert_eq!(again.header("idempotent-replayed"), Some("true"));
+    let demos = app.get("/v1/demonstrations").await.json();
+    assert_eq!(
+        demos["total"], 1,
+        "the retry stored no second demonstration"
+    );
+    assert_eq!(demos["items"][0]["id"], job["demonstration_id"]);
+
+    let mut other = body.clone();
+    other["options"]["points"] = json!(30);
+    let p = send(&other, "retry-1").await.problem(422);
+    assert_eq!(p["path"], "Idempotency-Key");
+    let second = send(&other, "retry-2").await;
+    assert_eq!(second.status, 202);
+    assert_ne!(second.json()["id"], job["id"]);
+}
+
+#[tokio::test]
+async fn job_errors_are_problem_documents() {
+    let app = spawn_app_with(|c| c.body_limit = 64 * 1024).await;
+    let demo_id = post_demo(&app, 5).await;
+
+    let p = app
+        .post_json("/v1/jobs", &json!({"demonstration_id": "nope"}))
+        .await
+        .problem(422);
+    assert_eq!(p["path"], "demonstration_id");
+    let p = app
+        .post_json(
+            "/v1/jobs",
+            &json!({"demonstration_id": demo_id, "demonstration": demo(3)}),
+        )
+        .await
+        .problem(422);
+    assert!(p["detail"].as_str().unwrap().contains("exactly one"));
+    app.post_json("/v1/jobs", &json!({})).await.problem(422);
+    let p = app
+        .post_json(
+            "/v1/jobs",
+            &json!({"demonstration_id": demo_id, "robot": "r2d2"}),
+        )
+        .await
+        .problem(422);
+    assert_eq!(p["path"], "robot");
+    let p = app
+        .post_json(
+            "/v1/jobs",
+            &json!({"demonstration_id": demo_id, "method": "magic"}),
+        )
+        .await
+        .problem(422);
+    assert_eq!(p["path"], "method");
+    let p = app
+        .post_json(
+            "/v1/jobs",
+            &json!({"demonstration_id": demo_id, "options": {"pointz": 3}}),
+        )
+        .await
+        .problem(422);
+    assert!(p["detail"].as_str().unwrap().contains("pointz"), "{p}");
+    let mut bad = demo(6);
+    bad["frames"][5]["left"]["elbow"] = json!([0.0, "x", 0.0]);
+    let p = app
+        .post_json("/v1/jobs", &json!({"demonstration": bad}))
+        .await
+        .problem(422);
+    assert_eq!(p["path"], "demonstration.frames[5].left.elbow[1]");
+    assert_eq!(p["frame"], 5);
+    let mut bad = demo(6);
+    bad["frames"][4]["t"] = json!(0.0);
+    let p = app
+        .post_json("/v1/jobs", &json!({"demonstration": bad}))
+        .await
+        .problem(422);
+    assert!(
+        p["path"]
+            .as_str()
+            .unwrap()
+            .starts_with("demonstration.frames[4]"),
+        "{p}"
+    );
+    assert_eq!(p["frame"], 4);
+
+    let raw = |body: &'static str| {
+        app.client
+            .post(app.url("/v1/jobs"))
+            .header("content-type", "application/json")
+            .body(body)
+    };
+    app.send(raw("{\"demonstration_id\": ")).await.problem(400);
+    app.send(app.client.post(app.url("/v1/jobs")).body("{}"))
+        .await
+        .problem(415);
+    app.post_json("/v1/jobs", &json!({"demonstration": demo(300)}))
+        .await
+        .problem(413);
+
+    for path in [
+        "/v1/jobs/nope",
+        "/v1/jobs/nope/trajectory",
+        "/v1/jobs/nope/events",
+    ] {
+        app.get(path).await.problem(404);
+    }
+    app.send(app.client.delete(app.url("/v1/jobs/nope")))
+        .await
+        .problem(404);
+
+    // A job with no trajectory yet (or a failed one): 409; an Accept we cannot serve: 406.
+    let job = post_job(&app, &json!({"demonstration_id": demo_id})).await;
+    let id = job["id"].as_str().unwrap();
+    let t = app.get(&format!("/v1/jobs/{id}/trajectory")).await;
+    if t.status != 200 {
+        t.problem(409);
+    }
+    app.send(
+        app.client
+            .get(app.url(&format!("/v1/jobs/{id}/trajectory")))
+            .header("accept", "image/png"),
+    )
+    .await
+    .problem(406);
+}
+
+#[tokio::test]
+async fn a_full_queue_answers_503_with_retry_after() {
+    let app = spawn_app_with(|c| c.queue_size = 0).await;
+    let demo_id = post_demo(&app, 5).await;
+    let r = app
+        .post_json("/v1/jobs", &json!({"demonstration_id": demo_id}))
+        .await;
+    r.problem(503);
+    assert_eq!(r.header("retry-after"), Some("5"));
+    let r = app.get("/v1/signs/hello/trajectory").await;
+    r.problem(503);
+    assert!(r.header("retry-after").is_some());
+}
+
+#[tokio::test]
+#[ignore = "needs retarget (lands with the optimiser)"]
+async fn cancelled_jobs_end_cancelled_queued_or_running() {
+    let app = spawn_app().await;
+    let demo_id = post_demo(&app, 60).await;
+    let long = json!({"demonstration_id": demo_id, "options": {"points": 120, "max_rounds": 20}});
+    let running = post_job(&app, &long).await;
+    let queued = post_job(&app, &long).await;
+    let rid = running["id"].as_str().unwrap();
+    let qid = queued["id"].as_str().unwrap();
+
+    // The second waits behind the first (one worker): cancelled at once.
+    let c = app
+        .send(app.client.delete(app.url(&format!("/v1/jobs/{qid}"))))
+        .await;
+    assert_eq!(c.status, 200, "{}", c.text);
+    assert_eq!(c.json()["status"], "cancelled");
+
+    // The first: wait until it runs, then cancel; it stops at its next check.
+    let start = std::time::Instant::now();
+    loop {
+        let j = app.get(&format!("/v1/jobs/{rid}")).await.json();
+        if j["status"] == "running" && !j["progress"].is_null() {
+            break;
+        }
+        assert_eq!(
+            j["status"], "queued",
+            "finished before it could be cancelled: {j}"
+        );
+        assert!(start.elapsed() < Duration::from_secs(60));
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    let c = app
+        .send(app.client.delete(app.url(&format!("/v1/jobs/{rid}"))))
+        .await;
+    assert_eq!(c.status, 202, "{}", c.text);
+    assert_eq!(c.json()["cancel_requested"], true);
+    let done = app.wait_job(rid, Duration::from_secs(60)).await;
+    assert_eq!(done["status"], "cancelled", "{done}");
+    app.get(&format!("/v1/jobs/{rid}/trajectory"))
+        .await
+        .problem(409);
+    app.send(app.client.delete(app.url(&format!("/v1/jobs/{rid}"))))
+        .await
+        .problem(409);
+}
+
+#[tokio::test]
+#[ignore = "needs retarget (lands with the optimiser)"]
+async fn shutdown_ends_event_streams_and_requeues_running_jobs() {
+    let mut app = spawn_app().await;
+    let demo_id = post_demo(&app, 60).await;
+    let job = post_job(
+        &app,
+        &json!({"demonstration_id": demo_id, "options": {"points": 120, "max_rounds": 20}}),
+    )
+    .await;
+    let id = job["id"].as_str().unwrap().to_string();
+    let res = app
+        .client
+        .get(app.url(&format!("/v1/jobs/{id}/events")))
+        .send()
+        .await
+        .unwrap();
+    loop {
+        let j = app.get(&format!("/v1/jobs/{id}")).await.json();
+        if j["status"] == "running" {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    let server = app.server.take().unwrap();
+    let stopping = tokio::spawn(server.stop());
+    let events = read_events(res, Duration::from_secs(30)).await;
+    assert!(!events.is_empty());
+    stopping.await.unwrap().unwrap();
+    app.restart(|_| {}).await;
+    let j = app.wait_job(&id, Duration::from_secs(600)).await;
+    assert_eq!(j["status"], "succeeded", "{j}");
+    assert_eq!(
+        j["attempts"], 2,
+        "re-queued at shutdown, run again after the restart"
+    );
+}

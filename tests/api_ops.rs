@@ -1,0 +1,63 @@
+//! Health, readiness, metrics, the healthcheck subcommand.
+
+mod common;
+
+use common::{demo, spawn_app};
+
+#[tokio::test]
+async fn health_ready_and_metrics() {
+    let app = spawn_app().await;
+    assert_eq!(app.get("/healthz").await.json()["status"], "ok");
+    let ready = app.get("/readyz").await;
+    assert_eq!(ready.status, 200);
+    assert_eq!(ready.json()["workers"], 1);
+    app.post_json("/v1/demonstrations", &demo(4)).await;
+    app.get("/v1/signs").await;
+    app.get("/v1/signs/no-such").await;
+    let m = app.get("/metrics").await;
+    assert!(m.header("content-type").unwrap().starts_with("text/plain"));
+    let t = m.text;
+    for needle in [
+        "signmotion_http_requests_total{method=\"GET\",route=\"/v1/signs\",status=\"200\"} 1\n",
+        "signmotion_http_requests_total{method=\"GET\",route=\"/v1/signs/{slug}\",status=\"404\"} 1\n",
+        "signmotion_http_requests_total{method=\"POST\",route=\"/v1/demonstrations\",status=\"201\"} 1\n",
+        "signmotion_http_request_duration_seconds_bucket{route=\"/v1/signs\",le=\"+Inf\"} 1\n",
+        "signmotion_queue_depth 0\n",
+        "signmotion_jobs{status=\"queued\"} 0\n",
+        "signmotion_workers 1\n",
+        "# TYPE signmotion_retarget_duration_seconds histogram\n",
+    ] {
+        assert!(t.contains(needle), "missing {needle:?} in\n{t}");
+    }
+}
+
+/// Runs `signmotion healthcheck` off the runtime (the server runs on it).
+async fn healthcheck(args: Vec<String>) -> bool {
+    tokio::task::spawn_blocking(move || {
+        std::process::Command::new(env!("CARGO_BIN_EXE_signmotion"))
+            .arg("healthcheck")
+            .args(args)
+            .status()
+            .unwrap()
+            .success()
+    })
+    .await
+    .unwrap()
+}
+
+#[tokio::test]
+async fn healthcheck_subcommand() {
+    let app = spawn_app().await;
+    assert!(healthcheck(vec!["--url".into(), app.url("/readyz")]).await);
+    assert!(
+        !healthcheck(vec!["--url".into(), app.url("/nothing-here")]).await,
+        "a 404 is unhealthy"
+    );
+    let closed = vec![
+        "--url".into(),
+        "http://127.0.0.1:1/readyz".into(),
+        "--timeout".into(),
+        "1".into(),
+    ];
+    assert!(!healthcheck(closed).await, "nothing listening is unhealthy");
+}
