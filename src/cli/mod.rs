@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+pub mod import;
 pub mod serve;
 
 #[derive(Debug, Parser)]
@@ -22,6 +23,8 @@ pub enum Command {
     Serve(crate::config::Config),
     /// Exit 0 when the service answers 2xx (for a container HEALTHCHECK).
     Healthcheck(serve::HealthcheckArgs),
+    /// Convert a mocap CSV (or a demonstration JSON) into a validated demonstration JSON.
+    Import(import::ImportArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -29,5 +32,6 @@ pub fn main() -> ExitCode {
     match cli.command {
         Command::Serve(config) => serve::serve(config),
         Command::Healthcheck(args) => serve::healthcheck(args),
+        Command::Import(args) => import::run(&args),
     }
 }

@@ -49,6 +49,11 @@ fn every_shared_mocap_file_imports_mirrored_and_validates() {
         let demo = validate(&imp.demo, &ValidationLimits::default())
             .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
         assert_eq!(demo.frame, DemoFrame::RobotBase);
+        // The JSON document round-trips and re-validates to itself, bit for bit.
+        let text2 = serde_json::to_string_pretty(&demo).unwrap();
+        let back = signmotion_core::demo::validate::parse_json(&text2).unwrap();
+        assert_eq!(back, demo);
+        assert_eq!(validate(&back, &ValidationLimits::default()).unwrap(), demo);
         let rows = text.lines().filter(|l| !l.trim().is_empty()).count() - 1;
         assert_eq!(demo.frames.len(), rows);
         assert!(

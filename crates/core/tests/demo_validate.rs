@@ -63,6 +63,8 @@ fn valid_demo_passes_and_is_normalised() {
         out.frames[4].right.wrist_quat,
         d.frames[4].right.wrist_quat.map(|v| -v)
     );
+    // Idempotent, bit for bit.
+    assert_eq!(validate(&out, &ValidationLimits::default()).unwrap(), out);
 }
 
 #[test]

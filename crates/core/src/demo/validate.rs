@@ -332,6 +332,11 @@ fn normalise_quat(
             frame,
         });
     }
+    // Already unit to machine precision: keep the bits (validation is idempotent: a normalised
+    // document validates to itself, bit for bit).
+    if (norm - 1.0).abs() <= 4.0 * f64::EPSILON {
+        return Ok(q);
+    }
     Ok(q.map(|v| v / norm))
 }
 
