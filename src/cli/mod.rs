@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 pub mod bench;
+pub mod import;
 pub mod retarget;
 pub mod robot;
 pub mod serve;
@@ -27,6 +28,8 @@ pub enum Command {
     Serve(crate::config::Config),
     /// Exit 0 when the service answers 2xx (for a container HEALTHCHECK).
     Healthcheck(serve::HealthcheckArgs),
+    /// Convert a mocap CSV, a .pose file or a demonstration JSON into a validated demonstration JSON.
+    Import(import::ImportArgs),
     /// Retarget a demonstration to the robot; writes the result document.
     Retarget(retarget::RetargetArgs),
     /// Benchmarks (`bench trk`: the TRK-N problem).
@@ -40,6 +43,7 @@ pub fn main() -> ExitCode {
         Command::Robot(c) => robot::run(c),
         Command::Serve(config) => serve::serve(config),
         Command::Healthcheck(args) => serve::healthcheck(args),
+        Command::Import(args) => import::run(&args),
         Command::Retarget(args) => report(retarget::run(args)),
         Command::Bench(cmd) => report(bench::run(cmd)),
     }
