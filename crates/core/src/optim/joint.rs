@@ -73,7 +73,10 @@ pub struct JointSettings {
     pub margin: f64,
     /// Inner band of the limit penalty (rad), so the penalised optimum lies inside the limits.
     pub limit_band: f64,
-    /// Solve/dense-check passes (each pass may add segment collision residuals).
+    /// Solve/dense-check passes: each pass may add segment collision residuals, and a pass that
+    /// ends with a penetration (anywhere on the dense check) multiplies the collision weight by 4
+    /// for the next (a continuation: a strong potential from the start pulls the early iterations
+    /// into poor local minima of the tracking, a weak one may leave a penetration).
     pub dense_passes: usize,
     pub lm: LmOptions,
 }
@@ -84,7 +87,7 @@ impl Default for JointSettings {
             weights: JointWeights::default(),
             margin: 0.01,
             limit_band: 0.01,
-            dense_passes: 3,
+            dense_passes: 4,
             lm: LmOptions {
                 max_iterations: 60,
                 cost_tolerance: 1e-6,
@@ -157,6 +160,11 @@ impl<'a> JointProblem<'a> {
             states: (0..targets.arms.len()).map(|_| robot.new_state()).collect(),
             cached: vec![f64::NAN; targets.arms.len() * dof],
         }
+    }
+
+    /// Add a collision residual at the interpolated configuration `(1-s) q_k + s q_{k+1}`.
+    pub fn add_sample(&mut self, k: usize, s: f64) {
+        self.samples.push((k, s));
     }
 
     /// The interpolated configurations that carry collision residuals.
@@ -277,16 +285,18 @@ impl<'a> JointProblem<'a> {
     }
 
     /// Dense check of every segment; adds a sample where a segment dips below half the margin
-    /// between its end points. Returns how many samples were added.
-    fn add_segment_samples(&mut self, x: &[f64]) -> usize {
+    /// between its end points. Returns how many samples were added and the smallest distance seen.
+    fn add_segment_samples(&mut self, x: &[f64]) -> (usize, f64) {
         let dof = self.robot.dof();
         let n = self.targets.arms.len();
         let mut added = 0;
+        let mut min_d = f64::INFINITY;
         for k in 0..n.saturating_sub(1) {
             let (qa, qb) = (&x[k * dof..(k + 1) * dof], &x[(k + 1) * dof..(k + 2) * dof]);
             let seg = self
                 .robot
                 .check_segment(qa, qb, &mut self.st, self.settings.margin);
+            min_d = min_d.min(seg.min_distance);
             if seg.min_distance >= 0.5 * self.settings.margin
                 || seg.at <= 1e-6
                 || seg.at >= 1.0 - 1e-6
@@ -303,7 +313,7 @@ impl<'a> JointProblem<'a> {
             self.samples.push((k, seg.at));
             added += 1;
         }
-        added
+        (added, min_d)
     }
 }
 
@@ -355,7 +365,8 @@ pub fn solve_joint_trajectory(
     let mut passes = Vec::new();
     let mut iterations = 0;
     let mut termination = Termination::MaxIterations;
-    for pass in 0..settings.dense_passes.max(1) {
+    let max_passes = settings.dense_passes.max(1);
+    for pass in 0..max_passes {
         let rep = solve(&mut problem, &mut x, &settings.lm, ws, &mut |info| {
             callback(iterations + info.iteration, info.cost)
         });
@@ -365,7 +376,13 @@ pub fn solve_joint_trajectory(
         if termination == Termination::Cancelled || termination == Termination::NonFiniteStart {
             break;
         }
-        if pass + 1 == settings.dense_passes.max(1) || problem.add_segment_samples(&x) == 0 {
+        if pass + 1 == max_passes {
+            break;
+        }
+        let (added, min_d) = problem.add_segment_samples(&x);
+        if min_d < 0.0 {
+            problem.settings.weights.collision *= 4.0;
+        } else if added == 0 {
             break;
         }
     }
