@@ -108,7 +108,9 @@ pub fn run(args: RetargetArgs) -> Result<()> {
     let demo = load_demonstration(&args.input, args.mirror)?;
     let tty = std::io::stderr().is_terminal();
     let mut observer = TerminalProgress { tty };
-    let outcome = retarget(&robot, &demo, &options, &mut observer)?;
+    // The error already names its cause; drop the source chain so it is not printed twice.
+    let outcome =
+        retarget(&robot, &demo, &options, &mut observer).map_err(|e| anyhow::anyhow!("{e}"))?;
     if tty {
         eprintln!();
     }
