@@ -220,3 +220,78 @@ fn random_header_corruption_never_panics() {
     // break the structure. Both kinds must occur for the sweep to have tested anything.
     assert!(ok > 100 && err > 100, "ok {ok}, err {err}");
 }
+
+mod round_trip {
+    use proptest::prelude::*;
+    use signmotion_core::pose::format::{Body, Component, Dimensions, Header, PoseFile};
+    use signmotion_core::pose::read_pose;
+
+    fn file() -> impl Strategy<Value = PoseFile> {
+        let component = (
+            "[A-Z_]{1,12}",
+            prop_oneof![Just("XYC"), Just("XYZC")],
+            1usize..6,
+            proptest::collection::vec((0u16..6, 0u16..6), 0..4),
+            proptest::collection::vec(proptest::array::uniform3(0u16..400), 0..3),
+        )
+            .prop_map(|(name, format, n, limbs, colors)| Component {
+                name,
+                format: format.to_string(),
+                points: (0..n).map(|i| format!("P{i}")).collect(),
+                limbs,
+                colors,
+            });
+        (
+            proptest::collection::vec(component, 1..4),
+            0usize..5,
+            1usize..3,
+            any::<u16>(),
+        )
+            .prop_flat_map(|(components, frames, people, width)| {
+                let header = Header {
+                    version: 0.2,
+                    dimensions: Dimensions {
+                        width,
+                        height: 7,
+                        depth: 0,
+                    },
+                    components,
+                };
+                let (points, dims) = (header.total_points(), header.dims());
+                let n = frames * people * points;
+                (
+                    Just(header),
+                    Just((frames, people, points, dims)),
+                    proptest::collection::vec(-1e3f32..1e3, n * dims),
+                    proptest::collection::vec(0f32..1.0, n),
+                )
+            })
+            .prop_map(
+                |(header, (frames, people, points, dims), data, confidence)| PoseFile {
+                    header,
+                    body: Body {
+                        fps: 24.0,
+                        frames,
+                        people,
+                        points,
+                        dims,
+                        data,
+                        confidence,
+                    },
+                    trailing_bytes: 0,
+                },
+            )
+    }
+
+    proptest! {
+        #[test]
+        fn written_files_read_back_identically(f in file()) {
+            let bytes = f.to_v0_2_bytes().unwrap();
+            prop_assert_eq!(read_pose(&bytes).unwrap(), f.clone());
+            // And every proper prefix is an error.
+            for cut in [0, bytes.len() / 3, bytes.len() / 2, bytes.len() - 1] {
+                prop_assert!(read_pose(&bytes[..cut]).is_err(), "prefix of {} bytes accepted", cut);
+            }
+        }
+    }
+}
