@@ -12,14 +12,14 @@
 # workers saturated, 2 workers >= 1.8x the throughput of 1.
 #
 # Usage: scripts/load-bench.sh
-# Environment: JOBS (phase A jobs per run, default 6), DURATION (wrk seconds, default 10),
+# Environment: JOBS (phase A jobs per run, default 20), DURATION (wrk seconds, default 10),
 # CONNECTIONS (wrk connections, default 4), SIGN (default "more"), WORKERS_LIST (default "1 2"),
 # PORT (default 18181), SIGNMOTION_BIN (use this binary instead of building the release one),
 # JOB_TIMEOUT (s per phase, default 900).
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-JOBS=${JOBS:-6}
+JOBS=${JOBS:-20}
 DURATION=${DURATION:-10}
 CONNECTIONS=${CONNECTIONS:-4}
 SIGN=${SIGN:-more}
@@ -167,7 +167,7 @@ wrk_pct() {
 ROWS=()
 declare -A RATE
 for W in $WORKERS_LIST; do
-  log "--- $W worker(s)"
+  log "--- $W worker(s); load average $(cut -d' ' -f1-3 /proc/loadavg)"
   start_server "$W"
   demo=$(jobs demo "$WORK/demo.json")
 
