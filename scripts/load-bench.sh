@@ -13,7 +13,9 @@
 #
 # Usage: scripts/load-bench.sh
 # Environment: JOBS (phase A jobs per run, default 20), DURATION (wrk seconds, default 10),
-# CONNECTIONS (wrk connections, default 4), SIGN (default "more"), WORKERS_LIST (default "1 2"),
+# CONNECTIONS (wrk connections, default 4), DELAY_MS (pause of each wrk connection between its
+# requests, default 10: a paced load of at most CONNECTIONS * 1000 / DELAY_MS requests per second, so
+# the load generator does not itself take the CPU from the workers; 0 = back-to-back, saturating), SIGN (default "more"), WORKERS_LIST (default "1 2"),
 # PORT (default 18181), SIGNMOTION_BIN (use this binary instead of building the release one),
 # JOB_TIMEOUT (s per phase, default 900).
 set -euo pipefail
@@ -22,6 +24,7 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 JOBS=${JOBS:-20}
 DURATION=${DURATION:-10}
 CONNECTIONS=${CONNECTIONS:-4}
+DELAY_MS=${DELAY_MS:-10}
 SIGN=${SIGN:-more}
 WORKERS_LIST=${WORKERS_LIST:-1 2}
 PORT=${PORT:-18181}
@@ -163,6 +166,13 @@ wrk_pct() {
     printf "%.2f", v }' "$2"
 }
 
+# wrk paces each connection with a Lua delay() hook.
+pace=
+if [ "$DELAY_MS" != 0 ]; then
+  pace=$WORK/pace.lua
+  printf 'function delay()\n  return %d\nend\n' "$DELAY_MS" >"$pace"
+fi
+
 # ------------------------------------------------------------------------------ the runs
 ROWS=()
 declare -A RATE
@@ -183,7 +193,7 @@ for W in $WORKERS_LIST; do
   need_jobs=$(awk -v r="$rate" -v d="$DURATION" -v w="$W" 'BEGIN { print int(r * (d + 10)) + 2 * w }')
   jobs saturate "$demo" "$need_jobs" "$W" "$WORK/ids" || fail "could not saturate the workers"
   curl -sf -o /dev/null "$URL/v1/signs" || fail "GET /v1/signs failed"
-  wrk -t1 -c"$CONNECTIONS" -d"${DURATION}s" --latency "$URL/v1/signs" >"$WORK/wrk.txt" 2>&1 \
+  wrk -t1 -c"$CONNECTIONS" -d"${DURATION}s" --latency ${pace:+-s "$pace"} "$URL/v1/signs" >"$WORK/wrk.txt" 2>&1 \
     || { cat "$WORK/wrk.txt" >&2; fail "wrk failed"; }
   busy_after=$(jobs running "$WORK/ids")
   p50=$(wrk_pct 50 "$WORK/wrk.txt")
@@ -203,6 +213,7 @@ done
 # ------------------------------------------------------------------------------ report
 echo
 echo "signmotion load benchmark: sign '$SIGN', $(nproc) CPU(s), load average $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "GET /v1/signs by wrk: $CONNECTIONS connection(s), ${DURATION} s, $([ "$DELAY_MS" = 0 ] && echo "back-to-back" || echo "$DELAY_MS ms between requests per connection")"
 echo "| workers | jobs | wall (s) | jobs/s | signs p50 (ms) | signs p99 (ms) |   req/s | busy at end |"
 echo "| ------- | ---- | -------- | ------ | -------------- | -------------- | ------- | ----------- |"
 printf '%s\n' "${ROWS[@]}"
