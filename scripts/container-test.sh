@@ -323,6 +323,11 @@ else
   expect 200 "$code" "GET trajectory (CSV)"
   rows=$(($(wc -l <"$WORK/body") - 1))
   [ "$rows" -gt 0 ] || fail "CSV trajectory has no rows"
+  # A header (time, then one column per joint) and rows of the same width, all numbers.
+  awk -F, 'NR == 1 { n = NF; if (n < 2) exit 1; next }
+           NF != n { exit 1 }
+           { for (i = 1; i <= NF; i++) if ($i !~ /^-?[0-9.]+([eE][-+]?[0-9]+)?$/) exit 1 }' "$WORK/body" \
+    || { head -3 "$WORK/body" >&2; fail "CSV trajectory is not a table of numbers under a header"; }
   log "trajectory: $(wc -c <"$WORK/trajectory.json") bytes of JSON, $rows CSV rows"
   lap "GET trajectory (JSON, CSV)"
 fi
