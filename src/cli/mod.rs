@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 pub mod bench;
+pub mod evaluate;
 pub mod retarget;
 pub mod robot;
 pub mod serve;
@@ -32,6 +33,8 @@ pub enum Command {
     /// Benchmarks (`bench trk`: the TRK-N problem).
     #[command(subcommand)]
     Bench(bench::BenchCommand),
+    /// Retarget every input with every method and print the comparison tables (paper Section IV).
+    Evaluate(evaluate::EvaluateArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -42,6 +45,7 @@ pub fn main() -> ExitCode {
         Command::Healthcheck(args) => serve::healthcheck(args),
         Command::Retarget(args) => report(retarget::run(args)),
         Command::Bench(cmd) => report(bench::run(cmd)),
+        Command::Evaluate(args) => evaluate::run(args),
     }
 }
 

@@ -411,6 +411,14 @@ impl Similarity {
     }
 }
 
+impl Similarity {
+    /// The metrics of a result document: its `human`, `achieved` and `reference` trajectories and its
+    /// joint trajectory.
+    pub fn of_outcome(o: &crate::retarget::Outcome) -> Result<Self, MetricsError> {
+        Similarity::compute(&o.human, &o.achieved, &o.reference, &o.times, &o.positions)
+    }
+}
+
 /// Helper for callers holding nalgebra vectors.
 pub fn to_array(v: &Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]

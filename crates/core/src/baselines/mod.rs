@@ -266,3 +266,4 @@ pub fn achieved(robot: &Robot, positions: &[Vec<f64>]) -> ArmTrajectories {
     }
     t
 }
+pub mod run;

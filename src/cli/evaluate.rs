@@ -1,0 +1,330 @@
+//! `signmotion evaluate INPUT... [--methods dmp,pure-ik,position-scaling,affine] [--format markdown|json]
+//! [--mirror]`: retargets every input with every method and prints the paper's two tables (success
+//! rate per method; Fréchet distances per input and method, the best value marked), or one JSON
+//! record per (input, method) with the metrics and the time taken.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+use signmotion_core::metrics::Similarity;
+use signmotion_core::retarget::{retarget, Feasibility, Method, NoObserver, Options, Status};
+use signmotion_core::robot::Robot;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    Markdown,
+    Json,
+}
+
+#[derive(Debug, Args)]
+pub struct EvaluateArgs {
+    /// Demonstrations (any format `retarget` accepts: .json, .csv).
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+    /// Methods to compare, comma-separated.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "dmp,pure-ik,position-scaling,affine"
+    )]
+    pub methods: Vec<Method>,
+    #[arg(long, value_enum, default_value = "markdown")]
+    pub format: Format,
+    /// Make one-armed (left-arm) recordings two-armed by mirroring through the sagittal plane.
+    #[arg(long)]
+    pub mirror: bool,
+    /// Robot model.
+    #[arg(long, default_value = "yumi-inspire")]
+    pub robot: String,
+    /// Number of path points.
+    #[arg(long, default_value_t = 50)]
+    pub points: usize,
+}
+
+/// One (input, method) result.
+#[derive(Debug, Clone, Serialize)]
+pub struct Record {
+    pub input: String,
+    pub method: Method,
+    /// `None` when the run failed with an error (then `error` says why).
+    pub status: Option<Status>,
+    pub feasible: bool,
+    pub feasibility: Option<Feasibility>,
+    pub similarity: Option<Similarity>,
+    /// Wall-clock time of `retarget()` (ms).
+    pub time_ms: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+}
+
+pub fn run(args: EvaluateArgs) -> ExitCode {
+    let robot = match Robot::builtin(&args.robot) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: robot {:?}: {e}", args.robot);
+            return ExitCode::from(2);
+        }
+    };
+    let mut records = Vec::new();
+    for path in &args.inputs {
+        let demo = match super::retarget::load_demonstration(path, args.mirror) {
+            Ok(d) => d,
+            Err(e) => {
+                eprintln!("error: {}: {e:#}", path.display());
+                return ExitCode::from(2);
+            }
+        };
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        for &method in &args.methods {
+            let options = Options {
+                method,
+                points: args.points,
+                ..Options::default()
+            };
+            let started = Instant::now();
+            let result = retarget(&robot, &demo, &options, &mut NoObserver);
+            let time_ms = started.elapsed().as_secs_f64() * 1e3;
+            records.push(match result {
+                Ok(outcome) => Record {
+                    input: name.clone(),
+                    method,
+                    status: Some(outcome.status),
+                    feasible: outcome.feasibility.feasible,
+                    similarity: outcome
+                        .similarity
+                        .as_ref()
+                        .and_then(|v| serde_json::from_value(v.clone()).ok()),
+                    feasibility: Some(outcome.feasibility),
+                    time_ms,
+                    error: None,
+                },
+                Err(e) => Record {
+                    input: name.clone(),
+                    method,
+                    status: None,
+                    feasible: false,
+                    feasibility: None,
+                    similarity: None,
+                    time_ms,
+                    error: Some(e.to_string()),
+                },
+            });
+            if args.format == Format::Markdown {
+                eprintln!("{name} / {}: {:.0} ms", method.as_str(), time_ms);
+            }
+        }
+    }
+    match args.format {
+        Format::Json => {
+            for r in &records {
+                println!("{}", serde_json::to_string(r).expect("records serialise"));
+            }
+        }
+        Format::Markdown => print!("{}", render_markdown(&args.methods, &records)),
+    }
+    ExitCode::SUCCESS
+}
+
+/// The columns of the Fréchet table: (header, getter).
+type Column = (&'static str, fn(&Similarity) -> f64);
+const COLUMNS: [Column; 11] = [
+    ("LW", |s| s.frechet.lw),
+    ("RW", |s| s.frechet.rw),
+    ("LE", |s| s.frechet.le),
+    ("RE", |s| s.frechet.re),
+    ("LRW", |s| s.frechet.lrw),
+    ("LEW", |s| s.frechet.lew),
+    ("REW", |s| s.frechet.rew),
+    ("LWO", |s| s.frechet.lwo),
+    ("RWO", |s| s.frechet.rwo),
+    ("LWO eul", |s| s.frechet.lwo_euler),
+    ("RWO eul", |s| s.frechet.rwo_euler),
+];
+
+/// The two tables as Markdown.
+pub fn render_markdown(methods: &[Method], records: &[Record]) -> String {
+    let mut out = String::new();
+    out.push_str("Success rate (feasible under the dense check):\n\n|  |");
+    for m in methods {
+        out.push_str(&format!(" {} |", m.as_str()));
+    }
+    out.push_str("\n|---|");
+    out.push_str(&"---|".repeat(methods.len()));
+    out.push_str("\n| success rate |");
+    for m in methods {
+        let of: Vec<&Record> = records.iter().filter(|r| r.method == *m).collect();
+        let ok = of.iter().filter(|r| r.feasible).count();
+        let pct = if of.is_empty() {
+            0.0
+        } else {
+            100.0 * ok as f64 / of.len() as f64
+        };
+        out.push_str(&format!(" {pct:.1}% ({ok}/{}) |", of.len()));
+    }
+    out.push_str("\n| mean time (ms) |");
+    for m in methods {
+        let of: Vec<f64> = records
+            .iter()
+            .filter(|r| r.method == *m)
+            .map(|r| r.time_ms)
+            .collect();
+        let mean = of.iter().sum::<f64>() / of.len().max(1) as f64;
+        out.push_str(&format!(" {mean:.0} |"));
+    }
+    out.push_str(
+        "\n\nFréchet distances (LW..RE: curves min-max normalised per axis; LRW, LEW, REW: m; LWO, RWO: \
+         geodesic angle, rad; \"eul\": the paper's XYZ Euler-angle figure, which wraps). Per input, the best \
+         value among the feasible results is in bold.\n\n| input | method | feasible | time (ms) |",
+    );
+    for (h, _) in COLUMNS {
+        out.push_str(&format!(" {h} |"));
+    }
+    out.push_str("\n|---|---|---|---|");
+    out.push_str(&"---|".repeat(COLUMNS.len()));
+    out.push('\n');
+    let mut inputs: Vec<&str> = Vec::new();
+    for r in records {
+        if !inputs.contains(&r.input.as_str()) {
+            inputs.push(&r.input);
+        }
+    }
+    for input in inputs {
+        let rows: Vec<&Record> = records.iter().filter(|r| r.input == input).collect();
+        let best: Vec<Option<f64>> = COLUMNS
+            .iter()
+            .map(|(_, get)| {
+                rows.iter()
+                    .filter(|r| r.feasible)
+                    .filter_map(|r| r.similarity.as_ref().map(get))
+                    .fold(None, |acc: Option<f64>, v| {
+                        Some(acc.map_or(v, |a| a.min(v)))
+                    })
+            })
+            .collect();
+        for r in rows {
+            out.push_str(&format!(
+                "| {} | {} | {} | {:.0} |",
+                r.input,
+                r.method.as_str(),
+                if r.error.is_some() {
+                    "error"
+                } else if r.feasible {
+                    "yes"
+                } else {
+                    "no"
+                },
+                r.time_ms
+            ));
+            for (c, (_, get)) in COLUMNS.iter().enumerate() {
+                match r.similarity.as_ref().map(get) {
+                    Some(v) if r.feasible && best[c] == Some(v) => {
+                        out.push_str(&format!(" **{v:.3}** |"))
+                    }
+                    Some(v) => out.push_str(&format!(" {v:.3} |")),
+                    None => out.push_str(" - |"),
+                }
+            }
+            out.push('\n');
+        }
+    }
+    for r in records.iter().filter(|r| r.error.is_some()) {
+        out.push_str(&format!(
+            "\n{} / {}: {}",
+            r.input,
+            r.method.as_str(),
+            r.error.as_deref().unwrap_or("")
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use signmotion_core::metrics::{FrechetDistances, Smoothness, TrackingErrors};
+
+    fn record(input: &str, method: Method, feasible: bool, lw: f64) -> Record {
+        let f = FrechetDistances {
+            lw,
+            rw: 0.2,
+            le: 0.3,
+            re: 0.4,
+            lrw: 0.05,
+            lew: 0.06,
+            rew: 0.07,
+            lwo: 0.1,
+            rwo: 0.1,
+            lwo_euler: 0.1,
+            rwo_euler: 6.1,
+        };
+        let t = TrackingErrors {
+            wrist_position_mean: 0.0,
+            wrist_position_max: 0.0,
+            wrist_angle_mean: 0.0,
+            wrist_angle_max: 0.0,
+            elbow_mean: 0.0,
+            elbow_max: 0.0,
+        };
+        Record {
+            input: input.into(),
+            method,
+            status: Some(if feasible {
+                Status::Feasible
+            } else {
+                Status::Infeasible
+            }),
+            feasible,
+            feasibility: None,
+            similarity: Some(Similarity {
+                frechet: f,
+                tracking: t,
+                smoothness: Smoothness {
+                    mean_squared_jerk: 0.0,
+                    mean_squared_jerk_per_point: 0.0,
+                },
+            }),
+            time_ms: 12.0,
+            error: None,
+        }
+    }
+
+    #[test]
+    fn tables_count_successes_and_mark_the_best_feasible_value() {
+        let methods = [Method::Dmp, Method::PureIk, Method::Affine];
+        let records = vec![
+            record("a", Method::Dmp, true, 0.30),
+            // Smaller but infeasible: not marked (the paper compares feasible results only).
+            record("a", Method::PureIk, false, 0.10),
+            record("a", Method::Affine, true, 0.20),
+            record("b", Method::Dmp, true, 0.50),
+            record("b", Method::PureIk, false, 0.40),
+            record("b", Method::Affine, false, 0.45),
+        ];
+        let md = render_markdown(&methods, &records);
+        assert!(
+            md.contains("| success rate | 100.0% (2/2) | 0.0% (0/2) | 50.0% (1/2) |"),
+            "{md}"
+        );
+        let row = |input: &str, m: &str| {
+            md.lines()
+                .find(|l| l.starts_with(&format!("| {input} | {m} |")))
+                .unwrap()
+                .to_string()
+        };
+        assert!(row("a", "affine").contains("| **0.200** |"), "{md}");
+        assert!(row("a", "pure-ik").contains("| 0.100 |"), "{md}");
+        assert!(row("a", "dmp").contains("| 0.300 |"), "{md}");
+        assert!(row("b", "dmp").contains("| **0.500** |"), "{md}");
+        // Ties among feasible results are all marked.
+        assert!(
+            row("a", "dmp").contains("| **0.200** |")
+                && row("a", "affine").contains("| **0.200** |")
+        );
+    }
+}
