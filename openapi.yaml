@@ -632,8 +632,9 @@ components:
 
     Options:
       type: object
-      description: Options of a run; every field has a default, unknown fields are rejected.
-      additionalProperties: false
+      description: |
+        Options of a run (crates/core/src/retarget.rs); every field has a default, and a request with a
+        field the engine does not know is rejected (422).
       properties:
         method: { $ref: '#/components/schemas/Method' }
         points: { type: integer, description: Path points the demonstration is resampled to (default 50). }

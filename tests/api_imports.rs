@@ -60,11 +60,13 @@ async fn mocap_csv_with_mirror() {
     app.send(post("?colour=red", csv)).await.problem(400);
 }
 
+/// `sign_7bd6dd_91f.pose` imports and validates. (`sign_example_97f.pose` imports but fails validation:
+/// its estimated forearm length varies by 29 % over the clip, beyond the validator's 25 %.)
 #[tokio::test]
 async fn pose_files() {
     let Some(shared) = shared() else { return };
     let app = spawn_app().await;
-    let bytes = std::fs::read(shared.join("data/pose/sign_example_97f.pose")).unwrap();
+    let bytes = std::fs::read(shared.join("data/pose/sign_7bd6dd_91f.pose")).unwrap();
     let r = app
         .send(
             app.client
