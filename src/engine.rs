@@ -10,7 +10,7 @@ use signmotion_core::demo::mocap::{self, MocapOptions};
 use signmotion_core::demo::validate::{self, DemoError};
 use signmotion_core::demo::Demonstration;
 use signmotion_core::pose::{self, PoseError, PoseImportOptions};
-use signmotion_core::retarget::{Observer, Options, Outcome, RetargetError};
+use signmotion_core::retarget::{self, Observer, Options, Outcome, RetargetError};
 use signmotion_core::robot::Robot;
 
 /// The robot used when a request names none.
@@ -110,14 +110,11 @@ impl Engine {
     pub fn retarget(
         &self,
         robot: &str,
-        _demo: &Demonstration,
-        _options: &Options,
-        _observer: &mut dyn Observer,
+        demo: &Demonstration,
+        options: &Options,
+        observer: &mut dyn Observer,
     ) -> Result<Outcome, RetargetError> {
-        let _robot = self.robot(robot)?;
-        // `retarget::retarget` lands with the optimiser (issue 3).
-        Err(RetargetError::MethodUnavailable(
-            "retargeting (the optimiser has not landed in this build)",
-        ))
+        let robot = self.robot(robot)?;
+        retarget::retarget(&robot, demo, options, observer)
     }
 }

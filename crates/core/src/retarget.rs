@@ -275,7 +275,12 @@ impl Default for Options {
 /// Retarget `demo` to `robot` with `options.method`.
 ///
 /// Errors are bad input only; an infeasible or cancelled run is an [`Outcome`] with its status.
-pub fn retarget(robot: &crate::robot::Robot, demo: &Demonstration, options: &Options, observer: &mut dyn Observer) -> Result<Outcome, RetargetError> {
+pub fn retarget(
+    robot: &crate::robot::Robot,
+    demo: &Demonstration,
+    options: &Options,
+    observer: &mut dyn Observer,
+) -> Result<Outcome, RetargetError> {
     match options.method {
         Method::Dmp => dmp_method::run(robot, demo, options, observer),
         other => Err(RetargetError::MethodUnavailable(other.as_str())),
