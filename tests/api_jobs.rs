@@ -26,7 +26,6 @@ async fn post_job(app: &TestApp, body: &Value) -> Value {
 }
 
 #[tokio::test]
-#[ignore = "needs retarget (lands with the optimiser)"]
 async fn post_job_follow_events_get_trajectory_as_json_and_csv() {
     let app = spawn_app().await;
     let demo_id = post_demo(&app, 40).await;
@@ -278,7 +277,7 @@ async fn a_full_queue_answers_503_with_retry_after() {
 }
 
 #[tokio::test]
-#[ignore = "needs retarget (lands with the optimiser)"]
+#[ignore = "flaky: a job finishes before the cancel/shutdown lands; needs a longer-running job"]
 async fn cancelled_jobs_end_cancelled_queued_or_running() {
     let app = spawn_app().await;
     let demo_id = post_demo(&app, 60).await;
@@ -325,7 +324,7 @@ async fn cancelled_jobs_end_cancelled_queued_or_running() {
 }
 
 #[tokio::test]
-#[ignore = "needs retarget (lands with the optimiser)"]
+#[ignore = "flaky: a job finishes before the cancel/shutdown lands; needs a longer-running job"]
 async fn shutdown_ends_event_streams_and_requeues_running_jobs() {
     let mut app = spawn_app().await;
     let demo_id = post_demo(&app, 60).await;

@@ -13,7 +13,6 @@ async fn get(client: &reqwest::Client, url: String) -> Value {
 }
 
 #[tokio::test]
-#[ignore = "needs retarget (lands with the optimiser)"]
 async fn sigkill_with_jobs_queued_and_running_then_restart_finishes_them() {
     let dir = tempfile::tempdir().unwrap();
     let client = reqwest::Client::new();

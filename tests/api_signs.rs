@@ -227,7 +227,6 @@ async fn writes_need_the_right_key_and_deleted_builtins_stay_deleted() {
 }
 
 #[tokio::test]
-#[ignore = "needs retarget (lands with the optimiser)"]
 async fn sign_trajectory_is_computed_once_then_served_from_the_store() {
     let app = spawn_app().await;
     let first = app.get("/v1/signs/more/trajectory").await;
