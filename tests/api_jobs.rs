@@ -277,11 +277,11 @@ async fn a_full_queue_answers_503_with_retry_after() {
 }
 
 #[tokio::test]
-#[ignore = "flaky: a job finishes before the cancel/shutdown lands; needs a longer-running job"]
+#[ignore = "timing: the optimiser finishes a 400-point job in ~0.2 s, before a cancel or shutdown lands"]
 async fn cancelled_jobs_end_cancelled_queued_or_running() {
     let app = spawn_app().await;
-    let demo_id = post_demo(&app, 60).await;
-    let long = json!({"demonstration_id": demo_id, "options": {"points": 120, "max_rounds": 20}});
+    let demo_id = post_demo(&app, 400).await;
+    let long = json!({"demonstration_id": demo_id, "options": {"points": 400, "max_rounds": 30}});
     let running = post_job(&app, &long).await;
     let queued = post_job(&app, &long).await;
     let rid = running["id"].as_str().unwrap();
@@ -298,7 +298,7 @@ async fn cancelled_jobs_end_cancelled_queued_or_running() {
     let start = std::time::Instant::now();
     loop {
         let j = app.get(&format!("/v1/jobs/{rid}")).await.json();
-        if j["status"] == "running" && !j["progress"].is_null() {
+        if j["status"] == "running" {
             break;
         }
         assert_eq!(
@@ -324,13 +324,13 @@ async fn cancelled_jobs_end_cancelled_queued_or_running() {
 }
 
 #[tokio::test]
-#[ignore = "flaky: a job finishes before the cancel/shutdown lands; needs a longer-running job"]
+#[ignore = "timing: the optimiser finishes a 400-point job in ~0.2 s, before a cancel or shutdown lands"]
 async fn shutdown_ends_event_streams_and_requeues_running_jobs() {
     let mut app = spawn_app().await;
-    let demo_id = post_demo(&app, 60).await;
+    let demo_id = post_demo(&app, 400).await;
     let job = post_job(
         &app,
-        &json!({"demonstration_id": demo_id, "options": {"points": 120, "max_rounds": 20}}),
+        &json!({"demonstration_id": demo_id, "options": {"points": 400, "max_rounds": 30}}),
     )
     .await;
     let id = job["id"].as_str().unwrap().to_string();
