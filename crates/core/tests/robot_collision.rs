@@ -583,3 +583,19 @@ fn dense_check_finds_a_thin_collision_that_uniform_sampling_misses() {
     }
     panic!("could not construct thin collisions ({shown} found; rejected: not finger-finger {}, depth {}, endpoints {}, coarse hit {})", stats[0], stats[1], stats[2], stats[3]);
 }
+
+#[test]
+fn dense_check_of_non_finite_configurations_is_not_called_free() {
+    let robot = Robot::builtin("yumi-inspire").unwrap();
+    let mut st = robot.new_state();
+    let qa = robot.home();
+    for bad in [f64::NAN, f64::INFINITY] {
+        let mut qb = qa.clone();
+        qb[3] = bad;
+        let res = robot.check_segment(&qa, &qb, &mut st, 1e-3);
+        assert!(
+            res.collides && res.min_distance.is_nan() && res.pair.is_none(),
+            "{res:?}"
+        );
+    }
+}

@@ -13,6 +13,10 @@ use parry3d_f64::shape::{Capsule, Cuboid, Cylinder, Shape};
 use serde::Serialize;
 use std::collections::{HashMap, HashSet};
 
+/// Most configurations one [`Robot::check_segment`] evaluates before giving up (reporting the
+/// segment as not proven free). With the default margins a segment needs tens to hundreds.
+pub const MAX_SEGMENT_CONFIGURATIONS: usize = 200_000;
+
 /// What a checked pair is (for reports and the view).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -893,6 +897,10 @@ impl Robot {
     /// pairs, using max(d, margin) so that the check terminates: a penetration deeper than `margin`
     /// cannot be stepped over, and `min_distance` is exact at the evaluated configurations (the true
     /// minimum over the segment is at least `min_distance - margin`). `margin` is clamped to >= 1e-5 m.
+    ///
+    /// Conservative on bad input: non-finite configurations, or a segment that would need more than
+    /// [`MAX_SEGMENT_CONFIGURATIONS`] evaluations, are reported as colliding (not proven free), with
+    /// `min_distance` NaN and `pair` None.
     pub fn check_segment(
         &self,
         qa: &[f64],
@@ -902,6 +910,16 @@ impl Robot {
     ) -> SegmentCheck {
         assert_eq!(qa.len(), self.dof(), "check_segment: qa length");
         assert_eq!(qb.len(), self.dof(), "check_segment: qb length");
+        let unproven = |at: f64, configurations: usize| SegmentCheck {
+            collides: true,
+            min_distance: f64::NAN,
+            pair: None,
+            at,
+            configurations,
+        };
+        if !qa.iter().chain(qb).all(|x| x.is_finite()) {
+            return unproven(0.0, 0);
+        }
         let margin = if margin.is_finite() {
             margin.max(1e-5)
         } else {
@@ -973,6 +991,9 @@ impl Robot {
             }
             if s >= 1.0 {
                 return res;
+            }
+            if res.configurations >= MAX_SEGMENT_CONFIGURATIONS {
+                return unproven(s, res.configurations);
             }
             s = (s + step).min(1.0);
         }
