@@ -301,10 +301,11 @@ async function loadResults() {
 /** How an uploaded file is sent: content type by extension (the service picks the importer by it). */
 function uploadRequest(file) {
   const name = file.name.toLowerCase();
+  const stem = file.name.replace(/\.[^.]*$/, '');
   if (name.endsWith('.csv')) {
-    return { type: 'text/csv', query: new URLSearchParams({ mirror: String($('mocap-mirror').checked) }).toString() };
+    return { type: 'text/csv', query: new URLSearchParams({ name: stem, mirror: String($('mocap-mirror').checked) }).toString() };
   }
-  if (name.endsWith('.pose')) return { type: 'application/octet-stream', query: '' };
+  if (name.endsWith('.pose')) return { type: 'application/x-pose', query: new URLSearchParams({ name: stem }).toString() };
   return { type: 'application/json', query: '' };
 }
 
