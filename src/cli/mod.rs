@@ -3,6 +3,9 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+pub mod bench;
+pub mod retarget;
+pub mod robot;
 pub mod serve;
 
 #[derive(Debug, Parser)]
@@ -18,16 +21,37 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Robot models: `robot show`.
+    Robot(robot::RobotCommand),
     /// Run the HTTP service.
     Serve(crate::config::Config),
     /// Exit 0 when the service answers 2xx (for a container HEALTHCHECK).
     Healthcheck(serve::HealthcheckArgs),
+    /// Retarget a demonstration to the robot; writes the result document.
+    Retarget(retarget::RetargetArgs),
+    /// Benchmarks (`bench trk`: the TRK-N problem).
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
 }
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Robot(c) => robot::run(c),
         Command::Serve(config) => serve::serve(config),
         Command::Healthcheck(args) => serve::healthcheck(args),
+        Command::Retarget(args) => report(retarget::run(args)),
+        Command::Bench(cmd) => report(bench::run(cmd)),
+    }
+}
+
+/// Exit status of the analysis subcommands: 0 on success, 2 with the error chain on stderr.
+fn report(result: anyhow::Result<()>) -> ExitCode {
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
     }
 }
