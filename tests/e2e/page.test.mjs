@@ -141,8 +141,12 @@ describe('signmotion web page against the real server', { concurrency: false }, 
     await page.click('#tab-traj');
 
     // The feasibility verdict is shown.
-    const verdict = await page.$eval('#feasibility', (t) => t.innerText);
-    assert.match(verdict, /feasible/);
+    const verdict = await page.$$eval('#feasibility tbody tr', (rows) =>
+      Object.fromEntries(rows.map((r) => [r.querySelector('th').textContent, r.querySelector('td').textContent])),
+    );
+    assert.match(verdict.status, /^(feasible|infeasible)$/, `status: ${verdict.status}`);
+    assert.match(verdict.feasible, /^(yes|no)$/);
+    assert.ok(Number.isFinite(Number(verdict['min distance (mm)'])), `min distance: ${verdict['min distance (mm)']}`);
 
     // The 3D view moves: play, and both the frame counter and the canvas pixels change.
     const ok = await page.evaluate(() => window.__signmotion.view.ok);
