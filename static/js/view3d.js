@@ -204,7 +204,24 @@ export class View3D {
         this.overlay.add(new THREE.Line(geom, new THREE.LineBasicMaterial({ color: colour, transparent: true, opacity: 0.35 })));
       }
     }
+    if (!this.framed) this.frame_(outcome);
     this.setFrame(0);
+  }
+
+  /** Points the camera at the motion (once: afterwards the user's own orbit is kept). */
+  frame_(outcome) {
+    const box = new THREE.Box3();
+    for (const key of ['human', 'achieved']) {
+      for (const k of ['lw', 'rw', 'le', 're']) for (const p of outcome[key]?.[k] || []) box.expandByPoint(new THREE.Vector3(p[0], p[1], p[2]));
+    }
+    if (box.isEmpty()) return;
+    const c = box.getCenter(new THREE.Vector3());
+    const size = box.getSize(new THREE.Vector3()).length();
+    const d = Math.max(0.9, 1.6 * size);
+    this.controls.target.copy(c);
+    this.camera.position.set(c.x + d, c.y + 0.25 * d, c.z + 0.35 * d);
+    this.controls.update();
+    this.framed = true;
   }
 
   play() {
