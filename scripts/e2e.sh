@@ -6,7 +6,7 @@
 #   bash scripts/e2e.sh
 #
 # Environment: SIGNMOTION_SHARED (shared data; default ../shared), CARGO_TARGET_DIR (default target),
-# SIGNMOTION_E2E_JOB_TIMEOUT_MS (per job; default 240000).
+# SIGNMOTION_BIN (a built server binary: no build), SIGNMOTION_E2E_JOB_TIMEOUT_MS (per job; default 240000).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -25,9 +25,14 @@ if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
 fi
 (cd tests/e2e && npm ci --no-audit --no-fund --loglevel=error)
 
-TARGET=${CARGO_TARGET_DIR:-$ROOT/target}
-cargo build --bin signmotion --profile test
-BIN=$TARGET/debug/signmotion
+# The test profile (opt-level 2) keeps the retargeting jobs quick. SIGNMOTION_BIN skips the build.
+if [ -n "${SIGNMOTION_BIN:-}" ]; then
+  BIN=$SIGNMOTION_BIN
+else
+  TARGET=${CARGO_TARGET_DIR:-$ROOT/target}
+  cargo build --bin signmotion --profile test
+  BIN=$TARGET/debug/signmotion
+fi
 
 PORT=$(node -e 'const s=require("net").createServer().listen(0,"127.0.0.1",()=>{console.log(s.address().port);s.close()})')
 DATA=$(mktemp -d -t signmotion-e2e-XXXXXX)

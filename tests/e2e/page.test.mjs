@@ -205,7 +205,7 @@ describe('signmotion web page against the real server', { concurrency: false }, 
     await shot('04-upload-result');
   });
 
-  test('a broken file shows the API problem document', async () => {
+  test('a broken file shows the API problem document', async (t) => {
     // A native demonstration whose frame 1 lacks the right elbow: the service must say where.
     const arm = { wrist: [0.3, 0.2, 0], wrist_quat: [1, 0, 0, 0], elbow: [0.1, 0.25, -0.2] };
     const broken = {
@@ -215,7 +215,9 @@ describe('signmotion web page against the real server', { concurrency: false }, 
         { t: 0.1, left: arm, right: { wrist: [0.3, -0.2, 0], wrist_quat: [1, 0, 0, 0] } },
       ],
     };
-    const file = path.join(fs.mkdtempSync(path.join(os.tmpdir(), 'signmotion-e2e-')), 'broken.json');
+    const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'signmotion-e2e-broken-'));
+    t.after(() => fs.rmSync(dir, { recursive: true, force: true }));
+    const file = path.join(dir, 'broken.json');
     fs.writeFileSync(file, JSON.stringify(broken));
     // What the API itself says about this file.
     const res = await fetch(`${BASE}/v1/demonstrations`, { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(broken) });
