@@ -381,11 +381,6 @@ fn files_without_3d_world_landmarks_are_refused_with_what_is_missing() {
     flat.header.components[i].format = "XYKC".into();
     let e = import_pose(&bytes_of(&flat), &PoseImportOptions::default()).unwrap_err();
     assert!(matches!(&e, PoseError::NoDepth { letter: 'Z', .. }), "{e}");
-    // A format whose letters do not match the stored values (no confidence letter, Z beyond them).
-    let mut odd = f.clone();
-    odd.header.components[i].format = "AXYZ".into();
-    let e = import_pose(&bytes_of(&odd), &PoseImportOptions::default()).unwrap_err();
-    assert!(matches!(&e, PoseError::BadFormat { dims: 3, .. }), "{e}");
     // A needed point missing.
     let mut renamed = f.clone();
     renamed.header.components[i].points[13] = "ELBOW_L".into();
@@ -517,4 +512,40 @@ fn world_depth_is_metres() {
         println!("{name}: mean relative spread of arm bones: z as metres {metres:.3}, z / width {scaled:.3}");
         assert!(metres < scaled, "{name}: {metres} vs {scaled}");
     }
+}
+
+/// Review finding (not a fuzzer crash): a format without the confidence letter (e.g. "AXYZ") has
+/// one letter more than the stored values, so its Z indexed past the point's data.
+#[test]
+fn format_letters_beyond_the_stored_values_are_an_error_not_a_panic() {
+    let Some(bytes) = clip("sign_example_97f.pose") else {
+        return;
+    };
+    let mut f = read_pose(&bytes).unwrap();
+    let i = f
+        .header
+        .components
+        .iter()
+        .position(|c| c.name == "POSE_WORLD_LANDMARKS")
+        .unwrap();
+    f.header.components[i].format = "AXYZ".into();
+    let e = import_pose(&bytes_of(&f), &PoseImportOptions::default()).unwrap_err();
+    assert!(matches!(&e, PoseError::BadFormat { dims: 3, .. }), "{e}");
+}
+
+/// Review finding: the smoothing window is a time span, so an absurd frame rate would make it
+/// thousands of frames wide (quadratic cost); frame rates above 1000 fps are refused.
+#[test]
+fn absurd_frame_rates_are_refused() {
+    let Some(bytes) = clip("sign_example_97f.pose") else {
+        return;
+    };
+    let mut f = read_pose(&bytes).unwrap();
+    for fps in [5000.0, f32::INFINITY, f32::NAN, -25.0] {
+        f.body.fps = fps;
+        let e = import_pose(&bytes_of(&f), &PoseImportOptions::default()).unwrap_err();
+        assert!(matches!(e, PoseError::BadFps { .. }), "{fps}: {e}");
+    }
+    f.body.fps = 1000.0;
+    assert!(import_pose(&bytes_of(&f), &PoseImportOptions::default()).is_ok());
 }
