@@ -9,6 +9,9 @@
 //! (round, stage, cost) and is asked between iterations whether to stop; a stopped run returns an
 //! outcome with [`Status::Cancelled`].
 
+pub mod assess;
+pub mod dmp_method;
+
 use serde::{Deserialize, Serialize};
 
 use crate::demo::Demonstration;
@@ -267,4 +270,18 @@ impl Default for Options {
             placement: None,
         }
     }
+}
+
+/// Retarget `demo` to `robot` with `options.method`.
+///
+/// Errors are bad input only; an infeasible or cancelled run is an [`Outcome`] with its status.
+pub fn retarget(robot: &crate::robot::Robot, demo: &Demonstration, options: &Options, observer: &mut dyn Observer) -> Result<Outcome, RetargetError> {
+    let mut outcome = match options.method {
+        Method::Dmp => dmp_method::run(robot, demo, options, observer)?,
+        Method::PureIk | Method::PositionScaling | Method::Affine => crate::baselines::run::run(robot, demo, options, observer)?,
+    };
+    // The similarity block (Fréchet distances, tracking errors, smoothness), the same for every method.
+    let similarity = crate::metrics::Similarity::of_outcome(&outcome).map_err(|e| RetargetError::Internal(format!("similarity: {e}")))?;
+    outcome.similarity = Some(serde_json::to_value(similarity).map_err(|e| RetargetError::Internal(e.to_string()))?);
+    Ok(outcome)
 }
