@@ -53,7 +53,11 @@ fn every_shared_mocap_file_imports_mirrored_and_validates() {
         let text2 = serde_json::to_string_pretty(&demo).unwrap();
         let back = signmotion_core::demo::validate::parse_json(&text2).unwrap();
         assert_eq!(back, demo);
-        assert_eq!(validate(&back, &ValidationLimits::default()).unwrap(), demo);
+        let again = validate(&back, &ValidationLimits::default()).unwrap();
+        for (k, (a, b)) in again.frames.iter().zip(&demo.frames).enumerate() {
+            assert_eq!(a, b, "frame {k}");
+        }
+        assert_eq!(again, demo);
         let rows = text.lines().filter(|l| !l.trim().is_empty()).count() - 1;
         assert_eq!(demo.frames.len(), rows);
         assert!(
