@@ -1,7 +1,12 @@
 #!/usr/bin/env bash
 # The project's test command (README): installs what the tests need on a fresh machine, then runs
-# every test with cargo-nextest.
+# every Rust test with cargo-nextest and the web page's end-to-end test in headless Chromium.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export SIGNMOTION_SHARED="${SIGNMOTION_SHARED:-$(cd .. && pwd)/shared}"
-cargo nextest run --workspace --no-fail-fast "$@"
+[ -d "$SIGNMOTION_SHARED" ] || echo "notice: shared data not found at $SIGNMOTION_SHARED; tests that need it are skipped"
+status=0
+cargo nextest run --workspace --no-fail-fast "$@" || status=$?
+# The e2e test reuses the test-profile binary nextest just built (target/debug/signmotion).
+bash scripts/e2e.sh || status=$?
+exit $status

@@ -40,6 +40,9 @@ pub struct Config {
     /// Requests handled at once; beyond it requests are shed with 503 instead of queueing.
     #[arg(long, env = "SIGNMOTION_MAX_CONCURRENCY", default_value_t = 512)]
     pub max_concurrency: usize,
+    /// Folder of the web page served at `/` (HTML, CSS, ES modules; see `static/`).
+    #[arg(long = "static", env = "SIGNMOTION_STATIC", default_value = "static")]
+    pub static_dir: PathBuf,
 }
 
 impl Config {
@@ -56,6 +59,7 @@ impl Config {
             cors_origins: Vec::new(),
             request_timeout: 30,
             max_concurrency: 512,
+            static_dir: PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/static")),
         }
     }
 

@@ -11,6 +11,7 @@ use std::time::{Duration, Instant};
 
 use axum::error_handling::HandleErrorLayer;
 use axum::extract::{DefaultBodyLimit, MatchedPath, Request, State};
+use axum::handler::HandlerWithoutStateExt;
 use axum::http::{HeaderValue, Method};
 use axum::middleware::{self, Next};
 use axum::response::Response;
@@ -21,6 +22,7 @@ use tower::BoxError;
 use tower::ServiceBuilder;
 use tower_http::compression::CompressionLayer;
 use tower_http::cors::{AllowOrigin, Any, CorsLayer};
+use tower_http::services::ServeDir;
 use tower_http::trace::TraceLayer;
 
 use crate::api::{self, hash_key, AppState};
@@ -41,7 +43,10 @@ pub fn app(state: AppState) -> Router {
     Router::new()
         .merge(plain.layer(timeout))
         .merge(streams)
-        .fallback(fallback)
+        // The web page: files of `static/` at `/`; anything else is a problem document 404.
+        .fallback_service(
+            ServeDir::new(&config.static_dir).not_found_service(fallback.into_service()),
+        )
         .layer(middleware::from_fn_with_state(state.clone(), track))
         .layer(DefaultBodyLimit::max(config.body_limit))
         .layer(

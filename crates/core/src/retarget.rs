@@ -275,13 +275,22 @@ impl Default for Options {
 /// Retarget `demo` to `robot` with `options.method`.
 ///
 /// Errors are bad input only; an infeasible or cancelled run is an [`Outcome`] with its status.
-pub fn retarget(robot: &crate::robot::Robot, demo: &Demonstration, options: &Options, observer: &mut dyn Observer) -> Result<Outcome, RetargetError> {
+pub fn retarget(
+    robot: &crate::robot::Robot,
+    demo: &Demonstration,
+    options: &Options,
+    observer: &mut dyn Observer,
+) -> Result<Outcome, RetargetError> {
     let mut outcome = match options.method {
         Method::Dmp => dmp_method::run(robot, demo, options, observer)?,
-        Method::PureIk | Method::PositionScaling | Method::Affine => crate::baselines::run::run(robot, demo, options, observer)?,
+        Method::PureIk | Method::PositionScaling | Method::Affine => {
+            crate::baselines::run::run(robot, demo, options, observer)?
+        }
     };
     // The similarity block (Fréchet distances, tracking errors, smoothness), the same for every method.
-    let similarity = crate::metrics::Similarity::of_outcome(&outcome).map_err(|e| RetargetError::Internal(format!("similarity: {e}")))?;
-    outcome.similarity = Some(serde_json::to_value(similarity).map_err(|e| RetargetError::Internal(e.to_string()))?);
+    let similarity = crate::metrics::Similarity::of_outcome(&outcome)
+        .map_err(|e| RetargetError::Internal(format!("similarity: {e}")))?;
+    outcome.similarity =
+        Some(serde_json::to_value(similarity).map_err(|e| RetargetError::Internal(e.to_string()))?);
     Ok(outcome)
 }
