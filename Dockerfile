@@ -27,7 +27,10 @@ RUN groupadd --system --gid 10001 signmotion \
  && chown signmotion:signmotion /data
 ENV SIGNMOTION_ADDR=0.0.0.0:8080 \
     SIGNMOTION_DATA=/data \
-    SIGNMOTION_HEALTHCHECK_URL=http://127.0.0.1:8080/readyz
+    SIGNMOTION_HEALTHCHECK_URL=http://127.0.0.1:8080/readyz \
+    SIGNMOTION_STATIC=/usr/share/signmotion/static
+# The web page served at `/`.
+COPY static /usr/share/signmotion/static
 VOLUME ["/data"]
 EXPOSE 8080
 # Slim images have no curl: the binary probes its own readiness (SIGNMOTION_HEALTHCHECK_URL).
