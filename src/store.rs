@@ -491,13 +491,9 @@ impl Store {
                 return Ok(Created::Existing(row));
             }
         }
-        let queued: i64 = tx.query_row(
-            "SELECT COUNT(*) FROM jobs WHERE status = 'queued'",
-            [],
-            |r| r.get(0),
-        )?;
-        if queued as usize >= queue_size {
-            return Ok(Created::QueueFull(queued as usize));
+        let queued = queued_count(&tx)?;
+        if queued >= queue_size {
+            return Ok(Created::QueueFull(queued));
         }
         let row = insert_job(&tx, job, idempotency)?;
         tx.commit()?;
@@ -802,13 +798,9 @@ impl Store {
                 return Ok(Created::Existing(row));
             }
         }
-        let queued: i64 = tx.query_row(
-            "SELECT COUNT(*) FROM jobs WHERE status = 'queued'",
-            [],
-            |r| r.get(0),
-        )?;
-        if queued as usize >= queue_size {
-            return Ok(Created::QueueFull(queued as usize));
+        let queued = queued_count(&tx)?;
+        if queued >= queue_size {
+            return Ok(Created::QueueFull(queued));
         }
         let row = insert_job(&tx, job, None)?;
         tx.execute(
@@ -855,6 +847,16 @@ fn demo_from_row(r: &Row<'_>) -> rusqlite::Result<DemoRow> {
         duration: r.get(4)?,
         created_at: r.get(5)?,
     })
+}
+
+/// Jobs waiting for a worker: the bound that makes a full queue answer 503.
+fn queued_count(tx: &rusqlite::Transaction<'_>) -> rusqlite::Result<usize> {
+    let n: i64 = tx.query_row(
+        "SELECT COUNT(*) FROM jobs WHERE status = 'queued'",
+        [],
+        |r| r.get(0),
+    )?;
+    Ok(n as usize)
 }
 
 fn insert_job(
