@@ -305,7 +305,8 @@ paths:
       summary: A sign's trajectory for a robot and method
       description: |
         Computed once, then served from the store. While it is being computed the answer is 202 with
-        the job (follow it, then ask again). `Accept: text/csv` gives CSV.
+        the job (follow it, then ask again). A computation that failed or was cancelled is started
+        again by the next request. `Accept: text/csv` gives CSV.
       operationId: getSignTrajectory
       parameters:
         - $ref: '#/components/parameters/slug'

@@ -90,7 +90,10 @@ impl Jobs {
                 let s = shared.clone();
                 std::thread::Builder::new()
                     .name(format!("worker-{i}"))
-                    .spawn(move || worker(&s))
+                    .spawn(move || {
+                        lower_priority();
+                        worker(&s)
+                    })
                     .expect("spawn worker thread")
             })
             .collect();
@@ -190,12 +193,61 @@ fn worker(s: &Shared) {
     }
 }
 
+/// How much nicer than the rest of the process a worker thread runs (Linux `nice` scale, 0-19).
+///
+/// Workers are CPU-bound for seconds at a time; the async runtime's threads answer requests in
+/// microseconds. With every core busy retargeting, an equal-priority request thread waits for a time
+/// slice; at nice 10 a worker has about a tenth of a request thread's weight, so the scheduler runs a
+/// woken request thread at once and the workers still get every otherwise idle cycle (their throughput
+/// is unchanged when nothing else runs).
+const WORKER_NICE: i32 = 10;
+
+/// Lowers the calling thread's scheduling priority to [`WORKER_NICE`]. Linux applies `setpriority` with
+/// a thread id to that thread alone. Failing to do so only costs latency, so it is logged, not fatal.
+fn lower_priority() {
+    #[cfg(target_os = "linux")]
+    {
+        // SAFETY: gettid and setpriority take plain integers and touch no memory of ours.
+        let rc = unsafe {
+            let tid = libc::gettid();
+            libc::setpriority(libc::PRIO_PROCESS, tid as libc::id_t, WORKER_NICE)
+        };
+        if rc != 0 {
+            tracing::warn!(error = %std::io::Error::last_os_error(), "cannot lower the worker thread's priority");
+        }
+    }
+}
+
 /// Forwards progress to subscribers and the store, and asks the cancel flag.
 struct JobObserver<'a> {
+    /// The job's id, for its events and its row.
     id: Arc<str>,
+    /// The store and the event channel.
     shared: &'a Shared,
+    /// Set by `DELETE /v1/jobs/{id}` or by shutdown.
     cancel: Arc<AtomicBool>,
+    /// When progress was last written to the store (writes are throttled to one per 200 ms).
     last_write: Option<Instant>,
+    /// The newest report not yet written to the store; written when the run ends, so a finished job
+    /// shows its last progress rather than whichever report the throttle let through.
+    unwritten: Option<Progress>,
+}
+
+impl JobObserver<'_> {
+    fn write(&self, p: &Progress) {
+        if let Ok(text) = serde_json::to_string(p) {
+            if let Err(e) = self.shared.store.set_progress(&self.id, &text) {
+                tracing::warn!(job = %self.id, error = ?e, "cannot store progress");
+            }
+        }
+    }
+
+    /// Writes the newest report if the throttle held it back.
+    fn flush(&mut self) {
+        if let Some(p) = self.unwritten.take() {
+            self.write(&p);
+        }
+    }
 }
 
 impl Observer for JobObserver<'_> {
@@ -209,11 +261,10 @@ impl Observer for JobObserver<'_> {
             .is_none_or(|t| t.elapsed() >= Duration::from_millis(200))
         {
             self.last_write = Some(Instant::now());
-            if let Ok(text) = serde_json::to_string(p) {
-                if let Err(e) = self.shared.store.set_progress(&self.id, &text) {
-                    tracing::warn!(job = %self.id, error = ?e, "cannot store progress");
-                }
-            }
+            self.unwritten = None;
+            self.write(p);
+        } else {
+            self.unwritten = Some(p.clone());
         }
     }
 
@@ -261,11 +312,13 @@ fn run(s: &Shared, job: JobRow) {
             shared: s,
             cancel: cancel.clone(),
             last_write: None,
+            unwritten: None,
         };
-        std::panic::catch_unwind(AssertUnwindSafe(|| {
+        let result = std::panic::catch_unwind(AssertUnwindSafe(|| {
             s.engine.retarget(&job.robot, &demo, &options, &mut obs)
-        }))
-        .unwrap_or_else(|panic| {
+        }));
+        obs.flush();
+        result.unwrap_or_else(|panic| {
             let msg = panic
                 .downcast_ref::<&str>()
                 .map(|s| s.to_string())

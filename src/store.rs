@@ -769,7 +769,8 @@ impl Store {
     }
 
     /// The job that computes (or computed) a sign's trajectory for a robot and method; a new one is queued
-    /// when there is none or the last one was cancelled.
+    /// when there is none or the last one was cancelled or failed (a failure is tried again on the next
+    /// request rather than answered for ever).
     pub fn sign_trajectory_job(
         &self,
         slug: &str,
@@ -794,7 +795,7 @@ impl Store {
             )
             .optional()?;
         if let Some(row) = existing {
-            if row.status != JobStatus::Cancelled {
+            if !matches!(row.status, JobStatus::Cancelled | JobStatus::Failed) {
                 return Ok(Created::Existing(row));
             }
         }

@@ -70,6 +70,14 @@ async fn post_job_follow_events_get_trajectory_as_json_and_csv() {
         "progress was reported"
     );
 
+    // Regression: progress writes are throttled, and a finished job used to show whichever report the
+    // throttle let through first rather than its last one.
+    let finished = app.get(&format!("/v1/jobs/{id}")).await.json();
+    assert_eq!(
+        finished["progress"]["stage"], "done",
+        "a finished job shows its last progress report: {finished}"
+    );
+
     let traj = app.get(&format!("/v1/jobs/{id}/trajectory")).await;
     assert_eq!(traj.status, 200);
     let doc = traj.json();
