@@ -5,6 +5,8 @@ import { drawDemonstration, drawJoints, drawTrajectories, fitAll, setPlayhead } 
 import { jointGroups, jointLimits, outcomeCsv, similarityGroups } from './series.js';
 import { View3D } from './view3d.js';
 import { checkAgainst, makeFk, robotModel } from './kinematics.js';
+import { readPose } from './pose.js';
+import { LandmarksPanel } from './landmarks.js';
 
 /** The methods the engine offers (crates/core `Method::ALL`), with the labels shown. */
 const METHODS = [
@@ -36,7 +38,10 @@ const fill = (node, ...children) =>
 const state = {
   robots: [],
   robotDoc: null,
-  /** What is being shown: {kind: 'sign', slug, entry} or {kind: 'demo', id, name}. */
+  /**
+   * What is being shown: {kind: 'sign', slug, entry} or {kind: 'demo', id, name, clip}; `clip` is
+   * set for an uploaded `.pose` file: {pose} as the page's reader parsed it, or {error}.
+   */
   subject: null,
   /** The results shown: [{key: 'a'|'b', method, label, outcome, jobId}]. */
   results: [],
@@ -47,6 +52,8 @@ const state = {
 };
 
 let view = null;
+/** The "Video landmarks" panel (shown for uploaded `.pose` clips). */
+let landmarks = null;
 
 // ---------- errors ----------
 
@@ -273,6 +280,7 @@ async function loadResults() {
     // Never show one subject's result under another's name.
     $('result').hidden = true;
     view?.pause();
+    setPlayhead(null);
     state.results = [];
   }
   state.jobs.clear();
@@ -309,6 +317,23 @@ function uploadRequest(file) {
   return { type: 'application/json', query: '' };
 }
 
+/** The video landmarks of an uploaded `.pose` file, read by the page itself: {pose} or {error}. */
+function readClip(buffer) {
+  try {
+    return { pose: readPose(buffer) };
+  } catch (error) {
+    return { error };
+  }
+}
+
+/** Shows the current subject's video landmarks, or hides the panel when it has none. */
+function showLandmarks() {
+  const clip = state.subject?.clip;
+  if (!clip) landmarks.setPose(null);
+  else if (clip.error) landmarks.setError(state.subject.name, clip.error);
+  else landmarks.setPose(clip.pose, state.subject.name);
+}
+
 async function submitUpload(ev) {
   ev.preventDefault();
   clearProblem();
@@ -321,7 +346,7 @@ async function submitUpload(ev) {
     const r = await api.postDemonstration(body, type, query);
     const summary = r.body || {};
     const id = summary.id;
-    state.subject = { kind: 'demo', id, name: file.name };
+    state.subject = { kind: 'demo', id, name: file.name, clip: type === 'application/x-pose' ? readClip(body) : null };
     for (const b of $('sign-list').querySelectorAll('button')) b.setAttribute('aria-current', 'false');
     // The stored demonstration as the service imported it (mirrored, resampled... as it says).
     let stored = null;
@@ -385,6 +410,8 @@ function showResults() {
   renderFeasibility();
   renderSimilarity();
   renderDownloads();
+  // Before the 3D view: its first frame moves the landmarks to the clip's matching frame.
+  showLandmarks();
   if (view && view.ok) {
     const { poses, how } = linkPosesOf(o);
     const margin = o.options?.safety_margin ?? DEFAULT_MARGIN;
@@ -539,7 +566,9 @@ function setupPlayer() {
   });
   view.onFrame = (frame, t) => {
     $('scrub').value = String(frame);
-    setPlayhead(view.n > 1 ? frame / (view.n - 1) : 0);
+    const phase = view.n > 1 ? frame / (view.n - 1) : 0;
+    setPlayhead(phase);
+    landmarks.showPhase(phase);
     $('frame-readout').textContent = `point ${frame.toFixed(1)} / ${view.n - 1} · t ${t.toFixed(2)} s`;
     const hit = view.current;
     $('clearance').textContent = hit ? `clearance ${(hit.distance * 1000).toFixed(1)} mm < margin ${(view.margin * 1000).toFixed(0)} mm: ${(hit.pair || []).join(' – ')}` : '';
@@ -568,6 +597,7 @@ function setupTabs() {
 
 async function main() {
   view = new View3D($('view3d'));
+  landmarks = new LandmarksPanel($('landmarks'));
   setupPlayer();
   setupTabs();
   $('sign-search').addEventListener('input', () => {
@@ -597,10 +627,13 @@ async function main() {
   let resizeTimer = null;
   window.addEventListener('resize', () => {
     clearTimeout(resizeTimer);
-    resizeTimer = setTimeout(fitAll, 150);
+    resizeTimer = setTimeout(() => {
+      fitAll();
+      landmarks.refresh();
+    }, 150);
   });
   // For the end-to-end test and for curious readers: the live state and the 3D view.
-  window.__signmotion = { state, view };
+  window.__signmotion = { state, view, landmarks };
   await loadRobots();
   await loadSigns();
 }

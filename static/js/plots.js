@@ -32,11 +32,12 @@ function chartWidth(container) {
 /** Where the 3D view is, in normalised time (null: nowhere); drawn as a vertical line on every plot. */
 let playhead = null;
 
-const playheadPlugin = {
+/** Draws the playhead; `toX` maps the normalised time to the chart's x value. */
+const playheadAt = (toX) => ({
   hooks: {
     draw: (u) => {
       if (playhead === null) return;
-      const x = u.valToPos(playhead, 'x', true);
+      const x = u.valToPos(toX(playhead), 'x', true);
       const { top, height } = u.bbox;
       const ctx = u.ctx;
       ctx.save();
@@ -49,7 +50,8 @@ const playheadPlugin = {
       ctx.restore();
     },
   },
-};
+});
+const playheadPlugin = playheadAt((s) => s);
 
 let playheadPending = false;
 /** Moves the playhead to normalised time `s` (redraws at most once per animation frame). */
@@ -233,9 +235,13 @@ export function drawDemonstration(container, demo) {
       axes: [{ size: 28, label: undefined }, { size: 48 }],
       legend: { live: true, show: false },
       series: [{ label: 't (s)' }, ...series.map((s) => s.opts)],
+      // The result's path points are the demonstration resampled uniformly from its first to its
+      // last frame time, so normalised time s is at t0 + s (t1 - t0) here.
+      plugins: [playheadAt((s) => ts[0] + s * (ts[ts.length - 1] - ts[0]))],
     },
     [ts, ...series.map((s) => s.data)],
     box,
   );
+  u.playhead = true;
   keep(container, u);
 }

@@ -18,6 +18,7 @@ const SHOTS = path.join(HERE, 'screenshots');
 const ROOT = path.resolve(HERE, '..', '..');
 const SHARED = process.env.SIGNMOTION_SHARED || path.resolve(ROOT, '..', 'shared');
 const MOCAP = path.join(SHARED, 'data', 'mocap', 'left_arm_circle_motion.csv');
+const POSE_CLIP = path.join(SHARED, 'data', 'pose', 'sign_example_97f.pose');
 /** Retargeting is real work on a shared machine: jobs may take a while. */
 const JOB_TIMEOUT = Number(process.env.SIGNMOTION_E2E_JOB_TIMEOUT_MS || 240_000);
 
@@ -36,6 +37,44 @@ async function shot(name) {
 /** Non-background pixels of a canvas element's current image (via a screenshot of the element). */
 async function canvasPng(selector) {
   return page.locator(selector).screenshot();
+}
+
+/**
+ * Per frame of a `.pose` v0.2 file, how many of the points the landmarks panel draws were estimated
+ * (confidence > 0): the 9 upper-body POSE_LANDMARKS (nose, shoulders, elbows, wrists, hips) and all
+ * points of LEFT_HAND_LANDMARKS and RIGHT_HAND_LANDMARKS, person 0. Read here with a DataView,
+ * independently of the page's reader. Also returns the frame count and fps.
+ */
+function visibleLandmarkCounts(buf) {
+  const dv = new DataView(buf.buffer, buf.byteOffset, buf.byteLength);
+  let p = 10; // f32 version, u16 width, height, depth
+  const u16 = () => ((p += 2), dv.getUint16(p - 2, true));
+  const str = () => {
+    const n = u16();
+    p += n;
+    return buf.toString('utf8', p - n, p);
+  };
+  const body = ['NOSE', 'LEFT_SHOULDER', 'RIGHT_SHOULDER', 'LEFT_ELBOW', 'RIGHT_ELBOW', 'LEFT_WRIST', 'RIGHT_WRIST', 'LEFT_HIP', 'RIGHT_HIP'];
+  const wanted = [];
+  let total = 0;
+  let dims = 0;
+  for (let c = 0, n = u16(); c < n; c++) {
+    const name = str();
+    dims = Math.max(dims, str().length - 1);
+    const [points, limbs, colours] = [u16(), u16(), u16()];
+    const names = Array.from({ length: points }, str);
+    p += limbs * 4 + colours * 6;
+    names.forEach((pt, k) => {
+      if ((name === 'POSE_LANDMARKS' && body.includes(pt)) || name === 'LEFT_HAND_LANDMARKS' || name === 'RIGHT_HAND_LANDMARKS') wanted.push(total + k);
+    });
+    total += points;
+  }
+  const fps = dv.getFloat32(p, true);
+  const frames = dv.getUint32(p + 4, true);
+  const people = dv.getUint16(p + 8, true);
+  const conf = p + 10 + frames * people * total * dims * 4;
+  const counts = Array.from({ length: frames }, (_, f) => wanted.filter((k) => dv.getFloat32(conf + ((f * people) * total + k) * 4, true) > 0).length);
+  return { counts, frames, fps };
 }
 
 before(async () => {
@@ -239,6 +278,103 @@ describe('signmotion web page against the real server', { concurrency: false }, 
       assert.ok(shown.includes(String(v)), `the page shows ${k} = ${v}`);
     }
     await shot('05-broken-file');
+  });
+
+  test('an uploaded .pose clip shows its video landmarks beside the plots and 3D view, following the scrubber', async (t) => {
+    if (!fs.existsSync(POSE_CLIP)) {
+      t.skip(`skipped: shared data not found at ${POSE_CLIP}`);
+      return;
+    }
+    const clip = visibleLandmarkCounts(fs.readFileSync(POSE_CLIP));
+    assert.equal(clip.frames, 97, 'the clip has the 97 frames its README says');
+    await page.setViewportSize({ width: 1600, height: 1000 });
+    t.after(() => page.setViewportSize({ width: 1366, height: 768 }));
+    assert.equal(await page.$eval('#method', (e) => e.value), 'dmp', 'the earlier test chose the paper method');
+    await page.setInputFiles('#upload-file', POSE_CLIP);
+    await page.click('#upload-run');
+    await page.waitForFunction(
+      () => {
+        const s = window.__signmotion.state;
+        return (s.subject?.name === 'sign_example_97f.pose' && s.results.length > 0 && s.results[0].jobId) || !document.getElementById('error').hidden;
+      },
+      null,
+      { timeout: JOB_TIMEOUT },
+    );
+    const problem = await page.$eval('#error', (e) => (e.hidden ? null : e.innerText));
+    assert.equal(problem, null, 'the .pose upload imports and retargets without error');
+    await page.waitForSelector('#landmarks[data-state="drawn"]');
+    await page.waitForSelector('#demo-chart canvas');
+
+    const panel = () =>
+      page.$eval('#landmarks', (e) => ({
+        frame: Number(e.dataset.frame),
+        frames: Number(e.dataset.frames),
+        visible: Number(e.dataset.visible),
+        readout: e.querySelector('.readout').textContent,
+        label: e.querySelector('canvas').getAttribute('aria-label'),
+      }));
+    /** Moves the main scrubber to path point k, as a user dragging it does. */
+    const scrubTo = (k) =>
+      page.$eval(
+        '#scrub',
+        (e, v) => {
+          e.value = String(v);
+          e.dispatchEvent(new Event('input', { bubbles: true }));
+        },
+        k,
+      );
+    const points = Number(await page.$eval('#scrub', (e) => e.max)) + 1;
+    assert.ok(points >= 2, `the result has path points (${points})`);
+    /** The clip frame of path point k: the same normalised phase k / (N - 1). */
+    const frameOf = (k) => Math.round((k / (points - 1)) * (clip.frames - 1));
+
+    // The first path point shows the clip's first frame, with the landmarks the file has for it.
+    let shown = await panel();
+    assert.equal(shown.frames, clip.frames);
+    assert.equal(shown.frame, 0);
+    assert.equal(shown.visible, clip.counts[0], `frame 0: drawn ${shown.visible}, the file has ${clip.counts[0]} estimated points`);
+    assert.match(shown.readout, /^frame 0 \/ 96, t = 0\.00 s/);
+    const png0 = await canvasPng('#landmarks canvas');
+
+    // A path point whose frame has the most landmarks (both hands seen), the one nearest the middle
+    // of the sign, for the check and the screenshot.
+    let best = 0;
+    const mid = (points - 1) / 2;
+    for (let k = 0; k < points; k++) {
+      const [c, cb] = [clip.counts[frameOf(k)], clip.counts[frameOf(best)]];
+      if (c > cb || (c === cb && Math.abs(k - mid) < Math.abs(best - mid))) best = k;
+    }
+    assert.ok(best > 0 && clip.counts[frameOf(best)] > clip.counts[0], 'some later frame has more landmarks than the first');
+    await scrubTo(best);
+    shown = await panel();
+    const f = frameOf(best);
+    assert.equal(shown.frame, f, `path point ${best} of ${points} shows clip frame ${f}`);
+    assert.equal(shown.visible, clip.counts[f], `frame ${f}: drawn ${shown.visible}, the file has ${clip.counts[f]} estimated points`);
+    assert.ok(shown.readout.startsWith(`frame ${f} / 96, t = ${(f / clip.fps).toFixed(2)} s`), shown.readout);
+    assert.ok(shown.label.includes(`frame ${f} of 96`), `the canvas's label names the frame: ${shown.label}`);
+    const png1 = await canvasPng('#landmarks canvas');
+    assert.ok(!png0.equals(png1), 'the landmarks canvas changed with the scrubber');
+    assert.equal(await page.evaluate(() => Math.round(window.__signmotion.view.frame)), best, 'the 3D view is at the same path point');
+
+    // The last path point is the clip's last frame.
+    await scrubTo(points - 1);
+    shown = await panel();
+    assert.equal(shown.frame, clip.frames - 1);
+    assert.equal(shown.visible, clip.counts[clip.frames - 1]);
+
+    // The screenshot for the issue: the demonstration chart, the 3D view and the landmarks, at `best`.
+    await scrubTo(best);
+    const boxes = await page.$$eval(['#sign-detail', '#result .result-top'].join(','), (es) =>
+      es.map((e) => {
+        const r = e.getBoundingClientRect();
+        return { x: r.left + window.scrollX, y: r.top + window.scrollY, x2: r.right + window.scrollX, y2: r.bottom + window.scrollY };
+      }),
+    );
+    assert.equal(boxes.length, 2);
+    const x = Math.min(...boxes.map((b) => b.x)) - 4;
+    const y = Math.min(...boxes.map((b) => b.y)) - 4;
+    const clipBox = { x, y, width: Math.max(...boxes.map((b) => b.x2)) + 4 - x, height: Math.max(...boxes.map((b) => b.y2)) + 4 - y };
+    await page.screenshot({ path: path.join(SHOTS, 'pose-import.png'), fullPage: true, clip: clipBox });
   });
 
   test('no script errors on the page', () => {
