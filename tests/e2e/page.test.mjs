@@ -77,6 +77,53 @@ function visibleLandmarkCounts(buf) {
   return { counts, frames, fps };
 }
 
+/**
+ * The same clip as a v0.0 file (version 0.0; body: u16 fps, u16 frames, then per frame u16 people
+ * and per person i16 id and every point's values with its confidence last), which the service reads
+ * and the page's reader does not.
+ */
+function asVersion0(buf) {
+  const dv = new DataView(buf.buffer, buf.byteOffset, buf.byteLength);
+  let p = 10;
+  const u16 = () => ((p += 2), dv.getUint16(p - 2, true));
+  let total = 0;
+  let dims = 0;
+  for (let c = 0, n = u16(); c < n; c++) {
+    const nameLength = u16();
+    p += nameLength;
+    const formatLength = u16();
+    dims = Math.max(dims, formatLength - 1);
+    p += formatLength;
+    const [points, limbs, colours] = [u16(), u16(), u16()];
+    for (let k = 0; k < points; k++) {
+      const n = u16(); // (`p += u16()` would read p before u16 moves it)
+      p += n;
+    }
+    p += limbs * 4 + colours * 6;
+    total += points;
+  }
+  const headerEnd = p;
+  const fps = dv.getFloat32(p, true);
+  const frames = dv.getUint32(p + 4, true);
+  const data = p + 10;
+  const conf = data + frames * total * dims * 4;
+  const out = Buffer.alloc(headerEnd + 4 + frames * (4 + total * (dims + 1) * 4));
+  buf.copy(out, 0, 0, headerEnd);
+  out.writeFloatLE(0, 0);
+  let q = headerEnd;
+  q = out.writeUInt16LE(Math.round(fps), q);
+  q = out.writeUInt16LE(frames, q);
+  for (let f = 0; f < frames; f++) {
+    q = out.writeUInt16LE(1, q);
+    q = out.writeInt16LE(0, q);
+    for (let k = 0; k < total; k++) {
+      for (let d = 0; d < dims; d++) q = out.writeFloatLE(dv.getFloat32(data + ((f * total + k) * dims + d) * 4, true), q);
+      q = out.writeFloatLE(dv.getFloat32(conf + (f * total + k) * 4, true), q);
+    }
+  }
+  return out;
+}
+
 before(async () => {
   fs.mkdirSync(SHOTS, { recursive: true });
   browser = await chromium.launch({
@@ -197,7 +244,13 @@ describe('signmotion web page against the real server', { concurrency: false }, 
     const before = await page.evaluate(() => window.__signmotion.view.frame);
     const png1 = await canvasPng('#view3d canvas');
     await page.click('#play');
-    await page.waitForTimeout(900);
+    // Playing advances the path point; on a loaded machine the software-rendered frames come slowly,
+    // so wait for the move (up to 15 s) rather than a fixed time.
+    const started = Date.now();
+    await page
+      .waitForFunction((b) => Math.abs(window.__signmotion.view.frame - b) >= 3, before, { timeout: 20_000 })
+      .catch(() => {}); // the assertions below report it
+    console.log(`3D view: 3 path points played in ${Date.now() - started} ms`);
     const png2 = await canvasPng('#view3d canvas');
     const afterFrame = await page.evaluate(() => window.__signmotion.view.frame);
     assert.notEqual(afterFrame, before, 'the frame counter advanced');
@@ -295,7 +348,8 @@ describe('signmotion web page against the real server', { concurrency: false }, 
     await page.waitForFunction(
       () => {
         const s = window.__signmotion.state;
-        return (s.subject?.name === 'sign_example_97f.pose' && s.results.length > 0 && s.results[0].jobId) || !document.getElementById('error').hidden;
+        // The results shown are this upload's (not the previous subject's, still there while it imports).
+        return (s.resultsSubject === s.subject && s.subject?.name === 'sign_example_97f.pose' && s.results[0]?.jobId) || !document.getElementById('error').hidden;
       },
       null,
       { timeout: JOB_TIMEOUT },
@@ -375,6 +429,41 @@ describe('signmotion web page against the real server', { concurrency: false }, 
     const y = Math.min(...boxes.map((b) => b.y)) - 4;
     const clipBox = { x, y, width: Math.max(...boxes.map((b) => b.x2)) + 4 - x, height: Math.max(...boxes.map((b) => b.y2)) + 4 - y };
     await page.screenshot({ path: path.join(SHOTS, 'pose-import.png'), fullPage: true, clip: clipBox });
+  });
+
+  test('a .pose clip the page cannot read (v0.0) still imports on the server, and the panel says why', async (t) => {
+    if (!fs.existsSync(POSE_CLIP)) {
+      t.skip(`skipped: shared data not found at ${POSE_CLIP}`);
+      return;
+    }
+    const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'signmotion-e2e-v0-'));
+    t.after(() => fs.rmSync(dir, { recursive: true, force: true }));
+    const file = path.join(dir, 'clip_v0.pose');
+    fs.writeFileSync(file, asVersion0(fs.readFileSync(POSE_CLIP)));
+    await page.setInputFiles('#upload-file', file);
+    await page.click('#upload-run');
+    await page.waitForFunction(
+      () => {
+        const s = window.__signmotion.state;
+        // The results shown are this upload's (not the previous subject's, still there while it imports).
+        return (s.resultsSubject === s.subject && s.subject?.name === 'clip_v0.pose' && s.results[0]?.jobId) || !document.getElementById('error').hidden;
+      },
+      null,
+      { timeout: JOB_TIMEOUT },
+    );
+    const problem = await page.$eval('#error', (e) => (e.hidden ? null : e.innerText));
+    assert.equal(problem, null, 'the service imports and retargets the v0.0 copy');
+    const source = await page.$eval('#sign-meta', (e) => e.innerText);
+    assert.match(source, /\.pose v0\.0/, `the service read it as v0.0: ${source}`);
+    const shown = await page.$eval('#landmarks', (e) => ({
+      hidden: e.hidden,
+      state: e.dataset.state,
+      canvasHidden: e.querySelector('canvas').hidden,
+      note: e.querySelector('.lm-note').textContent,
+    }));
+    assert.deepEqual([shown.hidden, shown.state, shown.canvasHidden], [false, 'error', true], 'the panel shows a note instead of a drawing');
+    assert.match(shown.note, /could not read the landmarks of clip_v0\.pose: \.pose version 0\.0 .* not read by the page/);
+    assert.equal(await page.$eval('#result', (e) => e.hidden), false, "the server's result is shown all the same");
   });
 
   test('no script errors on the page', () => {
