@@ -170,7 +170,7 @@ export class LandmarksPanel {
     this.canvas.hidden = false;
     this.trails = wristTrails(pose, this.person);
     this.box = viewBox(pose, this.person);
-    const notes = [`${pose.width}×${pose.height} px video, ${pose.frames} frames at ${pose.fps} fps (.pose v${pose.versionLabel}).`];
+    const notes = [`${pose.width}×${pose.height} px video, ${pose.frames} frames at ${Number(pose.fps.toFixed(3))} fps (.pose v${pose.versionLabel}).`];
     if (pose.people > 1) notes.push(`Person 1 of ${pose.people} shown.`);
     if (!component(pose, 'POSE_LANDMARKS')) notes.push('The file has no POSE_LANDMARKS component.');
     notes.push('Light rectangle: the video frame (points the estimator placed outside it are drawn too). Faint lines: the wrists over the whole clip.');
