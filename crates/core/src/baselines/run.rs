@@ -93,12 +93,6 @@ pub fn run(
         iteration: 0,
         cost: 0.0,
     });
-    if observer.should_stop() {
-        return Err(RetargetError::Internal(
-            "cancelled before the joint trajectory".into(),
-        ));
-    }
-
     let t1 = Instant::now();
     let hands = hand_targets(robot, &demo, &raw)?;
     let out = solve(robot, options.method, &input, Some(&hands))
@@ -107,6 +101,9 @@ pub fn run(
         "joint_trajectory".to_string(),
         t1.elapsed().as_secs_f64() * 1e3,
     );
+    // A baseline's solve is one pass (per-frame IK, or one affine fit) without intermediate reports, so
+    // a stop request is honoured here, at its end: the run ends `cancelled` with what it computed.
+    let cancelled = observer.should_stop();
     observer.progress(&Progress {
         round: 1,
         stage: Stage::JointTrajectory,
@@ -156,7 +153,9 @@ pub fn run(
         robot,
         OutcomeParts {
             method: options.method,
-            status: if feasibility.feasible {
+            status: if cancelled {
+                Status::Cancelled
+            } else if feasibility.feasible {
                 Status::Feasible
             } else {
                 Status::Infeasible
