@@ -6,7 +6,9 @@ use std::path::PathBuf;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use signmotion_core::demo::mocap::{import_csv, MocapOptions};
-use signmotion_core::optim::joint::{solve_joint_trajectory, JointSettings, JointTargets};
+use signmotion_core::optim::joint::{
+    solve_joint_trajectory, JointSettings, JointTargets, Unstoppable,
+};
 use signmotion_core::optim::track::ArmTarget;
 use signmotion_core::optim::{LmOptions, LmWorkspace};
 use signmotion_core::retarget::{retarget, NoObserver, Options};
@@ -96,7 +98,7 @@ fn benches(c: &mut Criterion) {
     let mut ws = LmWorkspace::new(targets.arms.len(), robot.dof());
     c.bench_function("step1_one_iteration_50", |b| {
         b.iter(|| {
-            solve_joint_trajectory(&robot, &targets, &x, &settings, &mut ws, &mut |_, _| true)
+            solve_joint_trajectory(&robot, &targets, &x, &settings, &mut ws, &mut Unstoppable)
         })
     });
 

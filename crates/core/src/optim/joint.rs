@@ -285,13 +285,21 @@ impl<'a> JointProblem<'a> {
     }
 
     /// Dense check of every segment; adds a sample where a segment dips below half the margin
-    /// between its end points. Returns how many samples were added and the smallest distance seen.
-    fn add_segment_samples(&mut self, x: &[f64]) -> (usize, f64) {
+    /// between its end points. Returns how many samples were added and the smallest distance seen,
+    /// or `None` when `control` asked to stop (asked before each segment).
+    fn add_segment_samples(
+        &mut self,
+        x: &[f64],
+        control: &mut dyn Control,
+    ) -> Option<(usize, f64)> {
         let dof = self.robot.dof();
         let n = self.targets.arms.len();
         let mut added = 0;
         let mut min_d = f64::INFINITY;
         for k in 0..n.saturating_sub(1) {
+            if control.should_stop() {
+                return None;
+            }
             let (qa, qb) = (&x[k * dof..(k + 1) * dof], &x[(k + 1) * dof..(k + 2) * dof]);
             let seg = self
                 .robot
@@ -313,7 +321,7 @@ impl<'a> JointProblem<'a> {
             self.samples.push((k, seg.at));
             added += 1;
         }
-        (added, min_d)
+        Some((added, min_d))
     }
 }
 
@@ -349,15 +357,29 @@ pub struct JointSolution {
     pub segment_samples: usize,
 }
 
-/// Solve step 1 from `x0` (point-major, `dof` per point). `callback(iteration, cost)` is called
-/// after each LM iteration; returning `false` stops (the termination is then `Cancelled`).
+/// Progress and stop requests of a step-1 solve.
+pub trait Control {
+    /// After each accepted LM iteration (iterations counted over all passes).
+    fn progress(&mut self, _iteration: usize, _cost: f64) {}
+    /// Asked after every LM trial step and every segment of a dense check; `true` stops the solve
+    /// at once with [`Termination::Cancelled`] (the best point so far is kept).
+    fn should_stop(&mut self) -> bool {
+        false
+    }
+}
+
+/// A [`Control`] that never stops.
+pub struct Unstoppable;
+impl Control for Unstoppable {}
+
+/// Solve step 1 from `x0` (point-major, `dof` per point), reporting to and asking `control`.
 pub fn solve_joint_trajectory(
     robot: &Robot,
     targets: &JointTargets,
     x0: &[f64],
     settings: &JointSettings,
     ws: &mut LmWorkspace,
-    callback: &mut dyn FnMut(usize, f64) -> bool,
+    control: &mut dyn Control,
 ) -> JointSolution {
     let dof = robot.dof();
     let mut problem = JointProblem::new(robot, targets, settings.clone());
@@ -367,8 +389,15 @@ pub fn solve_joint_trajectory(
     let mut termination = Termination::MaxIterations;
     let max_passes = settings.dense_passes.max(1);
     for pass in 0..max_passes {
+        if control.should_stop() {
+            termination = Termination::Cancelled;
+            break;
+        }
         let rep = solve(&mut problem, &mut x, &settings.lm, ws, &mut |info| {
-            callback(iterations + info.iteration, info.cost)
+            if info.accepted {
+                control.progress(iterations + info.iteration, info.cost);
+            }
+            !control.should_stop()
         });
         iterations += rep.iterations;
         termination = rep.termination;
@@ -379,7 +408,10 @@ pub fn solve_joint_trajectory(
         if pass + 1 == max_passes {
             break;
         }
-        let (added, min_d) = problem.add_segment_samples(&x);
+        let Some((added, min_d)) = problem.add_segment_samples(&x, control) else {
+            termination = Termination::Cancelled;
+            break;
+        };
         if min_d < 0.0 {
             problem.settings.weights.collision *= 4.0;
         } else if added == 0 {

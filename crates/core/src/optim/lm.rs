@@ -235,9 +235,14 @@ pub struct LmReport {
 /// Per-iteration information given to the callback.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IterationInfo {
+    /// Linearisations so far.
     pub iteration: usize,
+    /// Cost at the current (best) point.
     pub cost: f64,
     pub lambda: f64,
+    /// Whether this trial step was accepted (a new point); `false` after a rejected trial, so a
+    /// caller can be asked to stop even while the damping is being raised.
+    pub accepted: bool,
 }
 
 /// Buffers of one solve, reusable across solves of the same size.
@@ -274,8 +279,8 @@ fn norm(v: &[f64]) -> f64 {
 
 /// Minimise `problem` from `x` (overwritten with the best point found).
 ///
-/// `callback` is called after every iteration; returning `false` stops the solve
-/// ([`Termination::Cancelled`]), keeping the best point so far.
+/// `callback` is called after every trial step, accepted or not ([`IterationInfo::accepted`]);
+/// returning `false` stops the solve ([`Termination::Cancelled`]), keeping the best point so far.
 pub fn solve(
     problem: &mut dyn Problem,
     x: &mut [f64],
@@ -366,6 +371,7 @@ pub fn solve(
                         iteration: report.iterations,
                         cost,
                         lambda,
+                        accepted: true,
                     }) {
                         report.termination = Termination::Cancelled;
                         break;
@@ -382,6 +388,15 @@ pub fn solve(
             nu *= 2.0;
             if lambda > opts.max_lambda || !lambda.is_finite() {
                 report.termination = Termination::NoProgress;
+                break;
+            }
+            if !callback(&IterationInfo {
+                iteration: report.iterations,
+                cost,
+                lambda,
+                accepted: false,
+            }) {
+                report.termination = Termination::Cancelled;
                 break;
             }
         }

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::assess::{achieved_trajectories, assess, build_outcome, OutcomeParts};
+use super::assess::{achieved_trajectories, assess, build_outcome, OutcomeParts, LIMIT_TOLERANCE};
 use super::{
     ArmTrajectories, Method, Observer, Options, Outcome, Progress, RetargetError, RoundReport,
     Stage, Status,
@@ -17,8 +17,10 @@ use crate::demo::{Demonstration, Placement, Side};
 use crate::dmp::{optimise_starts_goals, shift_starts_goals, StartGoalOptions};
 use crate::dmp::{ArmPoints, DmpConfig, LeaderFollower, StartGoal};
 use crate::math::quat_to_wxyz;
-use crate::optim::joint::{solve_joint_trajectory, JointSettings, JointSolution, JointTargets};
-use crate::optim::timing::respect_velocity_limits;
+use crate::optim::joint::{
+    solve_joint_trajectory, Control, JointSettings, JointSolution, JointTargets,
+};
+use crate::optim::timing::{respect_velocity_limits, velocity_ratio};
 use crate::optim::track::ArmTarget;
 use crate::optim::{LmWorkspace, Termination};
 use crate::preprocess::{
@@ -163,7 +165,12 @@ fn tracked_points(robot: &Robot, x: &[f64]) -> ArmPoints {
 }
 
 /// An initial guess: the first path point solved from the home pose (IK), for every point.
-fn initial_guess(robot: &Robot, targets: &JointTargets, settings: &JointSettings) -> Vec<f64> {
+fn initial_guess(
+    robot: &Robot,
+    targets: &JointTargets,
+    settings: &JointSettings,
+    control: &mut dyn Control,
+) -> (Vec<f64>, Termination) {
     let first = JointTargets {
         arms: vec![targets.arms[0]],
         hands: vec![targets.hands[0]],
@@ -173,9 +180,93 @@ fn initial_guess(robot: &Robot, targets: &JointTargets, settings: &JointSettings
         dense_passes: 1,
         ..settings.clone()
     };
-    let sol = solve_joint_trajectory(robot, &first, &robot.home(), &s, &mut ws, &mut |_, _| true);
+    let sol = solve_joint_trajectory(robot, &first, &robot.home(), &s, &mut ws, control);
     let n = targets.arms.len();
-    (0..n).flat_map(|_| sol.x.iter().copied()).collect()
+    (
+        (0..n).flat_map(|_| sol.x.iter().copied()).collect(),
+        sol.termination,
+    )
+}
+
+/// The observer seen from step 1: progress of the current round, and a stop request that sticks
+/// (once asked, every later check says stop too).
+struct RoundControl<'a> {
+    observer: &'a mut dyn Observer,
+    round: usize,
+    stopped: bool,
+}
+
+impl RoundControl<'_> {
+    fn stop(&mut self) -> bool {
+        if !self.stopped {
+            self.stopped = self.observer.should_stop();
+        }
+        self.stopped
+    }
+
+    fn report(&mut self, stage: Stage, cost: f64) {
+        self.observer.progress(&Progress {
+            round: self.round,
+            stage,
+            iteration: 0,
+            cost,
+        });
+    }
+}
+
+impl Control for RoundControl<'_> {
+    fn progress(&mut self, iteration: usize, cost: f64) {
+        self.observer.progress(&Progress {
+            round: self.round,
+            stage: Stage::JointTrajectory,
+            iteration,
+            cost,
+        });
+    }
+    fn should_stop(&mut self) -> bool {
+        self.stop()
+    }
+}
+
+/// The verdict on a round cut short by a stop request: no dense check (that could take long), only
+/// the path points themselves. A trajectory not checked between its points is not proven free, so
+/// it is reported neither collision-free nor feasible; `colliding_segments` counts the segments with
+/// a colliding end point (a lower bound).
+fn assess_points_only(robot: &Robot, times: &[f64], x: &[f64]) -> super::Feasibility {
+    let dof = robot.dof();
+    let n = x.len() / dof;
+    let mut st = robot.new_state();
+    let mut colliding_point = vec![false; n];
+    let (mut min_distance, mut pair, mut at) = (f64::INFINITY, None, 0.0);
+    for (k, q) in x.chunks_exact(dof).enumerate() {
+        robot.fk(q, &mut st);
+        let pd = robot.min_distance(&st);
+        if pd.distance < min_distance {
+            min_distance = pd.distance;
+            pair = Some((pd.a, pd.b));
+            at = k as f64;
+        }
+        colliding_point[k] = pd.distance < 0.0;
+    }
+    let names = robot.link_names();
+    let (lower, upper) = (robot.lower(), robot.upper());
+    super::Feasibility {
+        feasible: false,
+        collision_free: false,
+        within_position_limits: x.iter().enumerate().all(|(i, v)| {
+            *v >= lower[i % dof] - LIMIT_TOLERANCE && *v <= upper[i % dof] + LIMIT_TOLERANCE
+        }),
+        within_velocity_limits: times.len() == n
+            && velocity_ratio(times, x, dof, robot.velocity_limits()) <= 1.0 + 1e-9,
+        min_distance,
+        min_distance_pair: match pair {
+            Some((a, b)) => [names[a].clone(), names[b].clone()],
+            None => [String::new(), String::new()],
+        },
+        min_distance_at: at,
+        colliding_segments: colliding_point.windows(2).filter(|w| w[0] || w[1]).count(),
+        checked_configurations: n,
+    }
 }
 
 /// Order of rounds: feasible first, then fewer colliding segments, then within limits, then cost.
@@ -272,39 +363,36 @@ pub(super) fn run(
     let mut x: Option<Vec<f64>> = None;
     let mut history = Vec::new();
     let mut best: Option<Best> = None;
-    let mut cancelled = false;
+    let mut ctl = RoundControl {
+        observer,
+        round: 0,
+        stopped: false,
+    };
     let (mut t_step1, mut t_check, mut t_sg) = (0.0, 0.0, 0.0);
     for round in 1..=opts.max_rounds {
+        ctl.round = round;
         let t = Instant::now();
         let reference = LeaderFollower::reproduce(&basis, &sg);
         let targets = joint_targets(&reference, &paths, &hands);
         let x0 = match x.take() {
             Some(prev) => prev,
-            None => initial_guess(robot, &targets, &settings),
+            None => initial_guess(robot, &targets, &settings, &mut ctl).0,
         };
         let sol: JointSolution =
-            solve_joint_trajectory(robot, &targets, &x0, &settings, &mut ws, &mut |it, cost| {
-                observer.progress(&Progress {
-                    round,
-                    stage: Stage::JointTrajectory,
-                    iteration: it,
-                    cost,
-                });
-                !observer.should_stop()
-            });
+            solve_joint_trajectory(robot, &targets, &x0, &settings, &mut ws, &mut ctl);
         t_step1 += ms(t);
-        cancelled = sol.termination == Termination::Cancelled;
+        // A stop request cuts the round short: its trajectory is not densely checked.
+        let cut_short = sol.termination == Termination::Cancelled || ctl.stop();
 
         let t = Instant::now();
-        observer.progress(&Progress {
-            round,
-            stage: Stage::Check,
-            iteration: 0,
-            cost: sol.terms.total(),
-        });
+        ctl.report(Stage::Check, sol.terms.total());
         let times =
             respect_velocity_limits(&paths.times, &sol.x, dof, robot.velocity_limits(), 1.0);
-        let feasibility = assess(robot, &times, &sol.x);
+        let feasibility = if cut_short {
+            assess_points_only(robot, &times, &sol.x)
+        } else {
+            assess(robot, &times, &sol.x)
+        };
         t_check += ms(t);
         let report = RoundReport {
             round,
@@ -318,7 +406,12 @@ pub(super) fn run(
             colliding_segments: feasibility.colliding_segments,
             within_position_limits: feasibility.within_position_limits,
             feasible: feasibility.feasible,
-            termination: sol.termination.as_str().to_string(),
+            termination: if cut_short {
+                "cancelled: the observer asked to stop (trajectory checked at the path points only)"
+                    .to_string()
+            } else {
+                sol.termination.as_str().to_string()
+            },
         };
         let cost = sol.terms.total();
         if best
@@ -336,30 +429,16 @@ pub(super) fn run(
             });
         }
         history.push(report);
-        if feasibility.feasible || cancelled || observer.should_stop() {
-            cancelled |= !feasibility.feasible && observer.should_stop();
-            break;
-        }
-        if round == opts.max_rounds {
+        if feasibility.feasible || cut_short || round == opts.max_rounds || ctl.stop() {
             break;
         }
         // Step 2: move the references towards what the robot tracked.
         let t = Instant::now();
-        observer.progress(&Progress {
-            round,
-            stage: Stage::ShiftStartsGoals,
-            iteration: 0,
-            cost,
-        });
+        ctl.report(Stage::ShiftStartsGoals, cost);
         let tracked = tracked_points(robot, &sol.x);
         let shifted = shift_starts_goals(&sg, &reference, &tracked);
         // Step 3: pull the starts and goals back towards the demonstration's shape (Eq. 5-7).
-        observer.progress(&Progress {
-            round,
-            stage: Stage::OptimiseStartsGoals,
-            iteration: 0,
-            cost,
-        });
+        ctl.report(Stage::OptimiseStartsGoals, cost);
         let (next, c3) = optimise_starts_goals(&shifted, &original, &StartGoalOptions::default());
         if c3.is_finite() {
             sg = next;
@@ -371,15 +450,21 @@ pub(super) fn run(
         }
         t_sg += ms(t);
         x = Some(sol.x);
+        if ctl.stop() {
+            break;
+        }
     }
+    let cancelled = ctl.stopped;
     timings.insert("joint_trajectory".to_string(), t_step1);
     timings.insert("check".to_string(), t_check);
     timings.insert("starts_goals".to_string(), t_sg);
     let best = best.expect("at least one round ran");
-    let status = if best.feasibility.feasible {
-        Status::Feasible
-    } else if cancelled {
+    // A run asked to stop is `Cancelled` even when its best round is feasible (the feasibility
+    // block says so): the run did not go on as far as it would have.
+    let status = if cancelled {
         Status::Cancelled
+    } else if best.feasibility.feasible {
+        Status::Feasible
     } else {
         Status::Infeasible
     };
