@@ -5,11 +5,15 @@ mod common;
 
 use std::time::Duration;
 
-use common::{demo, read_events, spawn_app, spawn_app_with, TestApp};
+use common::{crossing_demo, demo, read_events, spawn_app, spawn_app_with, TestApp};
 use serde_json::{json, Value};
 
 async fn post_demo(app: &TestApp, n: usize) -> String {
-    let r = app.post_json("/v1/demonstrations", &demo(n)).await;
+    post_demo_doc(app, &demo(n)).await
+}
+
+async fn post_demo_doc(app: &TestApp, doc: &Value) -> String {
+    let r = app.post_json("/v1/demonstrations", doc).await;
     assert_eq!(r.status, 201, "{}", r.text);
     r.json()["id"].as_str().unwrap().to_string()
 }
@@ -285,10 +289,11 @@ async fn a_full_queue_answers_503_with_retry_after() {
 }
 
 #[tokio::test]
-#[ignore = "timing: the optimiser finishes a 400-point job in ~0.2 s, before a cancel or shutdown lands"]
 async fn cancelled_jobs_end_cancelled_queued_or_running() {
     let app = spawn_app().await;
-    let demo_id = post_demo(&app, 400).await;
+    // Hands that pass through each other at 400 path points: seconds of work, so the cancel lands
+    // while it runs.
+    let demo_id = post_demo_doc(&app, &crossing_demo(400)).await;
     let long = json!({"demonstration_id": demo_id, "options": {"points": 400, "max_rounds": 30}});
     let running = post_job(&app, &long).await;
     let queued = post_job(&app, &long).await;
@@ -332,10 +337,9 @@ async fn cancelled_jobs_end_cancelled_queued_or_running() {
 }
 
 #[tokio::test]
-#[ignore = "timing: the optimiser finishes a 400-point job in ~0.2 s, before a cancel or shutdown lands"]
 async fn shutdown_ends_event_streams_and_requeues_running_jobs() {
     let mut app = spawn_app().await;
-    let demo_id = post_demo(&app, 400).await;
+    let demo_id = post_demo_doc(&app, &crossing_demo(400)).await;
     let job = post_job(
         &app,
         &json!({"demonstration_id": demo_id, "options": {"points": 400, "max_rounds": 30}}),

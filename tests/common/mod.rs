@@ -165,6 +165,36 @@ pub fn demo(n: usize) -> Value {
     json!({ "format": "signmotion.demonstration/v1", "name": "test-wave", "source": "synthetic", "frames": frames })
 }
 
+/// A two-armed demonstration whose hands pass through each other: each forearm swings about a fixed
+/// elbow toward the midline and back, and the wrists meet at y = 0 (so collision avoidance has work to
+/// do: several rounds of the three-step loop). Torso frame; the arm lengths stay constant.
+pub fn crossing_demo(n: usize) -> Value {
+    let frames: Vec<Value> = (0..n)
+        .map(|i| {
+            let s = i as f64 / (n.max(2) - 1) as f64;
+            let phi = 1.0 * (std::f64::consts::PI * s).sin();
+            let arm = |side: f64| {
+                let shoulder = [0.0, side * 0.18, 0.0];
+                let elbow = [0.05, side * 0.2, -0.29];
+                let wrist = [
+                    elbow[0] + 0.26 * phi.cos(),
+                    elbow[1] - side * 0.26 * phi.sin(),
+                    elbow[2],
+                ];
+                let half = -side * phi / 2.0;
+                json!({
+                    "wrist": wrist,
+                    "wrist_quat": [half.cos(), 0.0, 0.0, half.sin()],
+                    "elbow": elbow,
+                    "shoulder": shoulder,
+                })
+            };
+            json!({ "t": 3.0 * s, "left": arm(1.0), "right": arm(-1.0) })
+        })
+        .collect();
+    json!({ "format": "signmotion.demonstration/v1", "name": "test-crossing", "source": "synthetic", "frames": frames })
+}
+
 /// A sign entry around [`demo`].
 pub fn sign(slug: &str, gloss: &str, language: &str, tags: &[&str]) -> Value {
     json!({
