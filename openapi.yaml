@@ -113,6 +113,24 @@ paths:
         '415': { $ref: '#/components/responses/UnsupportedMediaType' }
         '422': { $ref: '#/components/responses/Unprocessable' }
         '503': { $ref: '#/components/responses/Unavailable' }
+    get:
+      tags: [jobs]
+      summary: List jobs, newest first
+      operationId: listJobs
+      parameters:
+        - name: status
+          in: query
+          description: Only jobs with this status.
+          schema: { type: string, enum: [queued, running, succeeded, failed, cancelled] }
+        - $ref: '#/components/parameters/limit'
+        - $ref: '#/components/parameters/offset'
+      responses:
+        '200':
+          description: A page.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/JobPage' }
+        '400': { $ref: '#/components/responses/BadRequest' }
 
   /v1/jobs/{id}:
     get:
@@ -627,6 +645,15 @@ components:
       required: [items, total, limit, offset]
       properties:
         items: { type: array, items: { $ref: '#/components/schemas/DemonstrationSummary' } }
+        total: { type: integer }
+        limit: { type: integer }
+        offset: { type: integer }
+
+    JobPage:
+      type: object
+      required: [items, total, limit, offset]
+      properties:
+        items: { type: array, items: { $ref: '#/components/schemas/Job' } }
         total: { type: integer }
         limit: { type: integer }
         offset: { type: integer }

@@ -113,6 +113,11 @@ impl JobStatus {
         }
     }
 
+    /// The status named `s` (as [`JobStatus::as_str`] spells it).
+    pub fn from_name(s: &str) -> Option<JobStatus> {
+        JobStatus::ALL.into_iter().find(|j| j.as_str() == s)
+    }
+
     fn parse(s: &str) -> rusqlite::Result<JobStatus> {
         JobStatus::ALL
             .into_iter()
@@ -460,6 +465,30 @@ impl Store {
     }
 
     // ---- jobs ----
+
+    /// Jobs, newest first, optionally only those with one status; and how many match in all.
+    pub fn list_jobs(
+        &self,
+        status: Option<JobStatus>,
+        limit: i64,
+        offset: i64,
+    ) -> anyhow::Result<(Vec<JobRow>, i64)> {
+        let conn = self.conn()?;
+        let status = status.map(JobStatus::as_str);
+        let total = conn.query_row(
+            "SELECT COUNT(*) FROM jobs WHERE ?1 IS NULL OR status = ?1",
+            [status],
+            |r| r.get(0),
+        )?;
+        let mut stmt = conn.prepare(&format!(
+            "SELECT {JOB_COLUMNS} FROM jobs WHERE ?1 IS NULL OR status = ?1 \
+             ORDER BY seq DESC LIMIT ?2 OFFSET ?3"
+        ))?;
+        let rows = stmt
+            .query_map(params![status, limit, offset], job_from_row)?
+            .collect::<Result<_, _>>()?;
+        Ok((rows, total))
+    }
 
     /// Creates a queued job unless the queue is full or the idempotency key was used before.
     /// `idempotency` is `(key, hash of the request)`.

@@ -372,3 +372,29 @@ async fn shutdown_ends_event_streams_and_requeues_running_jobs() {
         "re-queued at shutdown, run again after the restart"
     );
 }
+
+#[tokio::test]
+async fn jobs_are_listed_newest_first_and_filtered_by_status() {
+    let app = spawn_app().await;
+    let demo_id = post_demo(&app, 10).await;
+    let body = json!({"demonstration_id": demo_id, "options": {"points": 10}});
+    let a = post_job(&app, &body).await;
+    let b = post_job(&app, &body).await;
+    let (a, b) = (a["id"].as_str().unwrap(), b["id"].as_str().unwrap());
+    app.wait_job(a, Duration::from_secs(120)).await;
+    app.wait_job(b, Duration::from_secs(120)).await;
+
+    let all = app.get("/v1/jobs").await.json();
+    assert_eq!(all["total"], 2, "{all}");
+    assert_eq!(all["items"][0]["id"], b, "newest first");
+    assert_eq!(all["items"][1]["id"], a);
+    let page = app.get("/v1/jobs?limit=1&offset=1").await.json();
+    assert_eq!(page["items"].as_array().unwrap().len(), 1);
+    assert_eq!(page["items"][0]["id"], a);
+    let done = app.get("/v1/jobs?status=succeeded").await.json();
+    assert_eq!(done["total"], 2, "{done}");
+    let none = app.get("/v1/jobs?status=queued").await.json();
+    assert_eq!(none["total"], 0, "{none}");
+    app.get("/v1/jobs?status=finished").await.problem(400);
+    app.get("/v1/jobs?limit=0").await.problem(400);
+}

@@ -18,7 +18,7 @@ use signmotion_core::demo::Demonstration;
 use signmotion_core::retarget::{Method, Options};
 use tokio::sync::broadcast::error::RecvError;
 
-use super::{negotiate, require_json, AppState, Format, RawBody};
+use super::{negotiate, require_json, AppQuery, AppState, Format, Paging, RawBody};
 use crate::engine::DEFAULT_ROBOT;
 use crate::error::{parse_json, ApiError};
 use crate::jobs::JobEvent;
@@ -26,7 +26,7 @@ use crate::store::{Cancel, Created, JobRow, JobStatus, NewJob};
 
 pub fn router() -> Router<AppState> {
     Router::new()
-        .route("/v1/jobs", axum::routing::post(create))
+        .route("/v1/jobs", get(list).post(create))
         .route("/v1/jobs/{id}", get(show).delete(cancel))
         .route("/v1/jobs/{id}/trajectory", get(trajectory))
 }
@@ -208,6 +208,46 @@ async fn create(
         }),
         Created::QueueFull(n) => Err(ApiError::QueueFull(n)),
     }
+}
+
+/// `GET /v1/jobs`: paging plus an optional status filter.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ListQuery {
+    status: Option<String>,
+    #[serde(default = "super::default_limit")]
+    limit: i64,
+    #[serde(default)]
+    offset: i64,
+}
+
+async fn list(
+    State(state): State<AppState>,
+    AppQuery(q): AppQuery<ListQuery>,
+) -> Result<Json<Value>, ApiError> {
+    let paging = Paging {
+        limit: q.limit,
+        offset: q.offset,
+    };
+    paging.check()?;
+    let status = match q.status.as_deref() {
+        None | Some("") => None,
+        Some(s) => Some(JobStatus::from_name(s).ok_or_else(|| {
+            ApiError::BadRequest(format!(
+                "query parameter status: {s:?} is not one of queued, running, succeeded, failed, cancelled"
+            ))
+        })?),
+    };
+    let p = paging.clone();
+    let (rows, total) = state
+        .store
+        .call(move |s| Ok(s.list_jobs(status, p.limit, p.offset)?))
+        .await?;
+    Ok(Json(super::page(
+        rows.iter().map(view).collect(),
+        total,
+        &paging,
+    )))
 }
 
 async fn get_job(state: &AppState, id: String) -> Result<JobRow, ApiError> {
