@@ -1,5 +1,5 @@
 //! `signmotion import INPUT [-o demo.json] [--mirror] [--hand-offset ...]`: converts a supported input
-//! (a mocap CSV, or a demonstration JSON to normalise) into a validated demonstration JSON document.
+//! (a mocap CSV, a `.pose` clip, or a demonstration JSON to normalise) into a validated demonstration JSON document.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -7,11 +7,13 @@ use std::process::ExitCode;
 use signmotion_core::demo::mocap::{import_csv, HandOffset, MocapOptions};
 use signmotion_core::demo::validate::{parse_json, validate, ValidationLimits};
 use signmotion_core::demo::{DemoFrame, Demonstration, GloveCalibration};
+use signmotion_core::pose::{import_pose_with_report, PoseImportOptions};
 
 /// Arguments of `import`.
 #[derive(Debug, clap::Args)]
 pub struct ImportArgs {
-    /// Input: a mocap CSV (`.csv`) or a demonstration JSON (`.json`, validated and normalised).
+    /// Input: a mocap CSV (`.csv`), a MediaPipe Holistic clip (`.pose`) or a demonstration JSON
+    /// (`.json`, validated and normalised).
     pub input: PathBuf,
     /// Output file (default: standard output).
     #[arg(short, long)]
@@ -61,8 +63,11 @@ fn parse_offset(s: &str) -> Result<HandOffset, String> {
 }
 
 fn convert(args: &ImportArgs) -> Result<(Demonstration, String), String> {
-    let text = std::fs::read_to_string(&args.input)
-        .map_err(|e| format!("{}: {e}", args.input.display()))?;
+    let bytes = std::fs::read(&args.input).map_err(|e| format!("{}: {e}", args.input.display()))?;
+    let text = || {
+        std::str::from_utf8(&bytes)
+            .map_err(|e| format!("{}: not UTF-8 text: {e}", args.input.display()))
+    };
     let ext = args
         .input
         .extension()
@@ -102,7 +107,7 @@ fn convert(args: &ImportArgs) -> Result<(Demonstration, String), String> {
                 name: args.input.file_stem().map(|s| s.to_string_lossy().into_owned()),
                 ..Default::default()
             };
-            let imp = import_csv(&text, &opts).map_err(at)?;
+            let imp = import_csv(text()?, &opts).map_err(at)?;
             let demo = validate(&imp.demo, &limits).map_err(at)?;
             let mut summary = format!("{} frames", demo.frames.len());
             if let Some(side) = imp.mirrored {
@@ -119,12 +124,35 @@ fn convert(args: &ImportArgs) -> Result<(Demonstration, String), String> {
             Ok((demo, summary))
         }
         "json" => {
-            let demo = validate(&parse_json(&text).map_err(at)?, &limits).map_err(at)?;
+            let demo = validate(&parse_json(text()?).map_err(at)?, &limits).map_err(at)?;
             let summary = format!("{} frames", demo.frames.len());
             Ok((demo, summary))
         }
+        "pose" => {
+            if args.mirror {
+                return Err("--mirror applies to one-armed mocap CSV files, not to .pose clips".into());
+            }
+            let opts = PoseImportOptions {
+                name: args.input.file_stem().map(|s| s.to_string_lossy().into_owned()),
+                ..PoseImportOptions::default()
+            };
+            let (demo, report) = import_pose_with_report(&bytes, &opts)
+                .map_err(|e| format!("{}: {e}", args.input.display()))?;
+            let demo = validate(&demo, &limits).map_err(at)?;
+            let mut summary = format!(
+                "{} frames at {} fps, hands seen in {}/{} frames (left/right)",
+                demo.frames.len(),
+                report.fps,
+                report.hand_seen_frames[0],
+                report.hand_seen_frames[1]
+            );
+            for note in &report.notes {
+                summary += &format!("\n  note: {note}");
+            }
+            Ok((demo, summary))
+        }
         _ => Err(format!(
-            "{}: unsupported input type {ext:?}; import reads .csv (mocap) and .json (demonstration)",
+            "{}: unsupported input type {ext:?}; import reads .csv (mocap), .json (demonstration) and .pose (MediaPipe Holistic)",
             args.input.display()
         )),
     }

@@ -8,12 +8,14 @@ use clap::Args;
 use signmotion_core::demo::mocap::{import_csv, MocapOptions};
 use signmotion_core::demo::validate::parse_json;
 use signmotion_core::demo::Demonstration;
+use signmotion_core::pose::{import_pose, PoseImportOptions};
 use signmotion_core::retarget::{retarget, Method, Observer, Options, Progress};
 use signmotion_core::robot::Robot;
 
 #[derive(Debug, Args)]
 pub struct RetargetArgs {
-    /// The demonstration: `.json` (signmotion.demonstration/v1) or `.csv` (mocap layout).
+    /// The demonstration: `.json` (signmotion.demonstration/v1), `.csv` (mocap layout) or `.pose`
+    /// (MediaPipe Holistic poses in the pose-format binary format).
     pub input: PathBuf,
     /// Robot model.
     #[arg(long, default_value = "yumi-inspire")]
@@ -51,40 +53,47 @@ impl Observer for TerminalProgress {
     }
 }
 
+/// Reads a demonstration from a file in any supported format, chosen by the extension: `.json`
+/// (signmotion.demonstration/v1), `.csv` (mocap layout), `.pose` (MediaPipe Holistic, pose-format).
 pub fn load_demonstration(path: &PathBuf, mirror: bool) -> Result<Demonstration> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .unwrap_or("")
         .to_ascii_lowercase();
+    let name = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .map(str::to_string);
+    let text = || {
+        std::str::from_utf8(&bytes).with_context(|| format!("{}: not UTF-8 text", path.display()))
+    };
     match ext.as_str() {
-        "json" => {
-            if mirror {
-                bail!(
-                    "--mirror applies to one-armed mocap CSV files, not to {}",
-                    path.display()
-                );
-            }
-            parse_json(&text).with_context(|| format!("{}", path.display()))
-        }
+        "json" | "pose" if mirror => bail!(
+            "--mirror applies to one-armed mocap CSV files, not to {}",
+            path.display()
+        ),
+        "json" => parse_json(text()?).with_context(|| format!("{}", path.display())),
         "csv" => {
-            let name = path
-                .file_stem()
-                .and_then(|s| s.to_str())
-                .map(str::to_string);
             let opts = MocapOptions {
                 mirror,
                 name,
                 ..MocapOptions::default()
             };
-            Ok(import_csv(&text, &opts)
+            Ok(import_csv(text()?, &opts)
                 .with_context(|| format!("{}", path.display()))?
                 .demo)
         }
+        "pose" => {
+            let opts = PoseImportOptions {
+                name,
+                ..PoseImportOptions::default()
+            };
+            import_pose(&bytes, &opts).with_context(|| format!("{}", path.display()))
+        }
         _ => bail!(
-            "{}: unsupported input format {ext:?} (expected .json or .csv)",
+            "{}: unsupported input format {ext:?} (expected .json, .csv or .pose)",
             path.display()
         ),
     }

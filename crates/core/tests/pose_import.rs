@@ -8,7 +8,9 @@ use signmotion_core::pose::{
 fn shared_pose_dir() -> Option<std::path::PathBuf> {
     let root = std::env::var_os("SIGNMOTION_SHARED")
         .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared"));
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
+        });
     let dir = root.join("data/pose");
     if dir.is_dir() {
         Some(dir)
@@ -548,4 +550,53 @@ fn absurd_frame_rates_are_refused() {
     }
     f.body.fps = 1000.0;
     assert!(import_pose(&bytes_of(&f), &PoseImportOptions::default()).is_ok());
+}
+
+/// Regression: an arm whose hand is never seen used the body model's coarse hand points uncorrected
+/// (tens of degrees off). It now borrows the other arm's body-to-hand correction, mirrored through the
+/// sagittal plane. Checked by hiding a hand that was seen: the hidden arm's orientation must come out
+/// closer to its hand-landmark orientation than the uncorrected body-point estimate is (the importer's
+/// own report of the latter, `hand_body_angle_deg[..][0]`).
+#[test]
+fn a_never_seen_hand_borrows_the_other_arms_mirrored_correction() {
+    let Some(bytes) = clip("sign_example_97f.pose") else {
+        return;
+    };
+    let opts = PoseImportOptions::default();
+    let (full, report) = import_pose_with_report(&bytes, &opts).unwrap();
+    assert!(
+        report.hand_seen_frames.iter().all(|&n| n >= 20),
+        "this check needs both hands seen: {:?}",
+        report.hand_seen_frames
+    );
+    let file = read_pose(&bytes).unwrap();
+    for (side, component) in [(0, "LEFT_HAND_LANDMARKS"), (1, "RIGHT_HAND_LANDMARKS")] {
+        let hidden = bytes_of(&without_component(&file, component));
+        let (demo, r) = import_pose_with_report(&hidden, &opts).unwrap();
+        assert_eq!(r.hand_seen_frames[side], 0);
+        assert!(
+            r.notes
+                .iter()
+                .any(|n| n.contains("other arm's correction mirrored")),
+            "{:?}",
+            r.notes
+        );
+        let quat = |f: &signmotion_core::demo::Frame| {
+            let a = if side == 0 { &f.left } else { &f.right };
+            signmotion_core::math::quat_from_wxyz(a.wrist_quat)
+        };
+        let mean_angle = full
+            .frames
+            .iter()
+            .zip(&demo.frames)
+            .map(|(a, b)| quat(a).angle_to(&quat(b)).to_degrees())
+            .sum::<f64>()
+            / demo.frames.len() as f64;
+        let uncorrected = report.hand_body_angle_deg[side].unwrap()[0];
+        eprintln!("{component} hidden: {mean_angle:.1} deg from the hand-based orientation (uncorrected body points: {uncorrected:.1} deg)");
+        assert!(
+            mean_angle < uncorrected,
+            "{component} hidden: {mean_angle:.1} deg, no better than the uncorrected {uncorrected:.1} deg"
+        );
+    }
 }

@@ -36,8 +36,10 @@
 //! [`MIN_FRAMES_FOR_CORRECTION`]), so that switching between the sources does not jump.
 //! The body model's hand points are coarse: on the shared clips the two estimates differ by
 //! 83-101° on average before the correction and 14-18° after it (`hand_body_angle_deg` in the
-//! report). An arm whose hand is never seen gets the uncorrected body-point orientation, with errors
-//! of that size; the report's notes say so.
+//! report). An arm whose hand is seen too rarely for its own correction borrows the other arm's,
+//! mirrored through the sagittal plane (the body model's hand points are biased alike on both sides);
+//! only when neither hand is seen enough is the body-point orientation used uncorrected, with errors
+//! of that size. The report's notes say which applied.
 //!
 //! **Fingers** (`hand`: closures in [0, 1] of little, ring, middle, index, thumb bend, thumb
 //! rotation), from the hand landmarks: a finger's closure is the sum of its three joint flexion
@@ -560,6 +562,10 @@ pub(crate) fn import(
     let mut report_rejected = [0; 2];
     let mut report_from_body = [0; 2];
     let mut report_angle = [None; 2];
+    // Pass 1, per arm: the body-point and hand-landmark orientations, and the constant correction of
+    // the former toward the latter where the hand was seen often enough.
+    let mut sources = Vec::with_capacity(2);
+    let mut own_correction: [Option<Matrix3<f64>>; 2] = [None; 2];
     for side in Side::BOTH {
         let s = side_index(side);
         let pts = &arm[s];
@@ -573,7 +579,7 @@ pub(crate) fn import(
             })
             .collect();
         let hand = hand_track(file, opts, side, pose_image.as_ref(), &mut notes);
-        let (mut from_hand, mut closure) = match hand {
+        let (from_hand, closure) = match hand {
             Some(h) => {
                 report_rejected[s] = h.rejected;
                 let rot: Vec<Option<Matrix3<f64>>> =
@@ -583,18 +589,35 @@ pub(crate) fn import(
             None => (vec![None; n], vec![None; n]),
         };
         report_seen[s] = from_hand.iter().filter(|r| r.is_some()).count();
-        // Constant correction of the body-point estimate toward the hand-landmark one.
         let pairs: Vec<(Matrix3<f64>, Matrix3<f64>)> = from_body
             .iter()
             .zip(&from_hand)
             .filter_map(|(b, h)| Some(((*b)?, (*h)?)))
             .collect();
-        let correction = if pairs.len() >= MIN_FRAMES_FOR_CORRECTION {
-            mean_rotation(pairs.iter().map(|(b, h)| b.transpose() * h))
-                .unwrap_or_else(Matrix3::identity)
-        } else {
-            Matrix3::identity()
-        };
+        if pairs.len() >= MIN_FRAMES_FOR_CORRECTION {
+            own_correction[s] = mean_rotation(pairs.iter().map(|(b, h)| b.transpose() * h));
+        }
+        sources.push((from_body, from_hand, closure, pairs));
+    }
+
+    // Pass 2, per arm: the correction (the arm's own; else the other arm's, mirrored; else none),
+    // filling, smoothing, fingers.
+    for (side, (from_body, mut from_hand, mut closure, pairs)) in
+        Side::BOTH.into_iter().zip(sources)
+    {
+        let s = side_index(side);
+        // Mirroring through the sagittal plane (S = diag(1, -1, 1)) maps one arm's canonical hand
+        // frame onto the other's as R_other = S R D with D = diag(1, -1, 1) (x and z mirror, y = z × x
+        // flips; see the module comment), for the body-point and the hand-landmark estimates alike. So
+        // the correction C = B^T H of one arm is D C D for the other: the body model's bias in its
+        // hand points is the same on both sides of a person.
+        let mirrored = own_correction[1 - s].map(|c| {
+            let d = Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, 1.0));
+            d * c * d
+        });
+        let correction = own_correction[s]
+            .or(mirrored)
+            .unwrap_or_else(Matrix3::identity);
         if !pairs.is_empty() {
             let k = pairs.len() as f64;
             let before = pairs.iter().map(|(b, h)| rotation_angle(b, h)).sum::<f64>() / k;
@@ -605,13 +628,23 @@ pub(crate) fn import(
                 / k;
             report_angle[s] = Some([before.to_degrees(), after.to_degrees()]);
         }
-        if pairs.len() < MIN_FRAMES_FOR_CORRECTION && from_hand.iter().any(Option::is_none) {
-            notes.push(format!(
-                "{}: hand seen in only {} frames, so the wrist orientation of the other frames comes \
-                 from the body's coarse hand points without correction (errors of tens of degrees)",
-                prefix(side),
-                pairs.len()
-            ));
+        if own_correction[s].is_none() && from_hand.iter().any(Option::is_none) {
+            notes.push(if mirrored.is_some() {
+                format!(
+                    "{}: hand seen in only {} frames, so the wrist orientation of the other frames comes \
+                     from the body's coarse hand points, corrected by the other arm's correction mirrored",
+                    prefix(side),
+                    pairs.len()
+                )
+            } else {
+                format!(
+                    "{}: hand seen in only {} frames (and the other hand too rarely to lend its \
+                     correction), so the wrist orientation of the other frames comes from the body's \
+                     coarse hand points without correction (errors of tens of degrees)",
+                    prefix(side),
+                    pairs.len()
+                )
+            });
         }
         filter::fill_short_gaps(&mut from_hand, max_gap, filter::lerp_rotation);
         let mut rot: Vec<Option<Matrix3<f64>>> = from_hand
