@@ -5,11 +5,15 @@ mod common;
 
 use std::time::Duration;
 
-use common::{demo, read_events, spawn_app, spawn_app_with, TestApp};
+use common::{crossing_demo, demo, read_events, spawn_app, spawn_app_with, TestApp};
 use serde_json::{json, Value};
 
 async fn post_demo(app: &TestApp, n: usize) -> String {
-    let r = app.post_json("/v1/demonstrations", &demo(n)).await;
+    post_demo_doc(app, &demo(n)).await
+}
+
+async fn post_demo_doc(app: &TestApp, doc: &Value) -> String {
+    let r = app.post_json("/v1/demonstrations", doc).await;
     assert_eq!(r.status, 201, "{}", r.text);
     r.json()["id"].as_str().unwrap().to_string()
 }
@@ -285,10 +289,11 @@ async fn a_full_queue_answers_503_with_retry_after() {
 }
 
 #[tokio::test]
-#[ignore = "timing: the optimiser finishes a 400-point job in ~0.2 s, before a cancel or shutdown lands"]
 async fn cancelled_jobs_end_cancelled_queued_or_running() {
     let app = spawn_app().await;
-    let demo_id = post_demo(&app, 400).await;
+    // Hands that pass through each other at 400 path points: seconds of work, so the cancel lands
+    // while it runs.
+    let demo_id = post_demo_doc(&app, &crossing_demo(400)).await;
     let long = json!({"demonstration_id": demo_id, "options": {"points": 400, "max_rounds": 30}});
     let running = post_job(&app, &long).await;
     let queued = post_job(&app, &long).await;
@@ -332,10 +337,9 @@ async fn cancelled_jobs_end_cancelled_queued_or_running() {
 }
 
 #[tokio::test]
-#[ignore = "timing: the optimiser finishes a 400-point job in ~0.2 s, before a cancel or shutdown lands"]
 async fn shutdown_ends_event_streams_and_requeues_running_jobs() {
     let mut app = spawn_app().await;
-    let demo_id = post_demo(&app, 400).await;
+    let demo_id = post_demo_doc(&app, &crossing_demo(400)).await;
     let job = post_job(
         &app,
         &json!({"demonstration_id": demo_id, "options": {"points": 400, "max_rounds": 30}}),
@@ -367,4 +371,30 @@ async fn shutdown_ends_event_streams_and_requeues_running_jobs() {
         j["attempts"], 2,
         "re-queued at shutdown, run again after the restart"
     );
+}
+
+#[tokio::test]
+async fn jobs_are_listed_newest_first_and_filtered_by_status() {
+    let app = spawn_app().await;
+    let demo_id = post_demo(&app, 10).await;
+    let body = json!({"demonstration_id": demo_id, "options": {"points": 10}});
+    let a = post_job(&app, &body).await;
+    let b = post_job(&app, &body).await;
+    let (a, b) = (a["id"].as_str().unwrap(), b["id"].as_str().unwrap());
+    app.wait_job(a, Duration::from_secs(120)).await;
+    app.wait_job(b, Duration::from_secs(120)).await;
+
+    let all = app.get("/v1/jobs").await.json();
+    assert_eq!(all["total"], 2, "{all}");
+    assert_eq!(all["items"][0]["id"], b, "newest first");
+    assert_eq!(all["items"][1]["id"], a);
+    let page = app.get("/v1/jobs?limit=1&offset=1").await.json();
+    assert_eq!(page["items"].as_array().unwrap().len(), 1);
+    assert_eq!(page["items"][0]["id"], a);
+    let done = app.get("/v1/jobs?status=succeeded").await.json();
+    assert_eq!(done["total"], 2, "{done}");
+    let none = app.get("/v1/jobs?status=queued").await.json();
+    assert_eq!(none["total"], 0, "{none}");
+    app.get("/v1/jobs?status=finished").await.problem(400);
+    app.get("/v1/jobs?limit=0").await.problem(400);
 }
