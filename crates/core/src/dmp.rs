@@ -203,6 +203,19 @@ pub struct Dmp3 {
     pub v0: Vector3<f64>,
 }
 
+/// What the trajectory fit of the weights needs besides the data: it depends on the sample times and
+/// the configuration only, so DMPs learned at the same times share it.
+struct FitDesign {
+    /// Sample times (from 0), duration and configuration it was made for.
+    t: Vec<f64>,
+    tau: f64,
+    config: DmpConfig,
+    /// Response of the positions (one axis) to each basis weight, `n x basis`.
+    phi: DMatrix<f64>,
+    /// Factor of `phi^T phi + ridge`; `None` when not positive definite (the LWR weights are kept).
+    chol: Option<nalgebra::linalg::Cholesky<f64, nalgebra::Dyn>>,
+}
+
 /// The linear form of a rollout at fixed times: `Y(n) = a[n] y0 + b[n] g + c[n]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RolloutBasis {
@@ -265,6 +278,18 @@ fn derivatives(t: &[f64], y: &[Vector3<f64>]) -> (Vec<Vector3<f64>>, Vec<Vector3
 impl Dmp3 {
     /// Learns a DMP from samples `y` at times `times` (any start; at least 3 samples).
     pub fn learn(times: &[f64], y: &[Vector3<f64>], config: &DmpConfig) -> Result<Dmp3, DmpError> {
+        Self::learn_shared(times, y, config, &mut None)
+    }
+
+    /// [`Dmp3::learn`] with the trajectory fit's design (the basis responses and their factored
+    /// normal matrix, which depend on the times and the configuration only) kept in `design` for
+    /// the next DMP learned at the same times: the four leader-follower DMPs share it.
+    fn learn_shared(
+        times: &[f64],
+        y: &[Vector3<f64>],
+        config: &DmpConfig,
+        design: &mut Option<FitDesign>,
+    ) -> Result<Dmp3, DmpError> {
         config.check()?;
         if times.len() != y.len() {
             return Err(DmpError::LengthMismatch {
@@ -332,18 +357,24 @@ impl Dmp3 {
             v0: yd[0],
         };
         if config.fit == WeightFit::Trajectory {
-            dmp.fit_trajectory(&t, y);
+            let fits = design
+                .as_ref()
+                .is_some_and(|d| d.t == t && d.tau == dmp.tau && d.config == *config);
+            if !fits {
+                *design = Some(dmp.fit_design(&t));
+            }
+            if let Some(d) = design {
+                dmp.fit_trajectory(&t, y, d);
+            }
         }
         Ok(dmp)
     }
 
-    /// Refits the weights by least squares on the positions (see [`WeightFit::Trajectory`]); keeps
-    /// the locally weighted regression's weights if the solve fails.
-    fn fit_trajectory(&mut self, t: &[f64], y: &[Vector3<f64>]) {
+    /// The design of the trajectory fit at times `t` (see [`WeightFit::Trajectory`]): the response
+    /// of the positions to each basis weight, and the Cholesky factor of its ridged normal matrix.
+    fn fit_design(&self, t: &[f64]) -> FitDesign {
         let (nb, n) = (self.centres.len(), t.len());
         let zero = Vector3::zeros();
-        let none = |_: f64| Vector3::zeros();
-        let fixed = self.integrate(t, self.demo.start, self.demo.goal, self.v0, &none);
         // The normalised bases on the RK4 half-step grid (the only phases the integrator asks for
         // up to tau), so that the nb response integrations need no exponentials.
         let (alpha, tau) = (self.config.alpha, self.tau);
@@ -380,7 +411,23 @@ impl Dmp3 {
         for d in 0..nb {
             ata[(d, d)] += lambda;
         }
-        let Some(chol) = ata.cholesky() else { return };
+        FitDesign {
+            t: t.to_vec(),
+            tau: self.tau,
+            config: self.config.clone(),
+            chol: ata.cholesky(),
+            phi,
+        }
+    }
+
+    /// Refits the weights by least squares on the positions (see [`WeightFit::Trajectory`]); keeps
+    /// the locally weighted regression's weights if the solve fails.
+    fn fit_trajectory(&mut self, t: &[f64], y: &[Vector3<f64>], design: &FitDesign) {
+        let n = t.len();
+        let none = |_: f64| Vector3::zeros();
+        let fixed = self.integrate(t, self.demo.start, self.demo.goal, self.v0, &none);
+        let Some(chol) = &design.chol else { return };
+        let phi = &design.phi;
         for axis in 0..3 {
             let b = DVector::from_iterator(n, (0..n).map(|k| y[k][axis] - fixed[k][axis]));
             let w = chol.solve(&(phi.transpose() * b));
@@ -620,12 +667,13 @@ impl LeaderFollower {
     /// Learns the four DMPs from the human trajectories sampled at `times`.
     pub fn learn(times: &[f64], points: &ArmPoints, config: &DmpConfig) -> Result<Self, DmpError> {
         let [a, b, c, d] = decompose(points);
+        let mut design = None;
         Ok(LeaderFollower {
             dmps: [
-                Dmp3::learn(times, &a, config)?,
-                Dmp3::learn(times, &b, config)?,
-                Dmp3::learn(times, &c, config)?,
-                Dmp3::learn(times, &d, config)?,
+                Dmp3::learn_shared(times, &a, config, &mut design)?,
+                Dmp3::learn_shared(times, &b, config, &mut design)?,
+                Dmp3::learn_shared(times, &c, config, &mut design)?,
+                Dmp3::learn_shared(times, &d, config, &mut design)?,
             ],
         })
     }

@@ -220,6 +220,11 @@ pub struct Outcome {
     pub rounds_used: usize,
     /// Wall-clock time per stage (ms). Excluded from bit-for-bit comparisons.
     pub timings_ms: std::collections::BTreeMap<String, f64>,
+    /// Work counters of the run (deterministic, unlike the timings): for `dmp`, the step-1 LM
+    /// iterations, trial evaluations, factorisations, collision distance queries and densely
+    /// checked segments, summed over the rounds. Empty for methods that do not count.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub counters: std::collections::BTreeMap<String, u64>,
     /// The learned DMPs (empty for methods without them).
     pub dmps: Vec<DmpRecord>,
 }

@@ -99,20 +99,37 @@ pub struct NotPositiveDefinite {
 }
 
 /// Preallocated block Cholesky factor `L` of a [`BlockTridiag`]: `diag[k]` = L_{k,k} (lower
-/// triangular), `sub[k]` = L_{k+1,k}.
+/// triangular, row-major), `sub_t[k]` = the *transpose* of L_{k+1,k} (row `p` = column `p` of
+/// L_{k+1,k}), so that both the triangular solve that forms it and the Schur update that uses it run
+/// over contiguous rows (vectorisable axpys, no division in the dependency chain).
 #[derive(Debug, Clone)]
 pub struct BlockCholesky {
     n: usize,
     m: usize,
     diag: Vec<f64>,
-    sub: Vec<f64>,
+    sub_t: Vec<f64>,
     /// Scratch vector of length `n * m` for the solve.
     y: Vec<f64>,
 }
 
 #[inline]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut s = [0.0f64; 4];
+    let (ac, bc) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ar, br) = (ac.remainder(), bc.remainder());
+    for (x, y) in ac.zip(bc) {
+        s[0] += x[0] * y[0];
+        s[1] += x[1] * y[1];
+        s[2] += x[2] * y[2];
+        s[3] += x[3] * y[3];
+    }
+    let mut t = (s[0] + s[2]) + (s[1] + s[3]);
+    for (x, y) in ar.iter().zip(br) {
+        t += x * y;
+    }
+    t
 }
 
 /// In-place dense Cholesky of the lower triangle of a row-major `m x m` block.
@@ -127,9 +144,10 @@ fn chol_in_place(a: &mut [f64], m: usize) -> bool {
         }
         let ljj = s.sqrt();
         rest[j] = ljj;
+        let inv = 1.0 / ljj;
         for i in j + 1..m {
             let (rj, ri) = rest.split_at_mut((i - j) * m);
-            let v = (ri[j] - dot(&ri[..j], &rj[..j])) / ljj;
+            let v = (ri[j] - dot(&ri[..j], &rj[..j])) * inv;
             ri[j] = v;
         }
     }
@@ -167,7 +185,7 @@ impl BlockCholesky {
             n,
             m,
             diag: vec![0.0; n * m * m],
-            sub: vec![0.0; n.saturating_sub(1) * m * m],
+            sub_t: vec![0.0; n.saturating_sub(1) * m * m],
             y: vec![0.0; n * m],
         }
     }
@@ -189,12 +207,21 @@ impl BlockCholesky {
                 }
             }
             if k > 0 {
-                // S_k = A_kk - X X^T with X = L_{k,k-1} (lower triangle only).
-                let x = &self.sub[(k - 1) * s..k * s];
+                // S_k = A_kk - X X^T with X = L_{k,k-1}: a sum of rank-one updates, one per
+                // column p of X (row p of its stored transpose); lower triangle only.
+                let xt = &self.sub_t[(k - 1) * s..k * s];
                 let d = &mut self.diag[k * s..(k + 1) * s];
-                for i in 0..m {
-                    for j in 0..=i {
-                        d[i * m + j] -= dot(&x[i * m..(i + 1) * m], &x[j * m..(j + 1) * m]);
+                for p in 0..m {
+                    let xp = &xt[p * m..(p + 1) * m];
+                    for i in 0..m {
+                        let v = xp[i];
+                        if v == 0.0 {
+                            continue;
+                        }
+                        let row = &mut d[i * m..i * m + i + 1];
+                        for (r, &x) in row.iter_mut().zip(&xp[..=i]) {
+                            *r -= v * x;
+                        }
                     }
                 }
             }
@@ -202,16 +229,26 @@ impl BlockCholesky {
                 return Err(NotPositiveDefinite { block: k });
             }
             if k + 1 < n {
-                // X = L_{k+1,k} solves X L_kk^T = U_k^T: row i of X solves L_kk x_i = (column i of U_k).
+                // X = L_{k+1,k} solves X L_kk^T = U_k^T. Column j of X (row j of X^T):
+                // (row j of U_k - sum_{p<j} L_kk[j][p] * column p of X) / L_kk[j][j].
                 let l = &self.diag[k * s..(k + 1) * s];
                 let u = &a.off[k * s..(k + 1) * s];
-                let x = &mut self.sub[k * s..(k + 1) * s];
-                for i in 0..m {
-                    let xi = &mut x[i * m..(i + 1) * m];
-                    for j in 0..m {
-                        xi[j] = u[j * m + i];
+                let xt = &mut self.sub_t[k * s..(k + 1) * s];
+                for j in 0..m {
+                    let (done, rest) = xt.split_at_mut(j * m);
+                    let cj = &mut rest[..m];
+                    cj.copy_from_slice(&u[j * m..(j + 1) * m]);
+                    for p in 0..j {
+                        let c = l[j * m + p];
+                        if c == 0.0 {
+                            continue;
+                        }
+                        for (v, &x) in cj.iter_mut().zip(&done[p * m..(p + 1) * m]) {
+                            *v -= c * x;
+                        }
                     }
-                    forward(l, m, xi);
+                    let inv = 1.0 / l[j * m + j];
+                    cj.iter_mut().for_each(|v| *v *= inv);
                 }
             }
         }
@@ -226,11 +263,16 @@ impl BlockCholesky {
         y.copy_from_slice(b);
         for k in 0..n {
             if k > 0 {
-                let sub = &self.sub[(k - 1) * s..k * s];
+                // y_k -= L_{k,k-1} y_{k-1} = sum_p (column p) * y_{k-1}[p].
+                let xt = &self.sub_t[(k - 1) * s..k * s];
                 let (prev, cur) = y.split_at_mut(k * m);
                 let yp = &prev[(k - 1) * m..];
-                for i in 0..m {
-                    cur[i] -= dot(&sub[i * m..(i + 1) * m], yp);
+                let cur = &mut cur[..m];
+                for p in 0..m {
+                    let v = yp[p];
+                    for (c, &x) in cur.iter_mut().zip(&xt[p * m..(p + 1) * m]) {
+                        *c -= v * x;
+                    }
                 }
             }
             forward(
@@ -242,15 +284,13 @@ impl BlockCholesky {
         x.copy_from_slice(y);
         for k in (0..n).rev() {
             if k + 1 < n {
-                let sub = &self.sub[k * s..(k + 1) * s];
+                // x_k -= L_{k+1,k}^T x_{k+1}: entry j is (column j of L_{k+1,k}) . x_{k+1}.
+                let xt = &self.sub_t[k * s..(k + 1) * s];
                 let (cur, next) = x.split_at_mut((k + 1) * m);
                 let xn = &next[..m];
                 let c = &mut cur[k * m..];
-                for i in 0..m {
-                    let v = xn[i];
-                    for j in 0..m {
-                        c[j] -= sub[i * m + j] * v;
-                    }
+                for j in 0..m {
+                    c[j] -= dot(&xt[j * m..(j + 1) * m], xn);
                 }
             }
             backward(

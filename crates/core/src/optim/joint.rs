@@ -78,6 +78,9 @@ pub struct JointSettings {
     /// for the next (a continuation: a strong potential from the start pulls the early iterations
     /// into poor local minima of the tracking, a weak one may leave a penetration).
     pub dense_passes: usize,
+    /// Whether the collision residuals are included at all (off for an initial guess by per-point
+    /// IK, where collisions are left to the trajectory solve; no dense check then either).
+    pub collision: bool,
     pub lm: LmOptions,
 }
 
@@ -88,9 +91,14 @@ impl Default for JointSettings {
             margin: 0.01,
             limit_band: 0.01,
             dense_passes: 4,
+            collision: true,
+            // A pass stops once an accepted step lowers the cost by less than 0.1 %: past that the
+            // iterations only trade tracking against smoothness in the elbow's redundancy (a tail
+            // of tens of iterations for well under 1 % of the cost), while each pass's dense
+            // check and the rounds still see every collision.
             lm: LmOptions {
                 max_iterations: 60,
-                cost_tolerance: 1e-6,
+                cost_tolerance: 1e-3,
                 ..LmOptions::default()
             },
         }
@@ -121,8 +129,51 @@ impl CostTerms {
     }
 }
 
+/// Work counters and wall-clock times of a step-1 solve (profiling; the counts are deterministic,
+/// the times are not).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StepProfile {
+    /// Cost-only evaluations (LM trial points) and their time (ms).
+    pub cost_evaluations: usize,
+    pub cost_ms: f64,
+    /// Linearisations (residuals + Jacobians + normal equations) and their time (ms).
+    pub linearizations: usize,
+    pub linearize_ms: f64,
+    /// Collision distance queries (one per configuration) and their time (ms), inside the above.
+    pub distance_queries: usize,
+    pub distance_ms: f64,
+    /// Segments densely checked between passes and their time (ms).
+    pub dense_segments: usize,
+    pub dense_ms: f64,
+    /// Block-Cholesky factorisations + solves and their time (ms).
+    pub factorizations: usize,
+    pub factor_ms: f64,
+}
+
+impl StepProfile {
+    /// Adds `other`'s counts and times to these.
+    pub fn add(&mut self, o: &StepProfile) {
+        self.cost_evaluations += o.cost_evaluations;
+        self.cost_ms += o.cost_ms;
+        self.linearizations += o.linearizations;
+        self.linearize_ms += o.linearize_ms;
+        self.distance_queries += o.distance_queries;
+        self.distance_ms += o.distance_ms;
+        self.dense_segments += o.dense_segments;
+        self.dense_ms += o.dense_ms;
+        self.factorizations += o.factorizations;
+        self.factor_ms += o.factor_ms;
+    }
+}
+
+fn ms_since(t: std::time::Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
 /// The step-1 least-squares problem. Point-major variables `x[n * dof + j]`.
 pub struct JointProblem<'a> {
+    /// Work done so far.
+    pub profile: StepProfile,
     robot: &'a Robot,
     targets: &'a JointTargets,
     settings: JointSettings,
@@ -140,12 +191,16 @@ pub struct JointProblem<'a> {
     /// was computed for: an accepted trial point is linearised without FK or collision set-up again.
     states: Vec<KinState>,
     cached: Vec<f64>,
+    /// The pairs within the margin at each path point's cached configuration: a trial point's cost
+    /// evaluation finds them, its linearisation (once accepted) reuses them.
+    point_pds: Vec<Vec<PairDistance>>,
 }
 
 impl<'a> JointProblem<'a> {
     pub fn new(robot: &'a Robot, targets: &'a JointTargets, settings: JointSettings) -> Self {
         let dof = robot.dof();
         JointProblem {
+            profile: StepProfile::default(),
             robot,
             targets,
             settings,
@@ -159,6 +214,7 @@ impl<'a> JointProblem<'a> {
             qs: vec![0.0; dof],
             states: (0..targets.arms.len()).map(|_| robot.new_state()).collect(),
             cached: vec![f64::NAN; targets.arms.len() * dof],
+            point_pds: vec![Vec::new(); targets.arms.len()],
         }
     }
 
@@ -196,6 +252,14 @@ impl<'a> JointProblem<'a> {
             if self.cached[k * dof..(k + 1) * dof] != *q {
                 robot.fk(q, st);
                 self.cached[k * dof..(k + 1) * dof].copy_from_slice(q);
+                if !self.settings.collision {
+                    self.point_pds[k].clear();
+                } else {
+                    let td = std::time::Instant::now();
+                    robot.distances(st, margin, &mut self.point_pds[k]);
+                    self.profile.distance_queries += 1;
+                    self.profile.distance_ms += ms_since(td);
+                }
             }
             let st = &self.states[k];
             for (a, side) in Side::BOTH.into_iter().enumerate() {
@@ -239,8 +303,7 @@ impl<'a> JointProblem<'a> {
                     ne.add_scalar(k, j, res, d);
                 }
             }
-            robot.distances(st, margin, &mut self.pds);
-            for pd in &self.pds {
+            for pd in &self.point_pds[k] {
                 let res = w.collision * (margin - pd.distance);
                 terms.collision += 0.5 * res * res;
                 if let Some(ne) = ne.as_deref_mut() {
@@ -267,7 +330,10 @@ impl<'a> JointProblem<'a> {
                 self.qs[j] = (1.0 - s) * x[k * dof + j] + s * x[(k + 1) * dof + j];
             }
             robot.fk(&self.qs, &mut self.st);
+            let td = std::time::Instant::now();
             robot.distances(&self.st, margin, &mut self.pds);
+            self.profile.distance_queries += 1;
+            self.profile.distance_ms += ms_since(td);
             for pd in &self.pds {
                 let res = w.collision * (margin - pd.distance);
                 terms.collision += 0.5 * res * res;
@@ -304,6 +370,7 @@ impl<'a> JointProblem<'a> {
             let seg = self
                 .robot
                 .check_segment(qa, qb, &mut self.st, self.settings.margin);
+            self.profile.dense_segments += 1;
             min_d = min_d.min(seg.min_distance);
             if seg.min_distance >= 0.5 * self.settings.margin
                 || seg.at <= 1e-6
@@ -333,10 +400,17 @@ impl Problem for JointProblem<'_> {
         self.robot.dof()
     }
     fn cost(&mut self, x: &[f64]) -> f64 {
-        self.evaluate(x, None).total()
+        let t = std::time::Instant::now();
+        let c = self.evaluate(x, None).total();
+        self.profile.cost_evaluations += 1;
+        self.profile.cost_ms += ms_since(t);
+        c
     }
     fn linearize(&mut self, x: &[f64], ne: &mut NormalEquations) {
+        let t = std::time::Instant::now();
         self.evaluate(x, Some(ne));
+        self.profile.linearizations += 1;
+        self.profile.linearize_ms += ms_since(t);
     }
 }
 
@@ -355,6 +429,8 @@ pub struct JointSolution {
     pub passes: Vec<LmReport>,
     /// Interpolated configurations that carried collision residuals.
     pub segment_samples: usize,
+    /// Work counters and times.
+    pub profile: StepProfile,
 }
 
 /// Progress and stop requests of a step-1 solve.
@@ -401,14 +477,19 @@ pub fn solve_joint_trajectory(
         });
         iterations += rep.iterations;
         termination = rep.termination;
+        problem.profile.factorizations += rep.factorizations;
+        problem.profile.factor_ms += rep.factor_ms;
         passes.push(rep);
         if termination == Termination::Cancelled || termination == Termination::NonFiniteStart {
             break;
         }
-        if pass + 1 == max_passes {
+        if pass + 1 == max_passes || !settings.collision {
             break;
         }
-        let Some((added, min_d)) = problem.add_segment_samples(&x, control) else {
+        let t = std::time::Instant::now();
+        let checked = problem.add_segment_samples(&x, control);
+        problem.profile.dense_ms += ms_since(t);
+        let Some((added, min_d)) = checked else {
             termination = Termination::Cancelled;
             break;
         };
@@ -430,5 +511,6 @@ pub fn solve_joint_trajectory(
         termination,
         passes,
         segment_samples: problem.samples.len(),
+        profile: problem.profile,
     }
 }

@@ -230,6 +230,10 @@ pub struct LmReport {
     pub final_cost: f64,
     /// Cost after each iteration (the first entry is the initial cost).
     pub cost_history: Vec<f64>,
+    /// Factorisations of the damped normal equations (one per trial) and their time with the
+    /// solves (ms; profiling only).
+    pub factorizations: usize,
+    pub factor_ms: f64,
 }
 
 /// Per-iteration information given to the callback.
@@ -301,6 +305,8 @@ pub fn solve(
         initial_cost: cost,
         final_cost: cost,
         cost_history: vec![cost],
+        factorizations: 0,
+        factor_ms: 0.0,
     };
     if !cost.is_finite() {
         report.termination = Termination::NonFiniteStart;
@@ -332,10 +338,15 @@ pub fn solve(
         for i in 0..n * m {
             ws.shift[i] = lambda * ws.ne.h.diagonal(i).max(opts.min_diagonal);
         }
+        let t_factor = std::time::Instant::now();
         let solved = ws.chol.factor(&ws.ne.h, &ws.shift).is_ok();
-        let mut accepted = false;
         if solved {
             ws.chol.solve(&ws.rhs, &mut ws.step);
+        }
+        report.factorizations += 1;
+        report.factor_ms += t_factor.elapsed().as_secs_f64() * 1e3;
+        let mut accepted = false;
+        if solved {
             let hn = norm(&ws.step);
             if hn.is_finite() {
                 if hn <= opts.step_tolerance * (norm(x) + opts.step_tolerance) {

@@ -150,6 +150,7 @@ pub fn build_outcome(robot: &Robot, parts: OutcomeParts) -> Outcome {
         history: parts.history,
         rounds_used: parts.rounds_used,
         timings_ms: parts.timings_ms,
+        counters: BTreeMap::new(),
         dmps: parts.dmps,
     }
 }

@@ -18,7 +18,7 @@ use crate::dmp::{optimise_starts_goals, shift_starts_goals, StartGoalOptions};
 use crate::dmp::{ArmPoints, DmpConfig, LeaderFollower, StartGoal};
 use crate::math::quat_to_wxyz;
 use crate::optim::joint::{
-    solve_joint_trajectory, Control, JointSettings, JointSolution, JointTargets,
+    solve_joint_trajectory, Control, JointSettings, JointSolution, JointTargets, StepProfile,
 };
 use crate::optim::timing::{respect_velocity_limits, velocity_ratio};
 use crate::optim::track::ArmTarget;
@@ -164,28 +164,50 @@ fn tracked_points(robot: &Robot, x: &[f64]) -> ArmPoints {
     }
 }
 
-/// An initial guess: the first path point solved from the home pose (IK), for every point.
+/// An initial guess by per-point IK: each path point solved alone (tracking, hands and limits, no
+/// collision term: collisions are the trajectory solve's job) from the previous point's solution,
+/// the first from the home pose. A guess that already tracks every point leaves the trajectory
+/// solve little to do; warm-starting each point from its predecessor keeps the redundancy's choice
+/// continuous along the path.
 fn initial_guess(
     robot: &Robot,
     targets: &JointTargets,
     settings: &JointSettings,
     control: &mut dyn Control,
-) -> (Vec<f64>, Termination) {
-    let first = JointTargets {
-        arms: vec![targets.arms[0]],
-        hands: vec![targets.hands[0]],
-    };
-    let mut ws = LmWorkspace::new(1, robot.dof());
+) -> (Vec<f64>, StepProfile) {
+    let dof = robot.dof();
+    let n = targets.arms.len();
+    let mut ws = LmWorkspace::new(1, dof);
     let s = JointSettings {
         dense_passes: 1,
+        lm: crate::optim::LmOptions {
+            max_iterations: 10,
+            cost_tolerance: 1e-3,
+            ..settings.lm.clone()
+        },
         ..settings.clone()
     };
-    let sol = solve_joint_trajectory(robot, &first, &robot.home(), &s, &mut ws, control);
-    let n = targets.arms.len();
-    (
-        (0..n).flat_map(|_| sol.x.iter().copied()).collect(),
-        sol.termination,
-    )
+    let mut profile = StepProfile::default();
+    let mut x = Vec::with_capacity(n * dof);
+    let mut q = robot.home();
+    for k in 0..n {
+        let one = JointTargets {
+            arms: vec![targets.arms[k]],
+            hands: vec![targets.hands[k]],
+        };
+        let sol = solve_joint_trajectory(robot, &one, &q, &s, &mut ws, control);
+        profile.add(&sol.profile);
+        q = sol.x;
+        x.extend_from_slice(&q);
+        if sol.termination == Termination::Cancelled {
+            // Fill the rest with the last solution so the caller gets a whole trajectory.
+            for _ in k + 1..n {
+                x.extend_from_slice(&q);
+            }
+            break;
+        }
+    }
+    (x, profile)
 }
 
 /// The observer seen from step 1: progress of the current round, and a stop request that sticks
@@ -369,6 +391,9 @@ pub(super) fn run(
         stopped: false,
     };
     let (mut t_step1, mut t_check, mut t_sg) = (0.0, 0.0, 0.0);
+    let mut profile = StepProfile::default();
+    let mut lm_iterations = 0usize;
+    let mut t_guess = 0.0;
     for round in 1..=opts.max_rounds {
         ctl.round = round;
         let t = Instant::now();
@@ -376,11 +401,19 @@ pub(super) fn run(
         let targets = joint_targets(&reference, &paths, &hands);
         let x0 = match x.take() {
             Some(prev) => prev,
-            None => initial_guess(robot, &targets, &settings, &mut ctl).0,
+            None => {
+                let ti = Instant::now();
+                let (x0, p) = initial_guess(robot, &targets, &settings, &mut ctl);
+                t_guess += ms(ti);
+                profile.add(&p);
+                x0
+            }
         };
         let sol: JointSolution =
             solve_joint_trajectory(robot, &targets, &x0, &settings, &mut ws, &mut ctl);
         t_step1 += ms(t);
+        profile.add(&sol.profile);
+        lm_iterations += sol.iterations;
         // A stop request cuts the round short: its trajectory is not densely checked.
         let cut_short = sol.termination == Termination::Cancelled || ctl.stop();
 
@@ -458,6 +491,27 @@ pub(super) fn run(
     timings.insert("joint_trajectory".to_string(), t_step1);
     timings.insert("check".to_string(), t_check);
     timings.insert("starts_goals".to_string(), t_sg);
+    for (k, v) in [
+        ("joint_trajectory.initial_guess", t_guess),
+        ("joint_trajectory.cost", profile.cost_ms),
+        ("joint_trajectory.linearize", profile.linearize_ms),
+        ("joint_trajectory.distances", profile.distance_ms),
+        ("joint_trajectory.factor_solve", profile.factor_ms),
+        ("joint_trajectory.dense_check", profile.dense_ms),
+    ] {
+        timings.insert(k.to_string(), v);
+    }
+    let counters: BTreeMap<String, u64> = [
+        ("lm_iterations", lm_iterations),
+        ("cost_evaluations", profile.cost_evaluations),
+        ("linearizations", profile.linearizations),
+        ("factorizations", profile.factorizations),
+        ("distance_queries", profile.distance_queries),
+        ("dense_segments", profile.dense_segments),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v as u64))
+    .collect();
     let best = best.expect("at least one round ran");
     // A run asked to stop is `Cancelled` even when its best round is feasible (the feasibility
     // block says so): the run did not go on as far as it would have.
@@ -486,7 +540,7 @@ pub(super) fn run(
     );
     let dmps = lf.records(&best.sg);
     timings.insert("total".to_string(), ms(t_all));
-    Ok(build_outcome(
+    let mut outcome = build_outcome(
         robot,
         OutcomeParts {
             method: Method::Dmp,
@@ -501,5 +555,7 @@ pub(super) fn run(
             timings_ms: timings,
             dmps,
         },
-    ))
+    );
+    outcome.counters = counters;
+    Ok(outcome)
 }
