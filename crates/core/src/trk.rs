@@ -324,7 +324,7 @@ pub struct TrkRun {
 pub fn lm_options() -> LmOptions {
     LmOptions {
         max_iterations: 200,
-        cost_tolerance: 1e-8,
+        cost_tolerance: 1e-6,
         ..LmOptions::default()
     }
 }

@@ -10,7 +10,7 @@ fn shared_dir() -> Option<std::path::PathBuf> {
     let dir = std::env::var_os("SIGNMOTION_SHARED")
         .map(std::path::PathBuf::from)
         .unwrap_or_else(|| {
-            std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared"))
+            std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared"))
         });
     if dir.join("data/mocap").is_dir() {
         Some(dir)

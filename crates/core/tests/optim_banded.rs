@@ -68,6 +68,79 @@ fn banded_solve_equals_dense_solve() {
     }
 }
 
+/// A block-tridiagonal SPD matrix whose variables fall into uncoupled groups (interleaved, so the
+/// gather/scatter is exercised): residuals touch only variables of one group, like the two arms
+/// of TRK-N or the hand joints of step 1.
+fn grouped_spd(n: usize, groups: &[&[usize]], m: usize, rng: &mut Lcg) -> NormalEquations {
+    let mut ne = NormalEquations::new(n, m);
+    for k in 0..n {
+        for g in groups {
+            // A unary residual over the group's variables, as a row over all m with zeros elsewhere.
+            let mut j = vec![0.0; 2 * m];
+            for row in 0..2 {
+                for &c in g.iter() {
+                    j[row * m + c] = rng.next();
+                }
+            }
+            ne.add_unary(k, 0, m, &[rng.next(), rng.next()], &j);
+            if k + 1 < n {
+                let (mut ja, mut jb) = (vec![0.0; m], vec![0.0; m]);
+                for &c in g.iter() {
+                    ja[c] = rng.next();
+                    jb[c] = rng.next();
+                }
+                ne.add_binary(k, &[rng.next()], &ja, &jb);
+            }
+        }
+        for c in 0..m {
+            ne.add_scalar(k, c, rng.next(), 1.0);
+            if k + 1 < n {
+                ne.add_difference(k, c, 0.5, rng.next());
+            }
+        }
+    }
+    ne
+}
+
+#[test]
+fn grouped_banded_solve_equals_dense_solve() {
+    let mut rng = Lcg(11);
+    let groups: [&[usize]; 3] = [&[0, 3, 4], &[1, 5], &[2]];
+    for n in [1usize, 2, 7] {
+        let m = 6;
+        let ne = grouped_spd(n, &groups, m, &mut rng);
+        let shift: Vec<f64> = (0..n * m).map(|_| 0.1 * rng.next().abs()).collect();
+        let b: Vec<f64> = (0..n * m).map(|_| rng.next()).collect();
+        let mut chol = BlockCholesky::new(n, m);
+        let mut x = vec![0.0; n * m];
+        // Twice: the second factorisation reuses the groups of the first.
+        for _ in 0..2 {
+            chol.factor(&ne.h, &shift).expect("SPD");
+            chol.solve(&b, &mut x);
+        }
+        let dense = ne.h.to_dense() + DMatrix::from_diagonal(&DVector::from_vec(shift.clone()));
+        let xd = dense
+            .cholesky()
+            .expect("dense SPD")
+            .solve(&DVector::from_vec(b.clone()));
+        let err = (DVector::from_vec(x.clone()) - &xd).amax();
+        assert!(err < 1e-9 * (1.0 + xd.amax()), "n={n}: max error {err}");
+        // A coupled matrix after a grouped one: the factor must notice and solve it whole.
+        let full = random_spd(n, m, &mut rng);
+        chol.factor(&full.h, &shift).expect("SPD");
+        chol.solve(&b, &mut x);
+        let xd = (full.h.to_dense() + DMatrix::from_diagonal(&DVector::from_vec(shift.clone())))
+            .cholesky()
+            .expect("dense SPD")
+            .solve(&DVector::from_vec(b.clone()));
+        let err = (DVector::from_vec(x.clone()) - &xd).amax();
+        assert!(
+            err < 1e-9 * (1.0 + xd.amax()),
+            "n={n} coupled: max error {err}"
+        );
+    }
+}
+
 #[test]
 fn accumulated_normal_equations_equal_dense_jtj() {
     // Build J explicitly alongside the accumulator and compare J^T J, J^T r and the cost.

@@ -6,7 +6,9 @@ use signmotion_core::pose::{import_pose, read_pose, PoseImportOptions};
 fn shared_pose_dir() -> Option<std::path::PathBuf> {
     let root = std::env::var_os("SIGNMOTION_SHARED")
         .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared"));
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
+        });
     let dir = root.join("data/pose");
     if dir.is_dir() {
         Some(dir)

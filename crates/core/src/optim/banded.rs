@@ -98,18 +98,20 @@ pub struct NotPositiveDefinite {
     pub block: usize,
 }
 
-/// Preallocated block Cholesky factor `L` of a [`BlockTridiag`]: `diag[k]` = L_{k,k} (lower
+/// The block Cholesky factor of one group of variables (see [`BlockCholesky`]): `L` of a [`BlockTridiag`]: `diag[k]` = L_{k,k} (lower
 /// triangular, row-major), `sub_t[k]` = the *transpose* of L_{k+1,k} (row `p` = column `p` of
 /// L_{k+1,k}), so that both the triangular solve that forms it and the Schur update that uses it run
 /// over contiguous rows (vectorisable axpys, no division in the dependency chain).
 #[derive(Debug, Clone)]
-pub struct BlockCholesky {
+struct DenseBlockCholesky {
     n: usize,
     m: usize,
     diag: Vec<f64>,
     sub_t: Vec<f64>,
     /// Scratch vector of length `n * m` for the solve.
     y: Vec<f64>,
+    /// Reciprocals of the diagonal of every L_{k,k} (`n * m`): the solves multiply.
+    inv: Vec<f64>,
 }
 
 #[inline]
@@ -161,37 +163,39 @@ fn chol_in_place(a: &mut [f64], m: usize) -> bool {
 }
 
 /// Solve `L z = c` in place (L lower, row-major).
-fn forward(l: &[f64], m: usize, z: &mut [f64]) {
+fn forward(l: &[f64], inv: &[f64], m: usize, z: &mut [f64]) {
     for i in 0..m {
         let s = z[i] - dot(&l[i * m..i * m + i], &z[..i]);
-        z[i] = s / l[i * m + i];
+        z[i] = s * inv[i];
     }
 }
 
 /// Solve `L^T z = c` in place.
-fn backward(l: &[f64], m: usize, z: &mut [f64]) {
+/// Column-oriented: once `z[i]` is final, its multiples of row `i` of L (contiguous) leave the
+/// entries before it.
+fn backward(l: &[f64], inv: &[f64], m: usize, z: &mut [f64]) {
     for i in (0..m).rev() {
-        let mut s = z[i];
-        for k in i + 1..m {
-            s -= l[k * m + i] * z[k];
+        let zi = z[i] * inv[i];
+        z[i] = zi;
+        for (zk, &lik) in z[..i].iter_mut().zip(&l[i * m..i * m + i]) {
+            *zk -= lik * zi;
         }
-        z[i] = s / l[i * m + i];
     }
 }
 
-impl BlockCholesky {
-    pub fn new(n: usize, m: usize) -> Self {
-        BlockCholesky {
+impl DenseBlockCholesky {
+    fn new(n: usize, m: usize) -> Self {
+        DenseBlockCholesky {
             n,
             m,
             diag: vec![0.0; n * m * m],
             sub_t: vec![0.0; n.saturating_sub(1) * m * m],
             y: vec![0.0; n * m],
+            inv: vec![0.0; n * m],
         }
     }
 
-    /// Factor `A + diag(shift)` (shift has one entry per variable, e.g. lambda * D).
-    pub fn factor(&mut self, a: &BlockTridiag, shift: &[f64]) -> Result<(), NotPositiveDefinite> {
+    fn factor(&mut self, a: &BlockTridiag, shift: &[f64]) -> Result<(), NotPositiveDefinite> {
         let (n, m) = (self.n, self.m);
         assert!(
             a.n == n && a.m == m && shift.len() == n * m,
@@ -228,6 +232,9 @@ impl BlockCholesky {
             if !chol_in_place(&mut self.diag[k * s..(k + 1) * s], m) {
                 return Err(NotPositiveDefinite { block: k });
             }
+            for j in 0..m {
+                self.inv[k * m + j] = 1.0 / self.diag[k * s + j * m + j];
+            }
             if k + 1 < n {
                 // X = L_{k+1,k} solves X L_kk^T = U_k^T. Column j of X (row j of X^T):
                 // (row j of U_k - sum_{p<j} L_kk[j][p] * column p of X) / L_kk[j][j].
@@ -247,7 +254,7 @@ impl BlockCholesky {
                             *v -= c * x;
                         }
                     }
-                    let inv = 1.0 / l[j * m + j];
+                    let inv = self.inv[k * m + j];
                     cj.iter_mut().for_each(|v| *v *= inv);
                 }
             }
@@ -255,8 +262,7 @@ impl BlockCholesky {
         Ok(())
     }
 
-    /// Solve `(A + diag(shift)) x = b` with the last factorisation.
-    pub fn solve(&mut self, b: &[f64], x: &mut [f64]) {
+    fn solve(&mut self, b: &[f64], x: &mut [f64]) {
         let (n, m) = (self.n, self.m);
         let s = m * m;
         let y = &mut self.y;
@@ -277,6 +283,7 @@ impl BlockCholesky {
             }
             forward(
                 &self.diag[k * s..(k + 1) * s],
+                &self.inv[k * m..(k + 1) * m],
                 m,
                 &mut y[k * m..(k + 1) * m],
             );
@@ -295,9 +302,200 @@ impl BlockCholesky {
             }
             backward(
                 &self.diag[k * s..(k + 1) * s],
+                &self.inv[k * m..(k + 1) * m],
                 m,
                 &mut x[k * m..(k + 1) * m],
             );
+        }
+    }
+}
+
+/// One group of variables that no entry of the matrix couples with another group.
+#[derive(Debug, Clone)]
+struct Group {
+    /// The group's variables (indices within a point's block), increasing.
+    idx: Vec<usize>,
+    /// The matrix restricted to them, its shift and the right-hand side, gathered.
+    sub: BlockTridiag,
+    shift: Vec<f64>,
+    b: Vec<f64>,
+    x: Vec<f64>,
+    chol: DenseBlockCholesky,
+}
+
+/// Preallocated block Cholesky factorisation of a symmetric block-tridiagonal matrix.
+///
+/// Before factoring, the variables of a point are split into groups that no entry of any block
+/// couples (the connected components of the sparsity pattern, the same for every point): the two
+/// arms of TRK-N, or the hand joints of step 1 that no collision pair currently involves. Each group
+/// is factored on its own, which costs the sum of the cubes of the group sizes instead of the cube
+/// of their sum; a single group is factored in place without gathering.
+#[derive(Debug, Clone)]
+pub struct BlockCholesky {
+    n: usize,
+    m: usize,
+    /// The factor when every variable is in one group.
+    whole: DenseBlockCholesky,
+    /// The groups, when there are several (empty otherwise).
+    groups: Vec<Group>,
+    /// Union-find parents and group labels of the `m` variables (scratch).
+    parent: Vec<usize>,
+    label: Vec<usize>,
+}
+
+fn find(parent: &mut [usize], mut i: usize) -> usize {
+    while parent[i] != i {
+        parent[i] = parent[parent[i]];
+        i = parent[i];
+    }
+    i
+}
+
+impl BlockCholesky {
+    pub fn new(n: usize, m: usize) -> Self {
+        BlockCholesky {
+            n,
+            m,
+            whole: DenseBlockCholesky::new(n, m),
+            groups: Vec::new(),
+            parent: (0..m).collect(),
+            label: vec![0; m],
+        }
+    }
+
+    /// Splits the variables into uncoupled groups (see the type's documentation); `true` when
+    /// there are several.
+    fn split(&mut self, a: &BlockTridiag) -> bool {
+        let (n, m) = (self.n, self.m);
+        let parent = &mut self.parent;
+        parent.iter_mut().enumerate().for_each(|(i, p)| *p = i);
+        // Unions made; at m - 1 every variable is in one group and the scan stops.
+        let mut unions = 0;
+        let mut union = |parent: &mut [usize], i: usize, j: usize| {
+            let (ri, rj) = (find(parent, i), find(parent, j));
+            if ri != rj {
+                parent[ri.max(rj)] = ri.min(rj);
+                unions += 1;
+            }
+            unions + 1 == m
+        };
+        'scan: for k in 0..n {
+            let d = &a.diag[k * m * m..(k + 1) * m * m];
+            for i in 0..m {
+                for j in 0..i {
+                    if d[i * m + j] != 0.0 && union(parent, i, j) {
+                        break 'scan;
+                    }
+                }
+            }
+            if k + 1 < n {
+                let u = &a.off[k * m * m..(k + 1) * m * m];
+                for i in 0..m {
+                    for j in 0..m {
+                        if i != j && u[i * m + j] != 0.0 && union(parent, i, j) {
+                            break 'scan;
+                        }
+                    }
+                }
+            }
+        }
+        // Label groups by their smallest variable, in increasing order.
+        let mut roots: Vec<usize> = Vec::new();
+        for i in 0..m {
+            let r = find(parent, i);
+            let g = match roots.iter().position(|&x| x == r) {
+                Some(g) => g,
+                None => {
+                    roots.push(r);
+                    roots.len() - 1
+                }
+            };
+            self.label[i] = g;
+        }
+        let count = roots.len();
+        if count == 1 {
+            self.groups.clear();
+            return false;
+        }
+        let same = self.groups.len() == count
+            && self
+                .groups
+                .iter()
+                .enumerate()
+                .all(|(g, gr)| gr.idx.iter().all(|&i| self.label[i] == g))
+            && self.groups.iter().map(|g| g.idx.len()).sum::<usize>() == m;
+        if !same {
+            self.groups = (0..count)
+                .map(|g| {
+                    let idx: Vec<usize> = (0..m).filter(|&i| self.label[i] == g).collect();
+                    let mg = idx.len();
+                    Group {
+                        sub: BlockTridiag::zeros(n, mg),
+                        shift: vec![0.0; n * mg],
+                        b: vec![0.0; n * mg],
+                        x: vec![0.0; n * mg],
+                        chol: DenseBlockCholesky::new(n, mg),
+                        idx,
+                    }
+                })
+                .collect();
+        }
+        true
+    }
+
+    /// Factor `A + diag(shift)` (shift has one entry per variable, e.g. lambda * D).
+    pub fn factor(&mut self, a: &BlockTridiag, shift: &[f64]) -> Result<(), NotPositiveDefinite> {
+        let (n, m) = (self.n, self.m);
+        assert!(
+            a.n == n && a.m == m && shift.len() == n * m,
+            "dimension mismatch"
+        );
+        if !self.split(a) {
+            return self.whole.factor(a, shift);
+        }
+        for g in &mut self.groups {
+            let mg = g.idx.len();
+            for k in 0..n {
+                let (d, sd) = (&a.diag[k * m * m..], &mut g.sub.diag[k * mg * mg..]);
+                for (r, &i) in g.idx.iter().enumerate() {
+                    for (c, &j) in g.idx.iter().enumerate() {
+                        sd[r * mg + c] = d[i * m + j];
+                    }
+                    g.shift[k * mg + r] = shift[k * m + i];
+                }
+                if k + 1 < n {
+                    let (u, su) = (&a.off[k * m * m..], &mut g.sub.off[k * mg * mg..]);
+                    for (r, &i) in g.idx.iter().enumerate() {
+                        for (c, &j) in g.idx.iter().enumerate() {
+                            su[r * mg + c] = u[i * m + j];
+                        }
+                    }
+                }
+            }
+            g.chol.factor(&g.sub, &g.shift)?;
+        }
+        Ok(())
+    }
+
+    /// Solve `(A + diag(shift)) x = b` with the last factorisation.
+    pub fn solve(&mut self, b: &[f64], x: &mut [f64]) {
+        if self.groups.is_empty() {
+            return self.whole.solve(b, x);
+        }
+        let (n, m) = (self.n, self.m);
+        for g in &mut self.groups {
+            let mg = g.idx.len();
+            for k in 0..n {
+                for (r, &i) in g.idx.iter().enumerate() {
+                    g.b[k * mg + r] = b[k * m + i];
+                }
+            }
+            g.chol.solve(&g.b, &mut g.x);
+            for k in 0..n {
+                for (r, &i) in g.idx.iter().enumerate() {
+                    x[k * m + i] = g.x[k * mg + r];
+                }
+            }
         }
     }
 }
