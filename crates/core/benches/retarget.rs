@@ -18,7 +18,7 @@ use signmotion_core::trk;
 fn shared() -> Option<PathBuf> {
     let p = std::env::var_os("SIGNMOTION_SHARED")
         .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared")));
+        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared")));
     if p.join("data/mocap").is_dir() {
         Some(p)
     } else {

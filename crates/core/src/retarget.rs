@@ -262,6 +262,131 @@ pub struct Options {
     /// Overrides where the demonstrator's torso frame sits in the robot's base frame.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub placement: Option<crate::demo::Placement>,
+    /// Weights and solver settings of step 1 (the joint trajectory) of `dmp`.
+    pub joint: JointOptions,
+}
+
+/// Weights and Levenberg-Marquardt settings of step 1 of `dmp` (the joint-trajectory solve). Every
+/// field has a documented default; weights are per unit of their residual (m or rad), and only
+/// their ratios matter to the optimum (the LM damping is scale-invariant).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct JointOptions {
+    /// Wrist position, per metre. Default 1.
+    pub wrist_position: f64,
+    /// Wrist orientation, per radian. Default 0.3 (30 degrees weigh as much as 0.16 m).
+    pub wrist_orientation: f64,
+    /// Elbow position, per metre. Default 0.1: a tenth of the wrist's, so the wrist takes priority
+    /// and the elbow takes what the arm's redundancy leaves.
+    pub elbow: f64,
+    /// Hand joints to their targets, per radian. Default 0.3.
+    pub hand: f64,
+    /// Change between consecutive path points, per radian. Default 0.3.
+    pub smoothness: f64,
+    /// Position-limit violation, per radian. Default 10.
+    pub limits: f64,
+    /// Collision potential, per metre inside the safety margin. Default 10 (raised 4x for a
+    /// further pass while a dense check still finds a penetration).
+    pub collision: f64,
+    /// Iteration cap of each LM pass. Default 60.
+    pub max_iterations: usize,
+    /// A pass stops when an accepted step lowers the cost by less than this fraction. Default 1e-3.
+    pub cost_tolerance: f64,
+    /// Solve / dense-check passes per round (segment collision residuals added between them).
+    /// Default 4.
+    pub dense_passes: usize,
+}
+
+impl Default for JointOptions {
+    fn default() -> Self {
+        let s = crate::optim::joint::JointSettings::default();
+        let w = s.weights;
+        JointOptions {
+            wrist_position: w.wrist_position,
+            wrist_orientation: w.wrist_orientation,
+            elbow: w.elbow,
+            hand: w.hand,
+            smoothness: w.smoothness,
+            limits: w.limits,
+            collision: w.collision,
+            max_iterations: s.lm.max_iterations,
+            cost_tolerance: s.lm.cost_tolerance,
+            dense_passes: s.dense_passes,
+        }
+    }
+}
+
+impl JointOptions {
+    /// Checks every field; the error names it (`joint.<field>`).
+    pub fn validate(&self) -> Result<(), RetargetError> {
+        let bad = |field: &str, message: String| {
+            Err(RetargetError::InvalidOptions {
+                field: format!("joint.{field}"),
+                message,
+            })
+        };
+        for (field, v, positive) in [
+            ("wrist_position", self.wrist_position, true),
+            ("wrist_orientation", self.wrist_orientation, false),
+            ("elbow", self.elbow, false),
+            ("hand", self.hand, true),
+            ("smoothness", self.smoothness, true),
+            ("limits", self.limits, true),
+            ("collision", self.collision, true),
+        ] {
+            let ok = v.is_finite() && v <= 1e6 && if positive { v > 0.0 } else { v >= 0.0 };
+            if !ok {
+                let range = if positive { "(0, 1e6]" } else { "[0, 1e6]" };
+                return bad(field, format!("must be a weight in {range}, got {v}"));
+            }
+        }
+        if !(1..=10_000).contains(&self.max_iterations) {
+            return bad(
+                "max_iterations",
+                format!("must be in 1..=10000, got {}", self.max_iterations),
+            );
+        }
+        if !(self.cost_tolerance.is_finite()
+            && self.cost_tolerance > 0.0
+            && self.cost_tolerance < 1.0)
+        {
+            return bad(
+                "cost_tolerance",
+                format!("must be in (0, 1), got {}", self.cost_tolerance),
+            );
+        }
+        if !(1..=20).contains(&self.dense_passes) {
+            return bad(
+                "dense_passes",
+                format!("must be in 1..=20, got {}", self.dense_passes),
+            );
+        }
+        Ok(())
+    }
+
+    /// The step-1 settings these options give with safety margin `margin`.
+    pub fn settings(&self, margin: f64) -> crate::optim::joint::JointSettings {
+        let d = crate::optim::joint::JointSettings::default();
+        crate::optim::joint::JointSettings {
+            weights: crate::optim::joint::JointWeights {
+                wrist_position: self.wrist_position,
+                wrist_orientation: self.wrist_orientation,
+                elbow: self.elbow,
+                hand: self.hand,
+                smoothness: self.smoothness,
+                limits: self.limits,
+                collision: self.collision,
+            },
+            margin,
+            dense_passes: self.dense_passes,
+            lm: crate::optim::LmOptions {
+                max_iterations: self.max_iterations,
+                cost_tolerance: self.cost_tolerance,
+                ..d.lm.clone()
+            },
+            ..d
+        }
+    }
 }
 
 impl Default for Options {
@@ -273,6 +398,7 @@ impl Default for Options {
             max_frames: 20_000,
             safety_margin: 0.01,
             placement: None,
+            joint: JointOptions::default(),
         }
     }
 }

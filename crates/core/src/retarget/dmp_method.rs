@@ -335,6 +335,7 @@ pub(super) fn run(
             ),
         });
     }
+    opts.joint.validate()?;
     let mut timings = BTreeMap::new();
     let t_all = Instant::now();
     let t = Instant::now();
@@ -375,10 +376,7 @@ pub(super) fn run(
     let original = lf.demo_starts_goals();
     timings.insert("learn_dmp".to_string(), ms(t));
 
-    let settings = JointSettings {
-        margin: opts.safety_margin,
-        ..JointSettings::default()
-    };
+    let settings = opts.joint.settings(opts.safety_margin);
     let dof = robot.dof();
     let mut ws = LmWorkspace::new(paths.times.len(), dof);
     let mut sg = original;

@@ -1,0 +1,131 @@
+//! The step-1 weights and solver settings in [`Options::joint`]: serde with defaults, validation
+//! naming the field, and an effect on the result.
+
+use std::path::PathBuf;
+
+use signmotion_core::demo::mocap::{import_csv, MocapOptions};
+use signmotion_core::retarget::{retarget, JointOptions, NoObserver, Options, RetargetError};
+use signmotion_core::robot::Robot;
+
+fn shared() -> Option<PathBuf> {
+    let p = std::env::var_os("SIGNMOTION_SHARED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared")));
+    if p.join("data/mocap").is_dir() {
+        Some(p)
+    } else {
+        eprintln!("skipped: shared data not found at {}", p.display());
+        None
+    }
+}
+
+#[test]
+fn joint_options_default_round_trip_and_reject_unknown_fields() {
+    let o: Options = serde_json::from_str(r#"{"joint": {"elbow": 0.5}}"#).unwrap();
+    assert_eq!(o.joint.elbow, 0.5);
+    assert_eq!(
+        o.joint.wrist_position,
+        JointOptions::default().wrist_position
+    );
+    let back: Options = serde_json::from_str(&serde_json::to_string(&o).unwrap()).unwrap();
+    assert_eq!(back, o);
+    let e = serde_json::from_str::<Options>(r#"{"joint": {"elbo": 0.5}}"#).unwrap_err();
+    assert!(e.to_string().contains("elbo"), "{e}");
+    assert!(JointOptions::default().validate().is_ok());
+}
+
+#[test]
+fn bad_joint_options_name_the_field() {
+    let cases: [(&str, JointOptions); 5] = [
+        (
+            "joint.elbow",
+            JointOptions {
+                elbow: -1.0,
+                ..JointOptions::default()
+            },
+        ),
+        (
+            "joint.wrist_position",
+            JointOptions {
+                wrist_position: 0.0,
+                ..JointOptions::default()
+            },
+        ),
+        (
+            "joint.collision",
+            JointOptions {
+                collision: f64::NAN,
+                ..JointOptions::default()
+            },
+        ),
+        (
+            "joint.max_iterations",
+            JointOptions {
+                max_iterations: 0,
+                ..JointOptions::default()
+            },
+        ),
+        (
+            "joint.cost_tolerance",
+            JointOptions {
+                cost_tolerance: 1.0,
+                ..JointOptions::default()
+            },
+        ),
+    ];
+    for (field, joint) in cases {
+        match joint.validate() {
+            Err(RetargetError::InvalidOptions { field: f, .. }) => assert_eq!(f, field),
+            other => panic!("{field}: {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn a_heavier_elbow_weight_tracks_the_elbow_closer() {
+    let Some(shared) = shared() else { return };
+    let robot = Robot::builtin("yumi-inspire").unwrap();
+    let text =
+        std::fs::read_to_string(shared.join("data/mocap/left_arm_sweep_motion.csv")).unwrap();
+    let demo = import_csv(
+        &text,
+        &MocapOptions {
+            mirror: true,
+            ..MocapOptions::default()
+        },
+    )
+    .unwrap()
+    .demo;
+    let elbow_error = |elbow: f64| {
+        let opts = Options {
+            points: 30,
+            joint: JointOptions {
+                elbow,
+                ..JointOptions::default()
+            },
+            ..Options::default()
+        };
+        let o = retarget(&robot, &demo, &opts, &mut NoObserver).unwrap();
+        let d = |a: &[f64; 3], b: &[f64; 3]| {
+            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+        };
+        let pairs = o.achieved.le.iter().zip(&o.reference.le);
+        let pairs = pairs.chain(o.achieved.re.iter().zip(&o.reference.re));
+        pairs.map(|(a, b)| d(a, b)).sum::<f64>() / (2 * o.achieved.le.len()) as f64
+    };
+    // retarget reports bad options as such.
+    let opts = Options {
+        joint: JointOptions {
+            dense_passes: 0,
+            ..JointOptions::default()
+        },
+        ..Options::default()
+    };
+    match retarget(&robot, &demo, &opts, &mut NoObserver) {
+        Err(RetargetError::InvalidOptions { field, .. }) => assert_eq!(field, "joint.dense_passes"),
+        other => panic!("{other:?}"),
+    }
+    let (light, heavy) = (elbow_error(0.1), elbow_error(1.0));
+    eprintln!("mean elbow error: weight 0.1 -> {light:.4} m, weight 1 -> {heavy:.4} m");
+    assert!(heavy < light, "weight 1: {heavy}, weight 0.1: {light}");
+}
