@@ -203,6 +203,29 @@ pub struct Dmp3 {
     pub v0: Vector3<f64>,
 }
 
+/// The normalised bases on the RK4 half-step grid of phases (see [`Dmp3::phase_grid`]).
+struct PhaseGrid {
+    /// `j = round(-ln(x) * scale)` is the grid index of phase `x`.
+    scale: f64,
+    /// Phase of each grid point.
+    xs: Vec<f64>,
+    /// `xs.len() x basis` values, row-major.
+    basis: Vec<f64>,
+    /// What the grid was made for.
+    tau: f64,
+    config: DmpConfig,
+    centres: Vec<f64>,
+    widths: Vec<f64>,
+}
+
+impl PhaseGrid {
+    /// The nearest grid index of phase `x` (clamped into the grid).
+    fn index(&self, x: f64) -> usize {
+        let j = (-(x.max(1e-300)).ln() * self.scale).round();
+        (j.max(0.0) as usize).min(self.xs.len() - 1)
+    }
+}
+
 /// What the trajectory fit of the weights needs besides the data: it depends on the sample times and
 /// the configuration only, so DMPs learned at the same times share it.
 struct FitDesign {
@@ -370,37 +393,49 @@ impl Dmp3 {
         Ok(dmp)
     }
 
+    /// The normalised bases `x phi_i(x) / sum phi(x)` on the RK4 half-step grid of phases (the only
+    /// phases [`Dmp3::integrate`] asks the forcing term for, up to tau), so that integrations need
+    /// no exponentials.
+    fn phase_grid(&self) -> PhaseGrid {
+        let (alpha, tau) = (self.config.alpha, self.tau);
+        let points = 2 * self.config.steps + 1;
+        let half = tau / (2 * self.config.steps) as f64;
+        let nb = self.centres.len();
+        let mut xs = Vec::with_capacity(points);
+        let mut basis = Vec::with_capacity(points * nb);
+        let mut phi = vec![0.0; nb];
+        for j in 0..points {
+            let x = (-alpha * (j as f64 * half) / tau).exp();
+            for ((p, c), h) in phi.iter_mut().zip(&self.centres).zip(&self.widths) {
+                *p = (-h * (x - c) * (x - c)).exp();
+            }
+            let sum: f64 = phi.iter().sum();
+            basis.extend(
+                phi.iter()
+                    .map(|p| if sum > 1e-300 { x * p / sum } else { 0.0 }),
+            );
+            xs.push(x);
+        }
+        PhaseGrid {
+            scale: tau / alpha / half,
+            xs,
+            basis,
+            tau,
+            config: self.config.clone(),
+            centres: self.centres.clone(),
+            widths: self.widths.clone(),
+        }
+    }
+
     /// The design of the trajectory fit at times `t` (see [`WeightFit::Trajectory`]): the response
     /// of the positions to each basis weight, and the Cholesky factor of its ridged normal matrix.
     fn fit_design(&self, t: &[f64]) -> FitDesign {
         let (nb, n) = (self.centres.len(), t.len());
         let zero = Vector3::zeros();
-        // The normalised bases on the RK4 half-step grid (the only phases the integrator asks for
-        // up to tau), so that the nb response integrations need no exponentials.
-        let (alpha, tau) = (self.config.alpha, self.tau);
-        let half = tau / (2 * self.config.steps) as f64;
-        let grid: Vec<Vec<f64>> = (0..=2 * self.config.steps)
-            .map(|j| {
-                let x = (-alpha * (j as f64 * half) / tau).exp();
-                let phi: Vec<f64> = self
-                    .centres
-                    .iter()
-                    .zip(&self.widths)
-                    .map(|(c, h)| (-h * (x - c) * (x - c)).exp())
-                    .collect();
-                let sum: f64 = phi.iter().sum();
-                phi.iter()
-                    .map(|p| if sum > 1e-300 { x * p / sum } else { 0.0 })
-                    .collect()
-            })
-            .collect();
-        let index = |x: f64| -> usize {
-            let j = (-(x.max(1e-300)).ln() * tau / alpha / half).round();
-            (j.max(0.0) as usize).min(2 * self.config.steps)
-        };
+        let pg = self.phase_grid();
         let mut phi = DMatrix::zeros(n, nb);
         for i in 0..nb {
-            let f = |x: f64| Vector3::new(grid[index(x)][i], 0.0, 0.0);
+            let f = |x: f64| Vector3::new(pg.basis[pg.index(x) * nb + i], 0.0, 0.0);
             let r = self.integrate(t, zero, zero, zero, &f);
             for k in 0..n {
                 phi[(k, i)] = r[k].x;
@@ -461,6 +496,40 @@ impl Dmp3 {
     /// The linear form `Y(n) = a[n] y0 + b[n] g + c[n]` of [`Dmp3::rollout`] at `times`, computed
     /// once by three integrations (start only, goal only, forcing and initial velocity only).
     pub fn rollout_basis(&self, times: &[f64]) -> RolloutBasis {
+        self.rollout_basis_on(times, &self.phase_grid())
+    }
+
+    /// [`Dmp3::rollout_basis`] with the forcing term read from a phase grid (made for this DMP's
+    /// configuration, duration and bases) wherever the integrator asks for a phase on it.
+    fn rollout_basis_on(&self, times: &[f64], pg: &PhaseGrid) -> RolloutBasis {
+        let nb = self.centres.len();
+        let usable = pg.tau == self.tau
+            && pg.config == self.config
+            && pg.centres == self.centres
+            && pg.widths == self.widths;
+        let table: Vec<Vector3<f64>> = if usable {
+            (0..pg.xs.len())
+                .map(|j| {
+                    let b = &pg.basis[j * nb..(j + 1) * nb];
+                    Vector3::new(
+                        b.iter().zip(&self.weights[0]).map(|(p, w)| p * w).sum(),
+                        b.iter().zip(&self.weights[1]).map(|(p, w)| p * w).sum(),
+                        b.iter().zip(&self.weights[2]).map(|(p, w)| p * w).sum(),
+                    )
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let forcing = |x: f64| {
+            if usable {
+                let j = pg.index(x);
+                if (pg.xs[j] - x).abs() <= 1e-12 * x {
+                    return table[j];
+                }
+            }
+            self.forcing(x)
+        };
         let one = Vector3::new(1.0, 0.0, 0.0);
         let z = Vector3::zeros();
         let none = |_: f64| Vector3::zeros();
@@ -474,7 +543,7 @@ impl Dmp3 {
             .iter()
             .map(|v| v.x)
             .collect();
-        let c = self.integrate(times, z, z, self.v0, &|x| self.forcing(x));
+        let c = self.integrate(times, z, z, self.v0, &forcing);
         RolloutBasis { a, b, c }
     }
 
@@ -689,12 +758,15 @@ impl LeaderFollower {
     }
 
     /// The linear rollout forms of the four DMPs at `times` (measured from the start).
+    /// The four DMPs share their phase grid when they share the configuration and duration (they
+    /// do when learned together); each checks that the grid fits it.
     pub fn rollout_basis(&self, times: &[f64]) -> [RolloutBasis; 4] {
+        let pg = self.dmps[0].phase_grid();
         [
-            self.dmps[0].rollout_basis(times),
-            self.dmps[1].rollout_basis(times),
-            self.dmps[2].rollout_basis(times),
-            self.dmps[3].rollout_basis(times),
+            self.dmps[0].rollout_basis_on(times, &pg),
+            self.dmps[1].rollout_basis_on(times, &pg),
+            self.dmps[2].rollout_basis_on(times, &pg),
+            self.dmps[3].rollout_basis_on(times, &pg),
         ]
     }
 
