@@ -125,6 +125,20 @@ fn grouped_banded_solve_equals_dense_solve() {
             .solve(&DVector::from_vec(b.clone()));
         let err = (DVector::from_vec(x.clone()) - &xd).amax();
         assert!(err < 1e-9 * (1.0 + xd.amax()), "n={n}: max error {err}");
+        // Analysed once, factored with another shift (as LM's trials do).
+        let shift2: Vec<f64> = shift.iter().map(|v| 3.0 * v + 0.01).collect();
+        chol.analyse(&ne.h);
+        chol.factor_analysed(&ne.h, &shift2).expect("SPD");
+        chol.solve(&b, &mut x);
+        let xd = (ne.h.to_dense() + DMatrix::from_diagonal(&DVector::from_vec(shift2)))
+            .cholesky()
+            .expect("dense SPD")
+            .solve(&DVector::from_vec(b.clone()));
+        let err = (DVector::from_vec(x.clone()) - &xd).amax();
+        assert!(
+            err < 1e-9 * (1.0 + xd.amax()),
+            "n={n} second shift: max error {err}"
+        );
         // A coupled matrix after a grouped one: the factor must notice and solve it whole.
         let full = random_spd(n, m, &mut rng);
         chol.factor(&full.h, &shift).expect("SPD");

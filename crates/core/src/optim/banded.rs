@@ -114,7 +114,7 @@ struct DenseBlockCholesky {
     inv: Vec<f64>,
 }
 
-#[inline]
+#[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
@@ -135,6 +135,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// In-place dense Cholesky of the lower triangle of a row-major `m x m` block.
+#[inline(always)]
 fn chol_in_place(a: &mut [f64], m: usize) -> bool {
     for j in 0..m {
         let (head, rest) = a.split_at_mut(j * m);
@@ -163,6 +164,7 @@ fn chol_in_place(a: &mut [f64], m: usize) -> bool {
 }
 
 /// Solve `L z = c` in place (L lower, row-major).
+#[inline(always)]
 fn forward(l: &[f64], inv: &[f64], m: usize, z: &mut [f64]) {
     for i in 0..m {
         let s = z[i] - dot(&l[i * m..i * m + i], &z[..i]);
@@ -173,6 +175,7 @@ fn forward(l: &[f64], inv: &[f64], m: usize, z: &mut [f64]) {
 /// Solve `L^T z = c` in place.
 /// Column-oriented: once `z[i]` is final, its multiples of row `i` of L (contiguous) leave the
 /// entries before it.
+#[inline(always)]
 fn backward(l: &[f64], inv: &[f64], m: usize, z: &mut [f64]) {
     for i in (0..m).rev() {
         let zi = z[i] * inv[i];
@@ -195,8 +198,36 @@ impl DenseBlockCholesky {
         }
     }
 
+    /// Dispatches to a copy of [`DenseBlockCholesky::factor_m`] compiled for the block size when
+    /// it is a common one (the arms' 7, TRK-N's 14, YuMi with hands' 26): with `m` a constant the
+    /// short inner loops are unrolled and their bounds checks vanish.
     fn factor(&mut self, a: &BlockTridiag, shift: &[f64]) -> Result<(), NotPositiveDefinite> {
-        let (n, m) = (self.n, self.m);
+        match self.m {
+            7 => self.factor_m(a, shift, || 7),
+            14 => self.factor_m(a, shift, || 14),
+            26 => self.factor_m(a, shift, || 26),
+            m => self.factor_m(a, shift, || m),
+        }
+    }
+
+    fn solve(&mut self, b: &[f64], x: &mut [f64]) {
+        match self.m {
+            7 => self.solve_m(b, x, || 7),
+            14 => self.solve_m(b, x, || 14),
+            26 => self.solve_m(b, x, || 26),
+            m => self.solve_m(b, x, || m),
+        }
+    }
+
+    /// The factorisation with the block size given by `size` (a constant after inlining).
+    #[inline(always)]
+    fn factor_m(
+        &mut self,
+        a: &BlockTridiag,
+        shift: &[f64],
+        size: impl Fn() -> usize,
+    ) -> Result<(), NotPositiveDefinite> {
+        let (n, m) = (self.n, size());
         assert!(
             a.n == n && a.m == m && shift.len() == n * m,
             "dimension mismatch"
@@ -262,8 +293,9 @@ impl DenseBlockCholesky {
         Ok(())
     }
 
-    fn solve(&mut self, b: &[f64], x: &mut [f64]) {
-        let (n, m) = (self.n, self.m);
+    #[inline(always)]
+    fn solve_m(&mut self, b: &[f64], x: &mut [f64], size: impl Fn() -> usize) {
+        let (n, m) = (self.n, size());
         let s = m * m;
         let y = &mut self.y;
         y.copy_from_slice(b);
@@ -363,10 +395,35 @@ impl BlockCholesky {
         }
     }
 
+    /// Whether the current groups are still uncoupled in `a` (no nonzero entry between two
+    /// groups): then they are kept without a new search (they may be coarser than needed, which is
+    /// still exact).
+    fn groups_still_hold(&self, a: &BlockTridiag) -> bool {
+        let (n, m) = (self.n, self.m);
+        let label = &self.label;
+        for k in 0..n {
+            let d = &a.diag[k * m * m..(k + 1) * m * m];
+            let u = (k + 1 < n).then(|| &a.off[k * m * m..(k + 1) * m * m]);
+            for i in 0..m {
+                let (li, row) = (label[i], i * m);
+                for j in 0..m {
+                    if label[j] != li && (d[row + j] != 0.0 || u.is_some_and(|u| u[row + j] != 0.0))
+                    {
+                        return false;
+                    }
+                }
+            }
+        }
+        true
+    }
+
     /// Splits the variables into uncoupled groups (see the type's documentation); `true` when
     /// there are several.
     fn split(&mut self, a: &BlockTridiag) -> bool {
         let (n, m) = (self.n, self.m);
+        if !self.groups.is_empty() && self.groups_still_hold(a) {
+            return true;
+        }
         let parent = &mut self.parent;
         parent.iter_mut().enumerate().for_each(|(i, p)| *p = i);
         // Unions made; at m - 1 every variable is in one group and the scan stops.
@@ -443,38 +500,78 @@ impl BlockCholesky {
         true
     }
 
-    /// Factor `A + diag(shift)` (shift has one entry per variable, e.g. lambda * D).
-    pub fn factor(&mut self, a: &BlockTridiag, shift: &[f64]) -> Result<(), NotPositiveDefinite> {
+    /// Finds the groups of `a` and gathers each group's blocks, for any number of
+    /// [`BlockCholesky::factor_analysed`] calls with different shifts (the LM trials of one
+    /// linearisation).
+    pub fn analyse(&mut self, a: &BlockTridiag) {
+        let (n, m) = (self.n, self.m);
+        assert!(a.n == n && a.m == m, "dimension mismatch");
+        if !self.split(a) {
+            return;
+        }
+        for g in &mut self.groups {
+            let mg = g.idx.len();
+            // A group of consecutive variables (an arm) is gathered row by row.
+            let first = g.idx[0];
+            let contiguous = g.idx[mg - 1] - first + 1 == mg;
+            let gather = |src: &[f64], dst: &mut [f64]| {
+                for (r, &i) in g.idx.iter().enumerate() {
+                    let row = &mut dst[r * mg..(r + 1) * mg];
+                    if contiguous {
+                        row.copy_from_slice(&src[i * m + first..i * m + first + mg]);
+                    } else {
+                        for (v, &j) in row.iter_mut().zip(&g.idx) {
+                            *v = src[i * m + j];
+                        }
+                    }
+                }
+            };
+            for k in 0..n {
+                gather(
+                    &a.diag[k * m * m..(k + 1) * m * m],
+                    &mut g.sub.diag[k * mg * mg..(k + 1) * mg * mg],
+                );
+                if k + 1 < n {
+                    gather(
+                        &a.off[k * m * m..(k + 1) * m * m],
+                        &mut g.sub.off[k * mg * mg..(k + 1) * mg * mg],
+                    );
+                }
+            }
+        }
+    }
+
+    /// Factor `A + diag(shift)` where `a` is the matrix last given to [`BlockCholesky::analyse`]
+    /// (unchanged since).
+    pub fn factor_analysed(
+        &mut self,
+        a: &BlockTridiag,
+        shift: &[f64],
+    ) -> Result<(), NotPositiveDefinite> {
         let (n, m) = (self.n, self.m);
         assert!(
             a.n == n && a.m == m && shift.len() == n * m,
             "dimension mismatch"
         );
-        if !self.split(a) {
+        if self.groups.is_empty() {
             return self.whole.factor(a, shift);
         }
         for g in &mut self.groups {
             let mg = g.idx.len();
             for k in 0..n {
-                let (d, sd) = (&a.diag[k * m * m..], &mut g.sub.diag[k * mg * mg..]);
                 for (r, &i) in g.idx.iter().enumerate() {
-                    for (c, &j) in g.idx.iter().enumerate() {
-                        sd[r * mg + c] = d[i * m + j];
-                    }
                     g.shift[k * mg + r] = shift[k * m + i];
-                }
-                if k + 1 < n {
-                    let (u, su) = (&a.off[k * m * m..], &mut g.sub.off[k * mg * mg..]);
-                    for (r, &i) in g.idx.iter().enumerate() {
-                        for (c, &j) in g.idx.iter().enumerate() {
-                            su[r * mg + c] = u[i * m + j];
-                        }
-                    }
                 }
             }
             g.chol.factor(&g.sub, &g.shift)?;
         }
         Ok(())
+    }
+
+    /// Factor `A + diag(shift)` (shift has one entry per variable, e.g. lambda * D).
+    pub fn factor(&mut self, a: &BlockTridiag, shift: &[f64]) -> Result<(), NotPositiveDefinite> {
+        self.analyse(a);
+        self.factor_analysed(a, shift)
     }
 
     /// Solve `(A + diag(shift)) x = b` with the last factorisation.

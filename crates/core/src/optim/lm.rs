@@ -52,14 +52,36 @@ impl NormalEquations {
     /// Residuals `r` (length `rows`) of point `n` whose Jacobian `j` (row-major `rows x cols`) is
     /// with respect to the contiguous variables `col0 .. col0 + cols` of that point.
     pub fn add_unary(&mut self, n: usize, col0: usize, cols: usize, r: &[f64], j: &[f64]) {
+        // Copies for the common shapes (an arm's 9 tracking rows over its 7 joints; one collision
+        // row over YuMi with hands' 26 joints): constant sizes unroll the short loops.
+        match (r.len(), cols) {
+            (9, 7) => self.add_unary_sized(n, col0, r, j, || 9, || 7),
+            (1, 26) => self.add_unary_sized(n, col0, r, j, || 1, || 26),
+            (rows, cols) => self.add_unary_sized(n, col0, r, j, || rows, || cols),
+        }
+    }
+
+    #[inline(always)]
+    fn add_unary_sized(
+        &mut self,
+        n: usize,
+        col0: usize,
+        r: &[f64],
+        j: &[f64],
+        rows: impl Fn() -> usize,
+        cols: impl Fn() -> usize,
+    ) {
+        let (rows, cols) = (rows(), cols());
         let m = self.h.m;
-        debug_assert!(col0 + cols <= m && j.len() >= r.len() * cols);
-        let rows = r.len();
+        debug_assert!(col0 + cols <= m && j.len() >= rows * cols && r.len() == rows);
+        let j = &j[..rows * cols];
+        let r = &r[..rows];
         for (row, &ri) in r.iter().enumerate() {
             self.cost += 0.5 * ri * ri;
             let jr = &j[row * cols..(row + 1) * cols];
-            for (a, &ja) in jr.iter().enumerate() {
-                self.g[n * m + col0 + a] += ja * ri;
+            let g = &mut self.g[n * m + col0..n * m + col0 + cols];
+            for (gv, &ja) in g.iter_mut().zip(jr) {
+                *gv += ja * ri;
             }
         }
         let d = self.h.diag_block_mut(n);
@@ -333,13 +355,14 @@ pub fn solve(
             for i in 0..n * m {
                 ws.rhs[i] = -ws.ne.g[i];
             }
+            ws.chol.analyse(&ws.ne.h);
             relinearize = false;
         }
         for i in 0..n * m {
             ws.shift[i] = lambda * ws.ne.h.diagonal(i).max(opts.min_diagonal);
         }
         let t_factor = std::time::Instant::now();
-        let solved = ws.chol.factor(&ws.ne.h, &ws.shift).is_ok();
+        let solved = ws.chol.factor_analysed(&ws.ne.h, &ws.shift).is_ok();
         if solved {
             ws.chol.solve(&ws.rhs, &mut ws.step);
         }
