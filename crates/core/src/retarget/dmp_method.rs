@@ -1,6 +1,12 @@
 //! The paper's method (Section III): pre-processing, four leader-follower DMPs, and rounds of
 //! {step 1 joint trajectory; dense feasibility check; step 2 shift; step 3 start/goal optimisation}
 //! until the trajectory is feasible or the rounds are spent; the best round is kept.
+//!
+//! Round 1 starts from per-point IK (each point from its predecessor's solution); later rounds
+//! warm-start from the previous round's joint trajectory. The observer is asked to stop after every
+//! LM trial and every dense-check segment; a stop ends the run at once with [`Status::Cancelled`]
+//! and the best round so far (the cut-short round is checked at its path points only and reported
+//! as not proven free). Per-stage times go to `timings_ms`, work counters to `counters`.
 
 use std::collections::BTreeMap;
 use std::time::Instant;
