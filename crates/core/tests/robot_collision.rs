@@ -90,6 +90,50 @@ fn point_box(p: &Vector3<f64>, iso: &Isometry3<f64>, h: &Vector3<f64>) -> f64 {
     l.coords.zip_map(h, |x, hh| (x.abs() - hh).max(0.0)).norm()
 }
 
+/// Penetration depth of a segment and a box when they intersect (None when they don't), by brute
+/// force: the origin's distance to the boundary of their Minkowski difference, the convex hull of the
+/// 16 differences of a segment endpoint and a box corner, whose facets are found by trying every
+/// plane through three of those points.
+fn segment_box_depth(
+    p: &Vector3<f64>,
+    q: &Vector3<f64>,
+    iso: &Isometry3<f64>,
+    h: &Vector3<f64>,
+) -> Option<f64> {
+    let mut pts = Vec::new();
+    for e in [p, q] {
+        for c in 0..8 {
+            let corner = Vector3::new(
+                if c & 1 == 0 { -h.x } else { h.x },
+                if c & 2 == 0 { -h.y } else { h.y },
+                if c & 4 == 0 { -h.z } else { h.z },
+            );
+            pts.push(e - (iso * Point3::from(corner)).coords);
+        }
+    }
+    let mut depth = f64::INFINITY;
+    for i in 0..pts.len() {
+        for j in i + 1..pts.len() {
+            for k in j + 1..pts.len() {
+                let n = (pts[j] - pts[i]).cross(&(pts[k] - pts[i]));
+                if n.norm() < 1e-9 {
+                    continue;
+                }
+                let n = n.normalize();
+                let o = n.dot(&pts[i]);
+                // A facet if every point is on one side; its outward normal points away from them.
+                let side = |sgn: f64| pts.iter().all(|x| sgn * (n.dot(x) - o) <= 1e-12);
+                if side(1.0) {
+                    depth = depth.min(o);
+                } else if side(-1.0) {
+                    depth = depth.min(-o);
+                }
+            }
+        }
+    }
+    (depth >= 0.0).then_some(depth)
+}
+
 /// Brute force: dense samples along one segment, exact distance of each to the other primitive.
 fn brute(a: &Prim, b: &Prim) -> f64 {
     const N: usize = 4000;
@@ -104,6 +148,9 @@ fn brute(a: &Prim, b: &Prim) -> f64 {
         }
         (Prim::Capsule(p, q, r), Prim::Box(iso, h))
         | (Prim::Box(iso, h), Prim::Capsule(p, q, r)) => {
+            if let Some(depth) = segment_box_depth(p, q, iso, h) {
+                return -depth - r;
+            }
             (0..=N)
                 .map(|k| point_box(&sample(p, q, k), iso, h))
                 .fold(f64::INFINITY, f64::min)
@@ -151,7 +198,8 @@ fn distances_match_brute_force_on_random_configurations() {
     let mut out = Vec::new();
     let mut checked = 0;
     let mut penetrating = 0;
-    for k in 0..12 {
+    let mut penetrating_body = 0;
+    for k in 0..20 {
         let q = if k == 0 {
             vec![0.0; robot.dof()]
         } else {
@@ -168,33 +216,34 @@ fn distances_match_brute_force_on_random_configurations() {
         for pd in &out {
             let want = brute_pair(&prims, pd.a, pd.b);
             let names = (&robot.link_names()[pd.a], &robot.link_names()[pd.b]);
-            if want > 0.0 && pd.distance > 0.0 {
-                assert!(
-                    (pd.distance - want).abs() < 1e-6,
-                    "{names:?}: {} vs brute force {want}",
-                    pd.distance
-                );
-                // Witness points on the surfaces, apart by the distance along the normal.
-                assert!(
-                    surface_distance(&prims[pd.a], &pd.point_a) < 1e-9,
-                    "{names:?}: point_a off the surface"
-                );
-                assert!(
-                    surface_distance(&prims[pd.b], &pd.point_b) < 1e-9,
-                    "{names:?}: point_b off the surface"
-                );
-                assert!(
-                    ((pd.point_b - pd.point_a) - pd.normal * pd.distance).norm() < 1e-9,
-                    "{names:?}: witness"
-                );
+            // Penetrating pairs too: the signed distance is minus the penetration depth.
+            assert!(
+                (pd.distance - want).abs() < 1e-6,
+                "{names:?}: {} vs brute force {want}",
+                pd.distance
+            );
+            // Witness points on the surfaces, apart by the distance along the normal.
+            assert!(
+                surface_distance(&prims[pd.a], &pd.point_a) < 1e-9,
+                "{names:?}: point_a off the surface"
+            );
+            assert!(
+                surface_distance(&prims[pd.b], &pd.point_b) < 1e-9,
+                "{names:?}: point_b off the surface"
+            );
+            assert!(
+                ((pd.point_b - pd.point_a) - pd.normal * pd.distance).norm() < 1e-9,
+                "{names:?}: witness"
+            );
+            if pd.distance > 0.0 {
                 checked += 1;
             } else {
-                assert!(
-                    pd.distance <= 1e-9 && want <= 1e-6,
-                    "{names:?}: sign differs: {} vs {want}",
-                    pd.distance
-                );
                 penetrating += 1;
+                if robot.pair_kinds()[pd.pair] == PairKind::HandBody
+                    || robot.pair_kinds()[pd.pair] == PairKind::ArmBody
+                {
+                    penetrating_body += 1;
+                }
             }
             assert!((pd.normal.norm() - 1.0).abs() < 1e-12);
         }
@@ -213,8 +262,8 @@ fn distances_match_brute_force_on_random_configurations() {
         assert_eq!(m.distance, lo);
     }
     assert!(
-        checked > 5000 && penetrating > 20,
-        "checked {checked}, penetrating {penetrating}"
+        checked > 5000 && penetrating > 20 && penetrating_body >= 5,
+        "checked {checked}, penetrating {penetrating} ({penetrating_body} with the body)"
     );
 }
 
@@ -598,4 +647,80 @@ fn dense_check_of_non_finite_configurations_is_not_called_free() {
             "{res:?}"
         );
     }
+}
+
+#[test]
+fn distance_gradients_of_penetrating_pairs_match_central_differences() {
+    // Penetrating pairs of random configurations: capsule-capsule (arms, fingers) and capsule-box
+    // (body vs arm, palm, fingers). The signed distance is not differentiable everywhere: where two
+    // faces are equally deep, where the closest primitive pair of a link pair changes, where capsule
+    // axes cross. Such a kink within the step shows as one-sided differences that disagree by far more
+    // than the curvature of a smooth function allows; those (pair, variable) checks are skipped and
+    // counted, and must stay rare.
+    let robot = Robot::builtin("yumi-inspire").unwrap();
+    let (mut st, mut sp) = (robot.new_state(), robot.new_state());
+    let mut rng = Rng(77);
+    let mut out = Vec::new();
+    let mut tmp = Vec::new();
+    let mut grad = vec![0.0; robot.dof()];
+    let h = 1e-6;
+    let mut dist = |q: &[f64], pair: usize| {
+        robot.fk(q, &mut sp);
+        robot.distances(&sp, f64::INFINITY, &mut tmp);
+        tmp[pair].distance
+    };
+    let (mut with_box, mut capsules, mut skipped, mut total) = (0, 0, 0, 0);
+    let mut configs = 0;
+    while (with_box < 40 || capsules < 40) && configs < 400 {
+        configs += 1;
+        let q = rng.config(&robot);
+        robot.fk(&q, &mut st);
+        robot.distances(&st, f64::INFINITY, &mut out);
+        for pd in out.iter().filter(|d| d.distance < -1e-4) {
+            let body = matches!(
+                robot.pair_kinds()[pd.pair],
+                PairKind::ArmBody | PairKind::HandBody
+            );
+            if (body && with_box >= 40) || (!body && capsules >= 40) {
+                continue;
+            }
+            robot.distance_gradient(&st, pd, &mut grad);
+            for i in 0..robot.dof() {
+                let mut qp = q.clone();
+                qp[i] += h;
+                let mut qm = q.clone();
+                qm[i] -= h;
+                let (dp, dm) = (dist(&qp, pd.pair), dist(&qm, pd.pair));
+                total += 1;
+                let (fwd, bwd) = ((dp - pd.distance) / h, (pd.distance - dm) / h);
+                if (fwd - bwd).abs() > 1e-3 {
+                    skipped += 1;
+                    continue;
+                }
+                let fd = (dp - dm) / (2.0 * h);
+                assert!(
+                    (grad[i] - fd).abs() < 1e-6,
+                    "{} - {} (d = {}) var {i}: analytic {} vs FD {fd}",
+                    robot.link_names()[pd.a],
+                    robot.link_names()[pd.b],
+                    pd.distance,
+                    grad[i]
+                );
+            }
+            if body {
+                with_box += 1;
+            } else {
+                capsules += 1;
+            }
+        }
+    }
+    assert!(
+        with_box >= 40 && capsules >= 40,
+        "penetrating pairs found: {with_box} with the body, {capsules} others"
+    );
+    assert!(
+        skipped * 50 < total,
+        "{skipped} of {total} checks skipped as non-differentiable"
+    );
+    eprintln!("{skipped} of {total} checks skipped as non-differentiable");
 }

@@ -428,20 +428,14 @@ fn point_box_sq(x: &Vector3<f64>, h: &Vector3<f64>) -> f64 {
     g
 }
 
-/// Signed distance of a point to the box [-h, h] inside it (<= 0): the largest face excess.
-#[inline]
-fn inside_depth(x: &Vector3<f64>, h: &Vector3<f64>) -> f64 {
-    (x.x.abs() - h.x).max(x.y.abs() - h.y).max(x.z.abs() - h.z)
-}
-
 /// Signed distance between a capsule (segment p0-p1 in the box frame, radius r) and the box
 /// [-h, h]: (distance, point on the capsule, point on the box, normal from the box to the capsule),
 /// all in the box frame.
 ///
 /// Separated: exact. The squared distance of p(t) to the box is convex and piecewise quadratic in t
 /// with breakpoints where a coordinate crosses a face plane; each piece is minimised in closed form.
-/// Touching the box: the depth of the segment's deepest point (convex, piecewise linear in t,
-/// minimised by golden-section search) minus r.
+/// Segment touching or inside the box: minus the penetration depth (the shortest translation that
+/// separates them) minus r, see [`segment_box_penetration`].
 pub(crate) fn capsule_box(
     p0: &Vector3<f64>,
     p1: &Vector3<f64>,
@@ -503,48 +497,90 @@ pub(crate) fn capsule_box(
         let n = (x - c) / dist;
         return (dist - r, x - n * r, c, n);
     }
-    // The segment reaches the box: minimise the inside depth (convex) over t.
-    let f = |t: f64| inside_depth(&(p0 + d * t), h);
-    let (mut a, mut b) = (0.0f64, 1.0f64);
-    const G: f64 = 0.618_033_988_749_894_8;
-    let mut c1 = b - G * (b - a);
-    let mut c2 = a + G * (b - a);
-    let (mut f1, mut f2) = (f(c1), f(c2));
-    for _ in 0..60 {
-        if f1 <= f2 {
-            b = c2;
-            c2 = c1;
-            f2 = f1;
-            c1 = b - G * (b - a);
-            f1 = f(c1);
+    let (depth, pcap, pbox, n) = segment_box_penetration(p0, p1, h);
+    // `n` points from the segment to the box; the witness convention here is box to capsule.
+    (-depth - r, pcap + n * r, pbox, -n)
+}
+
+/// Penetration depth of the segment p0-p1 and the box [-h, h] (box frame) when they intersect:
+/// (depth >= 0, point on the segment side, point on the box, unit normal from the segment to the
+/// box), with `point_segment - point_box = depth * normal` (each point is its shape's support point
+/// along the normal: the segment's towards the box, the box's away from it).
+///
+/// The segment and the box intersect iff the origin lies in their Minkowski difference
+/// K = S - B, and the depth is the origin's distance to K's boundary: the smallest support value
+/// h_K(n) = max(n.p0, n.p1) + sum_i h_i |n_i| over K's facet normals, which are the box's face
+/// normals and the box edge directions crossed with the segment. The minimising candidate gives the
+/// contact features (segment endpoint vs box face, or segment vs box edge), whose points make the
+/// gradient of the signed distance exact: n . (relative velocity of the witness points).
+fn segment_box_penetration(
+    p0: &Vector3<f64>,
+    p1: &Vector3<f64>,
+    h: &Vector3<f64>,
+) -> (f64, Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    let d = p1 - p0;
+    // Box faces: n = s e_k, the segment's support point is an endpoint.
+    let (mut best, mut best_k, mut best_s, mut best_edge) = (f64::INFINITY, 0, 1.0, false);
+    for k in 0..3 {
+        for s in [-1.0, 1.0] {
+            let v = (s * p0[k]).max(s * p1[k]) + h[k];
+            if v < best {
+                (best, best_k, best_s) = (v, k, s);
+            }
+        }
+    }
+    // Box edges along e_i: n = +-(e_i x d) / |e_i x d| (perpendicular to the segment, so both
+    // endpoints support it); skipped when the segment is (nearly) parallel to the edge.
+    let dd = d.norm_squared();
+    let mut best_n = Vector3::zeros();
+    for i in 0..3 {
+        let mut m = Vector3::zeros();
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        m[j] = -d[k];
+        m[k] = d[j];
+        let mm = m.norm_squared();
+        if mm <= 1e-16 * dd || mm == 0.0 {
+            continue;
+        }
+        let m = m / mm.sqrt();
+        let c = m.dot(p0);
+        let spread = h[j] * m[j].abs() + h[k] * m[k].abs();
+        for (s, v) in [(1.0, c + spread), (-1.0, -c + spread)] {
+            if v < best {
+                (best, best_n, best_edge) = (v, m * s, true);
+                best_k = i;
+            }
+        }
+    }
+    if !best_edge {
+        let k = best_k;
+        let mut n = Vector3::zeros();
+        n[k] = best_s;
+        let x = if best_s * p0[k] >= best_s * p1[k] {
+            *p0
         } else {
-            a = c1;
-            c1 = c2;
-            f1 = f2;
-            c2 = a + G * (b - a);
-            f2 = f(c2);
+            *p1
+        };
+        let mut b = x;
+        b[k] = -best_s * h[k];
+        return (best, x, b, n);
+    }
+    // Closest points of the segment's line and the box edge along e_i supporting -n.
+    let (i, n) = (best_k, best_n);
+    let mut e0 = Vector3::zeros();
+    for j in 0..3 {
+        if j != i {
+            e0[j] = if n[j] > 0.0 { -h[j] } else { h[j] };
         }
     }
-    let mut t = 0.5 * (a + b);
-    for cand in [0.0, 1.0] {
-        if f(cand) < f(t) {
-            t = cand;
-        }
-    }
-    let x = p0 + d * t;
-    let depth = f(t);
-    // Leave through the face of the largest excess.
-    let mut k = 0;
-    for i in 1..3 {
-        if x[i].abs() - h[i] > x[k].abs() - h[k] {
-            k = i;
-        }
-    }
-    let mut n = Vector3::zeros();
-    n[k] = if x[k] >= 0.0 { 1.0 } else { -1.0 };
-    let mut c = x;
-    c[k] = n[k] * h[k];
-    (depth - r, x - n * r, c, n)
+    let w = p0 - e0;
+    let denom = dd - d[i] * d[i];
+    let dw = d.dot(&w);
+    let t = (d[i] * w[i] - dw) / denom;
+    let u = (dd * w[i] - d[i] * dw) / denom;
+    let mut b = e0;
+    b[i] = u;
+    (best, p0 + d * t, b, n)
 }
 
 /// Capsule (world) vs box (world pose): same as [`capsule_box`], in the world frame.
