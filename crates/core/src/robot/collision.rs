@@ -1,13 +1,15 @@
 //! Collision geometry: primitives per link, the pairs that must be checked, signed distances with
 //! witness points, normals and joint gradients, and the dense segment check.
 //!
-//! Capsule-capsule pairs (and spheres, which are capsules of zero length) use a closed-form
-//! segment-segment distance; pairs involving boxes or cylinders go through parry3d. A bounding sphere
-//! per link prunes pairs farther than the cutoff before any exact query.
+//! Closed forms for the primitives the built-in robot has: capsule-capsule (and spheres, capsules of
+//! zero length) by a branch-free segment-segment distance, capsule-box by the exact segment-box
+//! distance or, when they intersect, the exact penetration depth. Only cylinders and box-box pairs go
+//! through parry3d. The world-frame primitives are computed once per configuration; a bounding
+//! sphere per link prunes pairs farther than a finite cutoff before any exact query.
 
 use super::urdf::{Primitive, UrdfTree};
 use super::{LinkId, LinkKin, Motion, Robot, RobotError};
-use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, UnitQuaternion, Vector3};
 use parry3d_f64::query::{self, ClosestPoints};
 use parry3d_f64::shape::{Capsule, Cuboid, Cylinder, Shape};
 use serde::Serialize;
@@ -61,24 +63,75 @@ pub(crate) struct Geometry {
     /// Checked pairs (a < b).
     pub pairs: Vec<(LinkId, LinkId)>,
     pub pair_kind: Vec<PairKind>,
+    /// Per checked pair: how its distance is computed.
+    pub pair_plan: Vec<PairPlan>,
+    /// Per checked pair: sum of the two links' bounding-sphere radii.
+    pub pair_rsum: Vec<f64>,
+    /// Per primitive: the capsule in the link frame (zeros for other primitives), whose `dd`,
+    /// `inv_dd` and `r` the world copies share.
+    pub caps_model: Vec<WCap>,
+}
+
+/// A capsule in the base frame, in the form the segment-segment distance wants.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct WCap {
+    /// First endpoint of the axis.
+    pub a: Vector3<f64>,
+    /// Axis vector (second endpoint minus `a`).
+    pub d: Vector3<f64>,
+    /// `d . d`, used by every segment-segment query.
+    pub dd: f64,
+    /// `1 / dd`, or 0 for a sphere (`dd` <= [`SEGMENT_EPS`]).
+    pub inv_dd: f64,
+    pub r: f64,
+}
+
+/// Squared axis length below which a capsule is treated as a sphere.
+const SEGMENT_EPS: f64 = 1e-18;
+
+impl WCap {
+    pub(crate) fn new(a: Vector3<f64>, d: Vector3<f64>, r: f64) -> WCap {
+        let dd = d.norm_squared();
+        WCap {
+            a,
+            d,
+            dd,
+            inv_dd: if dd > SEGMENT_EPS { 1.0 / dd } else { 0.0 },
+            r,
+        }
+    }
+}
+
+/// A box in the base frame.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct WBox {
+    /// Box frame to base frame rotation (columns: the box axes).
+    pub rot: Matrix3<f64>,
+    /// Centre.
+    pub c: Vector3<f64>,
+    /// Half extents.
+    pub h: Vector3<f64>,
 }
 
 /// A primitive in the base frame.
 #[derive(Debug, Clone)]
 pub(crate) enum WorldPrim {
-    Capsule {
-        a: Vector3<f64>,
-        b: Vector3<f64>,
-        r: f64,
-    },
-    Cuboid {
-        iso: Isometry3<f64>,
-        shape: Cuboid,
-    },
+    Capsule(WCap),
+    Cuboid(WBox),
+    /// Cylinders go through parry (the built-in robot has none).
     Cylinder {
         iso: Isometry3<f64>,
         shape: Cylinder,
     },
+}
+
+/// How a checked pair's exact distance is computed (chosen at load).
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum PairPlan {
+    /// One capsule on each link: the primitives' indices (the common case, a closed form).
+    CapCap(usize, usize),
+    /// Anything else: the minimum over all primitive pairs.
+    General,
 }
 
 /// World-frame copies of the primitives and bounding spheres for one configuration.
@@ -87,6 +140,9 @@ pub struct WorldCache {
     /// Per link: bounding-sphere centre.
     pub(crate) centers: Vec<Vector3<f64>>,
     pub(crate) prims: Vec<WorldPrim>,
+    /// Per primitive: the capsule of a capsule primitive (unused for others), a dense copy of
+    /// `prims` for the capsule-capsule loop.
+    pub(crate) caps: Vec<WCap>,
     /// Per primitive: bounding-sphere centre.
     pub(crate) prim_center: Vec<Vector3<f64>>,
 }
@@ -96,13 +152,10 @@ impl WorldCache {
         WorldCache {
             centers: vec![Vector3::zeros(); g.sphere.len()],
             prims: vec![
-                WorldPrim::Capsule {
-                    a: Vector3::zeros(),
-                    b: Vector3::zeros(),
-                    r: 0.0
-                };
+                WorldPrim::Capsule(WCap::new(Vector3::zeros(), Vector3::zeros(), 0.0));
                 g.prims.len()
             ],
+            caps: vec![WCap::new(Vector3::zeros(), Vector3::zeros(), 0.0); g.prims.len()],
             prim_center: vec![Vector3::zeros(); g.prims.len()],
         }
     }
@@ -333,6 +386,29 @@ impl Geometry {
                 }
             }
         }
+        let pair_plan = pairs
+            .iter()
+            .map(|&(a, b)| {
+                let (ra, rb) = (link_prims[a], link_prims[b]);
+                let cap = |i: usize| matches!(prims[i], Primitive::Capsule { .. });
+                if ra.1 - ra.0 == 1 && rb.1 - rb.0 == 1 && cap(ra.0) && cap(rb.0) {
+                    PairPlan::CapCap(ra.0, rb.0)
+                } else {
+                    PairPlan::General
+                }
+            })
+            .collect();
+        let pair_rsum = pairs
+            .iter()
+            .map(|&(a, b)| sphere[a].1 + sphere[b].1)
+            .collect();
+        let caps_model = prims
+            .iter()
+            .map(|p| match p {
+                Primitive::Capsule { a, b, radius } => WCap::new(a.coords, b - a, *radius),
+                _ => WCap::new(Vector3::zeros(), Vector3::zeros(), 0.0),
+            })
+            .collect();
         Ok(Geometry {
             prims,
             link_prims,
@@ -342,58 +418,56 @@ impl Geometry {
             link_reach,
             pairs,
             pair_kind,
+            pair_plan,
+            pair_rsum,
+            caps_model,
         })
     }
 }
 
-/// Closest points of segments p1-q1 and p2-q2 (Ericson, Real-Time Collision Detection, 5.1.9).
-#[inline]
-pub(crate) fn closest_segments(
-    p1: &Vector3<f64>,
-    q1: &Vector3<f64>,
-    p2: &Vector3<f64>,
-    q2: &Vector3<f64>,
-) -> (Vector3<f64>, Vector3<f64>) {
-    const EPS: f64 = 1e-18;
-    let d1 = q1 - p1;
-    let d2 = q2 - p2;
-    let r = p1 - p2;
-    let a = d1.dot(&d1);
-    let e = d2.dot(&d2);
+/// Closest points of the axes of two capsules (Ericson, Real-Time Collision Detection, 5.1.9).
+///
+/// Branch-free form of Ericson's clamping (so that several pairs pipeline): s from the unconstrained
+/// optimum (clamped), then t for that s (clamped), then s again for that t (clamped). This is
+/// Ericson's result: when t needs no clamping the last step gives s back (a joint minimiser of the
+/// convex problem minimises each coordinate given the other), and when it does, it is his re-clamped
+/// s. Spheres (`inv_dd == 0`) and parallel axes (no unconstrained optimum, s = 0 first) fall out of
+/// the same formulas.
+#[inline(always)]
+pub(crate) fn closest_segments(c1: &WCap, c2: &WCap) -> (Vector3<f64>, Vector3<f64>) {
+    let (d1, d2) = (&c1.d, &c2.d);
+    let r = c1.a - c2.a;
+    let (a, e) = (c1.dd, c2.dd);
     let f = d2.dot(&r);
-    let (s, t);
-    if a <= EPS && e <= EPS {
-        s = 0.0;
-        t = 0.0;
-    } else if a <= EPS {
-        s = 0.0;
-        t = (f / e).clamp(0.0, 1.0);
+    let c = d1.dot(&r);
+    let b = d1.dot(d2);
+    let denom = a * e - b * b;
+    let s0 = if denom > SEGMENT_EPS * a * e {
+        unit_clamp((b * f - c * e) / denom)
     } else {
-        let c = d1.dot(&r);
-        if e <= EPS {
-            t = 0.0;
-            s = (-c / a).clamp(0.0, 1.0);
-        } else {
-            let b = d1.dot(&d2);
-            let denom = a * e - b * b;
-            let mut ss = if denom > EPS * a * e {
-                ((b * f - c * e) / denom).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let mut tt = (b * ss + f) / e;
-            if tt < 0.0 {
-                tt = 0.0;
-                ss = (-c / a).clamp(0.0, 1.0);
-            } else if tt > 1.0 {
-                tt = 1.0;
-                ss = ((b - c) / a).clamp(0.0, 1.0);
-            }
-            s = ss;
-            t = tt;
-        }
+        0.0
+    };
+    let t = unit_clamp((b * s0 + f) * c2.inv_dd);
+    let s = unit_clamp((b * t - c) * c1.inv_dd);
+    (c1.a + d1 * s, c2.a + d2 * t)
+}
+
+/// Clamp to [0, 1] (NaN gives 0), as two selects.
+#[inline(always)]
+fn unit_clamp(x: f64) -> f64 {
+    let x = if x > 0.0 { x } else { 0.0 };
+    if x < 1.0 {
+        x
+    } else {
+        1.0
     }
-    (p1 + d1 * s, p2 + d2 * t)
+}
+
+/// Signed distance and witness of two capsules (closed form).
+#[inline(always)]
+fn capsule_capsule(c1: &WCap, c2: &WCap) -> Witness {
+    let (p1, p2) = closest_segments(c1, c2);
+    capsule_witness(p1, p2, c1.d, c2.d, c1.r, c2.r)
 }
 
 /// (signed distance, point on a, point on b, unit normal from a to b).
@@ -428,81 +502,80 @@ fn point_box_sq(x: &Vector3<f64>, h: &Vector3<f64>) -> f64 {
     g
 }
 
-/// Signed distance between a capsule (segment p0-p1 in the box frame, radius r) and the box
-/// [-h, h]: (distance, point on the capsule, point on the box, normal from the box to the capsule),
-/// all in the box frame.
+/// Signed distance between a capsule (segment p0 + t d, t in [0, 1], in the box frame, radius r)
+/// and the box [-h, h]: (distance, point on the capsule, point on the box, normal from the box to
+/// the capsule), all in the box frame.
 ///
 /// Separated: exact. The squared distance of p(t) to the box is convex and piecewise quadratic in t
-/// with breakpoints where a coordinate crosses a face plane; each piece is minimised in closed form.
+/// with breakpoints where a coordinate crosses a face plane, so its derivative is continuous,
+/// non-decreasing and piecewise linear: its root is found between two neighbouring breakpoints.
 /// Segment touching or inside the box: minus the penetration depth (the shortest translation that
 /// separates them) minus r, see [`segment_box_penetration`].
 pub(crate) fn capsule_box(
     p0: &Vector3<f64>,
-    p1: &Vector3<f64>,
+    d: &Vector3<f64>,
     r: f64,
     h: &Vector3<f64>,
 ) -> Witness {
-    let d = p1 - p0;
-    let mut br = [0.0f64; 8];
-    let mut nb = 0;
-    br[nb] = 0.0;
-    nb += 1;
-    br[nb] = 1.0;
-    nb += 1;
-    for i in 0..3 {
-        if d[i].abs() > 1e-300 {
-            for s in [-1.0, 1.0] {
-                let t = (s * h[i] - p0[i]) / d[i];
-                if t > 0.0 && t < 1.0 {
-                    br[nb] = t;
-                    nb += 1;
+    // Half the derivative of the squared distance of p0 + t d: continuous, non-decreasing, linear
+    // between the breakpoints (where a coordinate crosses a face plane).
+    let slope = |t: f64| {
+        let mut g = 0.0;
+        for i in 0..3 {
+            let x = p0[i] + t * d[i];
+            g += d[i] * (x - x.clamp(-h[i], h[i]));
+        }
+        g
+    };
+    let (g0, g1) = (slope(0.0), slope(1.0));
+    let t = if g0 >= 0.0 {
+        0.0
+    } else if g1 <= 0.0 {
+        1.0
+    } else {
+        // Narrow [lo, hi] (slope <= 0 at lo, > 0 at hi) to two neighbouring breakpoints; the root of
+        // the linear slope between them is the minimiser.
+        let (mut lo, mut glo, mut hi, mut ghi) = (0.0, g0, 1.0, g1);
+        // 1 / d_i, from one division when no component is zero.
+        let prod = d.x * d.y * d.z;
+        let inv = if prod != 0.0 && prod.is_finite() {
+            let ip = 1.0 / prod;
+            Vector3::new(d.y * d.z * ip, d.x * d.z * ip, d.x * d.y * ip)
+        } else {
+            d.map(|x| if x != 0.0 { 1.0 / x } else { 0.0 })
+        };
+        for i in 0..3 {
+            if d[i] != 0.0 {
+                let inv = inv[i];
+                for face in [-h[i], h[i]] {
+                    let t = (face - p0[i]) * inv;
+                    if t > lo && t < hi {
+                        let g = slope(t);
+                        if g <= 0.0 {
+                            (lo, glo) = (t, g);
+                        } else {
+                            (hi, ghi) = (t, g);
+                        }
+                    }
                 }
             }
         }
-    }
-    let br = &mut br[..nb];
-    br.sort_unstable_by(|a, b| a.total_cmp(b));
-    let (mut best_t, mut best_g) = (0.0, f64::INFINITY);
-    for w in br.windows(2) {
-        let (ta, tb) = (w[0], w[1]);
-        let xm = p0 + d * (0.5 * (ta + tb));
-        // Active faces on this piece: g(t) = sum (p0_i + t d_i - s_i h_i)^2.
-        let (mut num, mut den) = (0.0, 0.0);
-        for i in 0..3 {
-            let s = if xm[i] > h[i] {
-                1.0
-            } else if xm[i] < -h[i] {
-                -1.0
-            } else {
-                continue;
-            };
-            num += (p0[i] - s * h[i]) * d[i];
-            den += d[i] * d[i];
-        }
-        let t = if den > 0.0 {
-            (-num / den).clamp(ta, tb)
-        } else {
-            0.5 * (ta + tb)
-        };
-        let g = point_box_sq(&(p0 + d * t), h);
-        if g < best_g {
-            best_g = g;
-            best_t = t;
-        }
-    }
-    let x = p0 + d * best_t;
-    if best_g > 1e-24 {
+        (lo - glo * (hi - lo) / (ghi - glo)).clamp(lo, hi)
+    };
+    let x = p0 + d * t;
+    let g = point_box_sq(&x, h);
+    if g > 1e-24 {
         let c = x.zip_map(h, |xi, hi| xi.clamp(-hi, hi));
-        let dist = best_g.sqrt();
-        let n = (x - c) / dist;
+        let dist = g.sqrt();
+        let n = (x - c) * (1.0 / dist);
         return (dist - r, x - n * r, c, n);
     }
-    let (depth, pcap, pbox, n) = segment_box_penetration(p0, p1, h);
+    let (depth, pcap, pbox, n) = segment_box_penetration(p0, d, h);
     // `n` points from the segment to the box; the witness convention here is box to capsule.
     (-depth - r, pcap + n * r, pbox, -n)
 }
 
-/// Penetration depth of the segment p0-p1 and the box [-h, h] (box frame) when they intersect:
+/// Penetration depth of the segment p0 + t d (t in [0, 1]) and the box [-h, h] (box frame) when they intersect:
 /// (depth >= 0, point on the segment side, point on the box, unit normal from the segment to the
 /// box), with `point_segment - point_box = depth * normal` (each point is its shape's support point
 /// along the normal: the segment's towards the box, the box's away from it).
@@ -515,10 +588,10 @@ pub(crate) fn capsule_box(
 /// gradient of the signed distance exact: n . (relative velocity of the witness points).
 fn segment_box_penetration(
     p0: &Vector3<f64>,
-    p1: &Vector3<f64>,
+    d: &Vector3<f64>,
     h: &Vector3<f64>,
 ) -> (f64, Vector3<f64>, Vector3<f64>, Vector3<f64>) {
-    let d = p1 - p0;
+    let p1 = p0 + d;
     // Box faces: n = s e_k, the segment's support point is an endpoint.
     let (mut best, mut best_k, mut best_s, mut best_edge) = (f64::INFINITY, 0, 1.0, false);
     for k in 0..3 {
@@ -559,7 +632,7 @@ fn segment_box_penetration(
         let x = if best_s * p0[k] >= best_s * p1[k] {
             *p0
         } else {
-            *p1
+            p1
         };
         let mut b = x;
         b[k] = -best_s * h[k];
@@ -583,27 +656,13 @@ fn segment_box_penetration(
     (best, p0 + d * t, b, n)
 }
 
-/// Capsule (world) vs box (world pose): same as [`capsule_box`], in the world frame.
-fn capsule_box_world(
-    a: &Vector3<f64>,
-    b: &Vector3<f64>,
-    r: f64,
-    iso: &Isometry3<f64>,
-    h: &Vector3<f64>,
-) -> Witness {
-    let inv = iso.inverse();
-    let (d, pc, pb, n) = capsule_box(
-        &(inv * Point3::from(*a)).coords,
-        &(inv * Point3::from(*b)).coords,
-        r,
-        h,
-    );
-    (
-        d,
-        (iso * Point3::from(pc)).coords,
-        (iso * Point3::from(pb)).coords,
-        iso.rotation * n,
-    )
+/// Capsule (world) vs box (world): same as [`capsule_box`], in the world frame.
+#[inline]
+fn capsule_box_world(c: &WCap, bx: &WBox) -> Witness {
+    let p0 = bx.rot.tr_mul(&(c.a - bx.c));
+    let d = bx.rot.tr_mul(&c.d);
+    let (dist, pc, pb, n) = capsule_box(&p0, &d, c.r, &bx.h);
+    (dist, bx.rot * pc + bx.c, bx.rot * pb + bx.c, bx.rot * n)
 }
 
 /// Witness of two capsules from the closest points `c1`, `c2` of their axes.
@@ -619,7 +678,7 @@ fn capsule_witness(
     let d = c2 - c1;
     let dn = d.norm();
     let n = if dn > 1e-12 {
-        d / dn
+        d * (1.0 / dn)
     } else {
         // Axes intersect: any direction perpendicular to both.
         let c = d1.cross(&d2);
@@ -635,53 +694,24 @@ fn capsule_witness(
 /// Distance of two world primitives: (signed distance, point on a, point on b, normal a to b), or
 /// None when certainly farther than `max_dist`.
 fn prim_distance(pa: &WorldPrim, pb: &WorldPrim, max_dist: f64) -> Option<Witness> {
-    if let (
-        WorldPrim::Capsule {
-            a: a1,
-            b: b1,
-            r: r1,
-        },
-        WorldPrim::Capsule {
-            a: a2,
-            b: b2,
-            r: r2,
-        },
-    ) = (pa, pb)
-    {
-        let (c1, c2) = closest_segments(a1, b1, a2, b2);
-        return Some(capsule_witness(c1, c2, b1 - a1, b2 - a2, *r1, *r2));
-    }
     match (pa, pb) {
-        (WorldPrim::Capsule { a, b, r }, WorldPrim::Cuboid { iso, shape }) => {
-            let (d, pcap, pbox, n) = capsule_box_world(a, b, *r, iso, &shape.half_extents);
+        (WorldPrim::Capsule(c1), WorldPrim::Capsule(c2)) => return Some(capsule_capsule(c1, c2)),
+        (WorldPrim::Capsule(c), WorldPrim::Cuboid(bx)) => {
+            let (d, pcap, pbox, n) = capsule_box_world(c, bx);
             return Some((d, pcap, pbox, -n));
         }
-        (WorldPrim::Cuboid { iso, shape }, WorldPrim::Capsule { a, b, r }) => {
-            let (d, pcap, pbox, n) = capsule_box_world(a, b, *r, iso, &shape.half_extents);
+        (WorldPrim::Cuboid(bx), WorldPrim::Capsule(c)) => {
+            let (d, pcap, pbox, n) = capsule_box_world(c, bx);
             // Normal from a (the box) to b (the capsule) is the box-to-capsule normal itself.
             return Some((d, pbox, pcap, n));
         }
         _ => {}
     }
-    let cap;
-    let id = Isometry3::identity();
-    let (ia, sa): (&Isometry3<f64>, &dyn Shape) = match pa {
-        WorldPrim::Capsule { a, b, r } => {
-            cap = Capsule::new(Point3::from(*a), Point3::from(*b), *r);
-            (&id, &cap)
-        }
-        WorldPrim::Cuboid { iso, shape } => (iso, shape),
-        WorldPrim::Cylinder { iso, shape } => (iso, shape),
-    };
-    let capb;
-    let (ib, sb): (&Isometry3<f64>, &dyn Shape) = match pb {
-        WorldPrim::Capsule { a, b, r } => {
-            capb = Capsule::new(Point3::from(*a), Point3::from(*b), *r);
-            (&id, &capb)
-        }
-        WorldPrim::Cuboid { iso, shape } => (iso, shape),
-        WorldPrim::Cylinder { iso, shape } => (iso, shape),
-    };
+    // Through parry: anything with a cylinder, box-box.
+    let (ia, sa) = parry_shape(pa);
+    let (ib, sb) = parry_shape(pb);
+    let (ia, ib) = (&ia, &ib);
+    let (sa, sb) = (sa.as_shape(), sb.as_shape());
     match query::closest_points(ia, sa, ib, sb, max_dist.min(1e6)).ok()? {
         ClosestPoints::WithinMargin(p1, p2) => {
             let d = p2 - p1;
@@ -693,6 +723,45 @@ fn prim_distance(pa: &WorldPrim, pb: &WorldPrim, max_dist: f64) -> Option<Witnes
         }
         ClosestPoints::Intersecting => contact(ia, sa, ib, sb),
         ClosestPoints::Disjoint => None,
+    }
+}
+
+/// A world primitive as a parry shape (the general path, for cylinders and box-box).
+enum ParryShape {
+    Capsule(Capsule),
+    Cuboid(Cuboid),
+    Cylinder(Cylinder),
+}
+
+impl ParryShape {
+    fn as_shape(&self) -> &dyn Shape {
+        match self {
+            ParryShape::Capsule(s) => s,
+            ParryShape::Cuboid(s) => s,
+            ParryShape::Cylinder(s) => s,
+        }
+    }
+}
+
+/// A world primitive as a parry shape with its pose.
+fn parry_shape(p: &WorldPrim) -> (Isometry3<f64>, ParryShape) {
+    match p {
+        WorldPrim::Capsule(c) => (
+            Isometry3::identity(),
+            ParryShape::Capsule(Capsule::new(
+                Point3::from(c.a),
+                Point3::from(c.a + c.d),
+                c.r,
+            )),
+        ),
+        WorldPrim::Cuboid(b) => (
+            Isometry3::from_parts(
+                b.c.into(),
+                UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(b.rot)),
+            ),
+            ParryShape::Cuboid(Cuboid::new(b.h)),
+        ),
+        WorldPrim::Cylinder { iso, shape } => (*iso, ParryShape::Cylinder(*shape)),
     }
 }
 
@@ -730,21 +799,30 @@ impl Robot {
         let mut w = st.world.borrow_mut();
         for (l, (c, r)) in self.geom.sphere.iter().enumerate() {
             if *r > 0.0 {
-                w.centers[l] = (st.poses[l] * c).coords;
                 let pose = &st.poses[l];
+                let rot = *pose.rotation.to_rotation_matrix().matrix();
+                let t = pose.translation.vector;
+                w.centers[l] = rot * c.coords + t;
                 let (a, b) = self.geom.link_prims[l];
                 for i in a..b {
-                    w.prim_center[i] = (pose * self.geom.prim_sphere[i]).coords;
+                    w.prim_center[i] = rot * self.geom.prim_sphere[i].coords + t;
                     w.prims[i] = match &self.geom.prims[i] {
-                        Primitive::Capsule { a, b, radius } => WorldPrim::Capsule {
-                            a: (pose * a).coords,
-                            b: (pose * b).coords,
-                            r: *radius,
-                        },
-                        Primitive::Cuboid { pose: lp, half } => WorldPrim::Cuboid {
-                            iso: pose * lp,
-                            shape: Cuboid::new(*half),
-                        },
+                        Primitive::Capsule { a, b, .. } => {
+                            // |d| does not change with the pose: dd and 1 / dd come from the model.
+                            let m = &self.geom.caps_model[i];
+                            let c = WCap {
+                                a: rot * a.coords + t,
+                                d: rot * (b - a),
+                                ..*m
+                            };
+                            w.caps[i] = c;
+                            WorldPrim::Capsule(c)
+                        }
+                        Primitive::Cuboid { pose: lp, half } => WorldPrim::Cuboid(WBox {
+                            rot: rot * lp.rotation.to_rotation_matrix().matrix(),
+                            c: rot * lp.translation.vector + t,
+                            h: *half,
+                        }),
                         Primitive::Cylinder {
                             pose: lp,
                             half_height,
@@ -772,78 +850,23 @@ impl Robot {
         (w.centers[a] - w.centers[b]).norm() - self.geom.sphere[a].1 - self.geom.sphere[b].1
     }
 
+    /// Whether the bounding spheres prove pair `p` (links a, b) at least `cutoff` apart (no sqrt).
+    #[inline(always)]
+    fn pair_beyond(&self, w: &WorldCache, p: usize, a: LinkId, b: LinkId, cutoff: f64) -> bool {
+        let reach = cutoff + self.geom.pair_rsum[p];
+        reach <= 0.0 || (w.centers[a] - w.centers[b]).norm_squared() >= reach * reach
+    }
+
     /// Exact distance of a pair (minimum over its primitive pairs), None if farther than `max_dist`.
+    #[inline]
     fn pair_exact(&self, w: &WorldCache, pair: usize, max_dist: f64) -> Option<PairDistance> {
         let (a, b) = self.geom.pairs[pair];
-        let (a0, a1) = self.geom.link_prims[a];
-        let (b0, b1) = self.geom.link_prims[b];
-        let mut best_d = f64::INFINITY;
-        // Capsule-capsule candidates are kept as closest axis points; the witness is built once.
-        let mut best_caps: Option<(Vector3<f64>, Vector3<f64>, usize, usize)> = None;
-        let mut best_general: Option<Witness> = None;
-        for i in a0..a1 {
-            for j in b0..b1 {
-                match (&w.prims[i], &w.prims[j]) {
-                    (
-                        WorldPrim::Capsule {
-                            a: p1,
-                            b: q1,
-                            r: r1,
-                        },
-                        WorldPrim::Capsule {
-                            a: p2,
-                            b: q2,
-                            r: r2,
-                        },
-                    ) => {
-                        if best_d.is_finite() {
-                            // Bounding spheres of the two capsules.
-                            let (m1, m2) = (w.prim_center[i], w.prim_center[j]);
-                            let lb = (m1 - m2).norm()
-                                - self.geom.prim_radius[i]
-                                - self.geom.prim_radius[j];
-                            if lb >= best_d {
-                                continue;
-                            }
-                        }
-                        let (c1, c2) = closest_segments(p1, q1, p2, q2);
-                        let d = (c2 - c1).norm() - r1 - r2;
-                        if d < best_d {
-                            best_d = d;
-                            best_caps = Some((c1, c2, i, j));
-                            best_general = None;
-                        }
-                    }
-                    (pa, pb) => {
-                        if let Some(wit) = prim_distance(pa, pb, max_dist.min(best_d.max(0.0))) {
-                            if wit.0 < best_d {
-                                best_d = wit.0;
-                                best_general = Some(wit);
-                                best_caps = None;
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        let (distance, point_a, point_b, normal) = match (best_caps, best_general) {
-            (Some((c1, c2, i, j)), _) => match (&w.prims[i], &w.prims[j]) {
-                (
-                    WorldPrim::Capsule {
-                        a: p1,
-                        b: q1,
-                        r: r1,
-                    },
-                    WorldPrim::Capsule {
-                        a: p2,
-                        b: q2,
-                        r: r2,
-                    },
-                ) => capsule_witness(c1, c2, q1 - p1, q2 - p2, *r1, *r2),
-                _ => unreachable!("capsule candidates come from capsule pairs"),
+        let (distance, point_a, point_b, normal) = match self.geom.pair_plan[pair] {
+            PairPlan::CapCap(i, j) => match (&w.prims[i], &w.prims[j]) {
+                (WorldPrim::Capsule(c1), WorldPrim::Capsule(c2)) => capsule_capsule(c1, c2),
+                _ => unreachable!("CapCap plans name capsules"),
             },
-            (None, Some(wit)) => wit,
-            (None, None) => return None,
+            PairPlan::General => self.pair_general(w, a, b, max_dist)?,
         };
         if distance >= max_dist {
             return None;
@@ -859,20 +882,80 @@ impl Robot {
         })
     }
 
+    /// Minimum over the primitive pairs of links a and b.
+    fn pair_general(&self, w: &WorldCache, a: LinkId, b: LinkId, max_dist: f64) -> Option<Witness> {
+        let (a0, a1) = self.geom.link_prims[a];
+        let (b0, b1) = self.geom.link_prims[b];
+        let mut best_d = f64::INFINITY;
+        // Capsule-capsule candidates are kept as closest axis points; the witness is built once.
+        let mut best_caps: Option<(Vector3<f64>, Vector3<f64>, usize, usize)> = None;
+        let mut best_other: Option<Witness> = None;
+        for i in a0..a1 {
+            for j in b0..b1 {
+                // Bounding spheres of the two primitives at least `best_d` apart (no sqrt).
+                let reach = best_d + self.geom.prim_radius[i] + self.geom.prim_radius[j];
+                if reach <= 0.0
+                    || (w.prim_center[i] - w.prim_center[j]).norm_squared() >= reach * reach
+                {
+                    continue;
+                }
+                if let (WorldPrim::Capsule(c1), WorldPrim::Capsule(c2)) = (&w.prims[i], &w.prims[j])
+                {
+                    let (p1, p2) = closest_segments(c1, c2);
+                    let d = (p2 - p1).norm() - c1.r - c2.r;
+                    if d < best_d {
+                        best_d = d;
+                        best_caps = Some((p1, p2, i, j));
+                        best_other = None;
+                    }
+                } else if let Some(wit) =
+                    prim_distance(&w.prims[i], &w.prims[j], max_dist.min(best_d.max(0.0)))
+                {
+                    if wit.0 < best_d {
+                        best_d = wit.0;
+                        best_other = Some(wit);
+                        best_caps = None;
+                    }
+                }
+            }
+        }
+        match (best_caps, best_other) {
+            (Some((p1, p2, i, j)), _) => {
+                let (c1, c2) = (&w.caps[i], &w.caps[j]);
+                Some(capsule_witness(p1, p2, c1.d, c2.d, c1.r, c2.r))
+            }
+            (None, other) => other,
+        }
+    }
+
     /// Every checked pair closer than `cutoff` (after [`Robot::fk`]); `f64::INFINITY` gives all pairs.
     pub fn distances(&self, st: &super::KinState, cutoff: f64, out: &mut Vec<PairDistance>) {
         out.clear();
         self.ensure_world(st);
         let w = st.world.borrow();
         let prune = cutoff.is_finite();
-        for (p, &(a, b)) in self.geom.pairs.iter().enumerate() {
-            if prune && self.pair_lower_bound(&w, a, b) >= cutoff {
+        let caps = &w.caps[..];
+        for (p, (&(a, b), plan)) in self.geom.pairs.iter().zip(&self.geom.pair_plan).enumerate() {
+            if prune && self.pair_beyond(&w, p, a, b, cutoff) {
                 continue;
             }
-            if let Some(pd) = self.pair_exact(&w, p, cutoff) {
-                if pd.distance < cutoff {
-                    out.push(pd);
-                }
+            let (distance, point_a, point_b, normal) = match *plan {
+                PairPlan::CapCap(i, j) => capsule_capsule(&caps[i], &caps[j]),
+                PairPlan::General => match self.pair_general(&w, a, b, cutoff) {
+                    Some(wit) => wit,
+                    None => continue,
+                },
+            };
+            if distance < cutoff {
+                out.push(PairDistance {
+                    pair: p,
+                    a,
+                    b,
+                    distance,
+                    point_a,
+                    point_b,
+                    normal,
+                });
             }
         }
     }
