@@ -724,3 +724,84 @@ fn distance_gradients_of_penetrating_pairs_match_central_differences() {
     );
     eprintln!("{skipped} of {total} checks skipped as non-differentiable");
 }
+
+#[test]
+fn dense_check_finds_thin_collisions_of_pairs_whose_links_share_joints() {
+    // The dense check leaves the joints shared by a pair's two chains out of that pair's motion
+    // bound (they move both links together). A thin (2-4 mm) penetration of such a pair (a finger
+    // against its own forearm, the palm against its own elbow link...) in the middle of a long
+    // single-joint swing that eleven uniform samples miss must still be found.
+    let robot = Robot::builtin("yumi-inspire").unwrap();
+    let mut st = robot.new_state();
+    let mut probe = robot.new_state();
+    let mut rng = Rng(4242);
+    let mut ja = vec![Vector3::zeros(); robot.dof()];
+    let mut jb = vec![Vector3::zeros(); robot.dof()];
+    let mut dist = |q: &[f64]| {
+        robot.fk(q, &mut probe);
+        let m = robot.min_distance(&probe);
+        robot.point_jacobian(&probe, m.a, &m.point_a, &mut ja);
+        robot.point_jacobian(&probe, m.b, &m.point_b, &mut jb);
+        let shared = (0..robot.dof()).any(|v| ja[v].norm() > 0.0 && jb[v].norm() > 0.0);
+        (m.distance, shared)
+    };
+    let lerp = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
+        a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect()
+    };
+    let inside = |q: &[f64]| {
+        q.iter()
+            .enumerate()
+            .all(|(i, x)| *x >= robot.lower()[i] && *x <= robot.upper()[i])
+    };
+    let home = robot.home();
+    let mut shown = 0;
+    for _ in 0..40_000 {
+        let qc = rng.config(&robot);
+        if dist(&qc).0 >= 0.0 {
+            continue;
+        }
+        // First contact on the way from home, pushed 2-4 mm deep, of a pair sharing joints.
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if dist(&lerp(&home, &qc, mid)).0 >= 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        if !dist(&lerp(&home, &qc, hi)).1 {
+            continue;
+        }
+        let mut s = hi;
+        let mut q_star = lerp(&home, &qc, s);
+        while dist(&q_star).0 > -0.002 && s < 1.0 {
+            s += 2e-5;
+            q_star = lerp(&home, &qc, s);
+        }
+        let (depth, shared) = dist(&q_star);
+        if !shared || !(-0.004..=-0.002).contains(&depth) {
+            continue;
+        }
+        for (j, amp) in (0..robot.dof()).flat_map(|j| [(j, 0.3), (j, 0.6), (j, 1.0)]) {
+            let mut qa = q_star.clone();
+            let mut qb = q_star.clone();
+            qa[j] += amp;
+            qb[j] -= 1.37 * amp;
+            if !inside(&qa) || !inside(&qb) || dist(&qa).0 <= 0.0 || dist(&qb).0 <= 0.0 {
+                continue;
+            }
+            if (0..=10).any(|k| dist(&lerp(&qa, &qb, k as f64 / 10.0)).0 < 0.0) {
+                continue;
+            }
+            let res = robot.check_segment(&qa, &qb, &mut st, 1e-3);
+            assert!(res.collides, "missed a {depth} m penetration: {res:?}");
+            shown += 1;
+            break;
+        }
+        if shown == 3 {
+            return;
+        }
+    }
+    panic!("could not construct thin collisions of pairs sharing joints ({shown} found)");
+}

@@ -67,6 +67,10 @@ pub(crate) struct Geometry {
     pub pair_plan: Vec<PairPlan>,
     /// Per checked pair: sum of the two links' bounding-sphere radii.
     pub pair_rsum: Vec<f64>,
+    /// Per checked pair: how many movable joints the roots-to-link chains of its two links share
+    /// (a common prefix; filled by [`Robot::fill_pair_common`]). Those joints move both links
+    /// rigidly together, so they do not change the pair's distance.
+    pub pair_common: Vec<usize>,
     /// Per primitive: the capsule in the link frame (zeros for other primitives), whose `dd`,
     /// `inv_dd` and `r` the world copies share.
     pub caps_model: Vec<WCap>,
@@ -386,7 +390,7 @@ impl Geometry {
                 }
             }
         }
-        let pair_plan = pairs
+        let pair_plan: Vec<PairPlan> = pairs
             .iter()
             .map(|&(a, b)| {
                 let (ra, rb) = (link_prims[a], link_prims[b]);
@@ -418,6 +422,7 @@ impl Geometry {
             link_reach,
             pairs,
             pair_kind,
+            pair_common: vec![0; pair_plan.len()],
             pair_plan,
             pair_rsum,
             caps_model,
@@ -781,6 +786,19 @@ fn contact(
 }
 
 impl Robot {
+    /// Fill [`Geometry::pair_common`] from the chains.
+    pub(crate) fn fill_pair_common(&mut self) {
+        for (p, &(a, b)) in self.geom.pairs.iter().enumerate() {
+            let (ca, cb) = (self.chain_range[a], self.chain_range[b]);
+            let (ca, cb) = (&self.chain[ca.0..ca.1], &self.chain[cb.0..cb.1]);
+            self.geom.pair_common[p] = ca
+                .iter()
+                .zip(cb)
+                .take_while(|(x, y)| x.link == y.link)
+                .count();
+        }
+    }
+
     /// Every pair that must be checked (a < b).
     pub fn pairs(&self) -> &[(LinkId, LinkId)] {
         &self.geom.pairs
@@ -1012,7 +1030,9 @@ impl Robot {
     /// For q(s) = qa + s (qb - qa), any point of link L moves at most
     /// `B_L = sum_j |mult_j dq_j| * reach_{L,j}` per unit of s (reach: the largest distance of L's
     /// geometry from joint j's origin over all configurations), so a pair at distance d cannot touch
-    /// before s advances by d / (B_a + B_b). Each step advances by the smallest such bound over all
+    /// before s advances by d / (B_a + B_b). The joints both links' chains share (an arm link and
+    /// its own hand share the arm's first joints) move the two links rigidly together and leave the
+    /// distance unchanged, so their terms are left out of B_a and B_b for that pair. Each step advances by the smallest such bound over all
     /// pairs, using max(d, margin) so that the check terminates: a penetration deeper than `margin`
     /// cannot be stepped over, and `min_distance` is exact at the evaluated configurations (the true
     /// minimum over the segment is at least `min_distance - margin`). `margin` is clamped to >= 1e-5 m.
@@ -1044,16 +1064,19 @@ impl Robot {
         } else {
             1e-5
         };
-        // Motion bounds per link, per unit s.
+        // Motion bounds per link and unit s, without the chain's first k joints, at
+        // st.bound[s_L + L + k] (k = 0..=chain length; chain range s_L..e_L).
         for l in 0..self.kin.len() {
             let (s, e) = self.chain_range[l];
-            st.bound[l] = self.chain[s..e]
-                .iter()
-                .map(|c| {
-                    (c.mult * (qb[c.var] - qa[c.var])).abs()
-                        * if c.prismatic { 1.0 } else { c.reach }
-                })
-                .sum();
+            let base = s + l;
+            let mut acc = 0.0;
+            st.bound[base + e - s] = 0.0;
+            for c in (s..e).rev() {
+                let j = &self.chain[c];
+                acc += (j.mult * (qb[j.var] - qa[j.var])).abs()
+                    * if j.prismatic { 1.0 } else { j.reach };
+                st.bound[base + c - s] = acc;
+            }
         }
         let mut res = SegmentCheck {
             collides: false,
@@ -1077,7 +1100,9 @@ impl Robot {
             let mut here_min = f64::INFINITY;
             let mut here_pair = None;
             for (p, &(a, b)) in self.geom.pairs.iter().enumerate() {
-                let m = st.bound[a] + st.bound[b];
+                let k = self.geom.pair_common[p];
+                let m = st.bound[self.chain_range[a].0 + a + k]
+                    + st.bound[self.chain_range[b].0 + b + k];
                 let lb = self.pair_lower_bound(&w, a, b);
                 let lb_step = if m > 0.0 {
                     lb.max(margin) / m

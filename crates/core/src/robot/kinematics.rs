@@ -18,7 +18,8 @@ pub struct KinState {
     pub(crate) world_valid: Cell<bool>,
     /// Scratch configuration for the segment check.
     pub(crate) q: Vec<f64>,
-    /// Scratch per-link motion bounds for the segment check.
+    /// Scratch motion bounds for the segment check: per link, per number of leading chain joints
+    /// left out (see [`Robot::check_segment`]).
     pub(crate) bound: Vec<f64>,
     /// Scratch: sin and cos of each revolute joint's half angle.
     pub(crate) half: Vec<(f64, f64)>,
@@ -46,7 +47,7 @@ impl Robot {
             world: RefCell::new(WorldCache::new(&self.geom)),
             world_valid: Cell::new(false),
             q: vec![0.0; self.dof()],
-            bound: vec![0.0; n],
+            bound: vec![0.0; self.chain.len() + n],
             half: vec![(0.0, 1.0); n],
             complete: false,
         }

@@ -592,6 +592,7 @@ impl Robot {
             geom,
         };
         robot.fill_reach();
+        robot.fill_pair_common();
         // The shoulder reference points must not move with the joints.
         let mut st = robot.new_state();
         let zero = vec![0.0; dof];
