@@ -1,5 +1,16 @@
-//! Robot-model benchmarks (targets on the 2-core dev machine: FK + Jacobians < 1 us, all pair
-//! distances < 20 us). Run: `cargo bench -p signmotion-core --bench robot`.
+//! Robot-model benchmarks. Run: `cargo bench -p signmotion-core --bench robot`.
+//!
+//! Targets on the 2-core dev machine:
+//! - FK + both wrist and elbow Jacobians of both arms < 1 us: `fk_arms_and_arm_jacobians_both_arms`
+//!   is the figure for this target. It uses `Robot::fk_arms` (base and both arm chains only), which
+//!   is all the wrist and elbow Jacobians need: the hand links are not on those chains.
+//!   `fk_and_arm_jacobians_both_arms` is the same with the FK of all 45 links.
+//! - all pair distances < 20 us: `all_pair_distances` = FK of all links + `Robot::distances` with an
+//!   infinite cutoff, i.e. the exact signed distance, witness points and normal of every one of the
+//!   checked pairs (no pruning). `pair_distances_cutoff_0.05` prunes by bounding spheres.
+//! - `check_segment`: the dense check of one segment between two configurations (the optimiser calls
+//!   it for every consecutive pair of path points); the number of configurations it evaluates is
+//!   printed.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use signmotion_core::demo::Side;
