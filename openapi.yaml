@@ -670,6 +670,25 @@ components:
         max_frames: { type: integer, description: Largest number of frames accepted (default 20000). }
         safety_margin: { type: number, description: Safety margin of the collision potential in metres (default 0.01). }
         placement: { $ref: '#/components/schemas/Placement' }
+        joint: { $ref: '#/components/schemas/JointOptions' }
+
+    JointOptions:
+      type: object
+      additionalProperties: false
+      description: |
+        Weights and Levenberg-Marquardt settings of step 1 of `dmp` (the joint-trajectory solve). Weights
+        are per unit of their residual (m or rad); only their ratios matter to the optimum.
+      properties:
+        wrist_position: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: Wrist position, per metre (default 1). }
+        wrist_orientation: { type: number, minimum: 0, maximum: 1e6, description: Wrist orientation, per radian (default 0.3). }
+        elbow: { type: number, minimum: 0, maximum: 1e6, description: "Elbow position, per metre (default 0.1: the wrist takes priority)." }
+        hand: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: Hand joints to their targets, per radian (default 0.3). }
+        smoothness: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: Change between consecutive path points, per radian (default 0.3). }
+        limits: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: Position-limit violation, per radian (default 10). }
+        collision: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: Collision potential, per metre inside the safety margin (default 10). }
+        max_iterations: { type: integer, minimum: 1, maximum: 10000, description: Iteration cap of each LM pass (default 60). }
+        cost_tolerance: { type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: A pass stops when an accepted step lowers the cost by less than this fraction (default 1e-3). }
+        dense_passes: { type: integer, minimum: 1, maximum: 20, description: Solve / dense-check passes per round (default 4). }
 
     JobRequest:
       type: object
