@@ -7,6 +7,13 @@ export SIGNMOTION_SHARED="${SIGNMOTION_SHARED:-$(cd .. && pwd)/shared}"
 [ -d "$SIGNMOTION_SHARED" ] || echo "notice: shared data not found at $SIGNMOTION_SHARED; tests that need it are skipped"
 status=0
 cargo nextest run --workspace --no-fail-fast "$@" || status=$?
-# The e2e test reuses the test-profile binary nextest just built (target/debug/signmotion).
+# The e2e test reuses the test-profile binary nextest just built (the integration tests run it as
+# CARGO_BIN_EXE_signmotion): a separate `cargo build --bin` would resolve features differently and
+# rebuild a dozen dependencies for minutes.
+bin="${CARGO_TARGET_DIR:-target}/debug/signmotion"
+if [ -z "${SIGNMOTION_BIN:-}" ] && [ -x "$bin" ]; then
+  export SIGNMOTION_BIN=$PWD/$bin
+  case "$bin" in /*) SIGNMOTION_BIN=$bin ;; esac
+fi
 bash scripts/e2e.sh || status=$?
 exit $status

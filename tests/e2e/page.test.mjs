@@ -245,19 +245,21 @@ describe('signmotion web page against the real server', { concurrency: false }, 
     const png1 = await canvasPng('#view3d canvas');
     await page.click('#play');
     // Playing advances the path point; on a loaded machine the software-rendered frames come slowly,
-    // so wait for the move (up to 15 s) rather than a fixed time.
+    // so wait for the move (up to 20 s) rather than a fixed time. Then pause at once: playback loops,
+    // and a slow screenshot could otherwise land back on frame 0 exactly.
     const started = Date.now();
-    await page
+    const advanced = await page
       .waitForFunction((b) => Math.abs(window.__signmotion.view.frame - b) >= 3, before, { timeout: 20_000 })
-      .catch(() => {}); // the assertions below report it
+      .then(() => true, () => false);
+    await page.click('#play'); // pause
     console.log(`3D view: 3 path points played in ${Date.now() - started} ms`);
-    const png2 = await canvasPng('#view3d canvas');
     const afterFrame = await page.evaluate(() => window.__signmotion.view.frame);
-    assert.notEqual(afterFrame, before, 'the frame counter advanced');
+    const png2 = await canvasPng('#view3d canvas');
+    assert.ok(advanced, 'playing advanced the frame counter by 3 path points within 20 s');
+    assert.notEqual(afterFrame, before, 'the paused frame is not the one playback started from');
     assert.ok(!png1.equals(png2), 'the 3D canvas changed between two screenshots');
     fs.writeFileSync(path.join(SHOTS, '03-view3d-a.png'), png1);
     fs.writeFileSync(path.join(SHOTS, '03-view3d-b.png'), png2);
-    await page.click('#play'); // pause
     await shot('03-sign-result');
   });
 
