@@ -12,7 +12,7 @@
 # workers saturated, 2 workers >= 1.8x the throughput of 1.
 #
 # Usage: scripts/load-bench.sh
-# Environment: JOBS (phase A jobs per run, default 20), DURATION (wrk seconds, default 10),
+# Environment: JOBS (phase A jobs per run, default 200), DURATION (wrk seconds, default 10),
 # CONNECTIONS (wrk connections, default 4), DELAY_MS (pause of each wrk connection between its
 # requests, default 10: a paced load of at most CONNECTIONS * 1000 / DELAY_MS requests per second, so
 # the load generator does not itself take the CPU from the workers; 0 = back-to-back, saturating), SIGN (default "more"), WORKERS_LIST (default "1 2"),
@@ -21,7 +21,7 @@
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-JOBS=${JOBS:-20}
+JOBS=${JOBS:-200}
 DURATION=${DURATION:-10}
 CONNECTIONS=${CONNECTIONS:-4}
 DELAY_MS=${DELAY_MS:-10}
@@ -120,14 +120,21 @@ elif cmd == "throughput":  # throughput DEMO N TIMEOUT -> "wall_seconds succeede
     demo, n, timeout = sys.argv[3], int(sys.argv[4]), float(sys.argv[5])
     t0 = time.monotonic()
     ids = submit(demo, n)
-    while True:
-        st = statuses(ids)
-        if all(s in ("succeeded", "failed", "cancelled") for s in st):
-            break
+    # Poll the job list's counts (two small requests), not every job: on a 2-core machine, polling
+    # each job would take CPU from the workers being measured. The server is fresh, so these are
+    # exactly the jobs just submitted.
+    def count(status):
+        code, _, text = call("GET", f"/v1/jobs?status={status}&limit=1")
+        if code != 200:
+            sys.exit(f"GET /v1/jobs?status={status}: HTTP {code}")
+        return json.loads(text)["total"]
+    while count("queued") + count("running") > 0:
         if time.monotonic() - t0 > timeout:
-            sys.exit(f"{n} jobs not done after {timeout} s: {st}")
-        time.sleep(0.1)
-    print(f"{time.monotonic() - t0:.3f} {st.count('succeeded')}")
+            sys.exit(f"{n} jobs not done after {timeout} s")
+        time.sleep(0.05)
+    wall = time.monotonic() - t0
+    st = statuses(ids)
+    print(f"{wall:.3f} {st.count('succeeded')}")
 elif cmd == "saturate":  # saturate DEMO N WORKERS IDSFILE: submit N, wait until WORKERS run
     demo, n, w, ids_file = sys.argv[3], int(sys.argv[4]), int(sys.argv[5]), sys.argv[6]
     ids = submit(demo, n)
@@ -148,7 +155,9 @@ jobs() { python3 "$WORK/jobs.py" "$URL" "$@"; }
 start_server() {
   local workers=$1 data
   data=$(mktemp -d "$WORK/data.XXXX")
-  "$BIN" serve --addr "127.0.0.1:$PORT" --data "$data" --workers "$workers" >"$WORK/server.log" 2>&1 &
+  # Phase B queues enough jobs to outlast the wrk run: the queue bound must not refuse them.
+  "$BIN" serve --addr "127.0.0.1:$PORT" --data "$data" --workers "$workers" --queue-size 100000 \
+    >"$WORK/server.log" 2>&1 &
   SERVER_PID=$!
   for _ in $(seq 1 100); do
     curl -sf -o /dev/null "$URL/readyz" && return 0

@@ -21,7 +21,7 @@ use tokio::sync::broadcast;
 
 use crate::engine::Engine;
 use crate::metrics::Metrics;
-use crate::store::{JobRow, JobStatus, Store};
+use crate::store::{JobEnd, JobRow, JobStatus, Store};
 
 /// Something that happened to a job, for its event stream.
 #[derive(Debug, Clone)]
@@ -226,9 +226,10 @@ struct JobObserver<'a> {
     shared: &'a Shared,
     /// Set by `DELETE /v1/jobs/{id}` or by shutdown.
     cancel: Arc<AtomicBool>,
-    /// When progress was last written to the store (writes are throttled to one per 200 ms).
-    last_write: Option<Instant>,
-    /// The newest report not yet written to the store; written when the run ends, so a finished job
+    /// When progress was last written to the store, or the job started: progress is written at most
+    /// every 200 ms, so a job shorter than that commits only twice (claimed, finished).
+    last_write: Instant,
+    /// The newest report not yet written to the store; written with the job's end, so a finished job
     /// shows its last progress rather than whichever report the throttle let through.
     unwritten: Option<Progress>,
 }
@@ -242,11 +243,11 @@ impl JobObserver<'_> {
         }
     }
 
-    /// Writes the newest report if the throttle held it back.
-    fn flush(&mut self) {
-        if let Some(p) = self.unwritten.take() {
-            self.write(&p);
-        }
+    /// The newest report the throttle held back, as JSON, for the job's final transaction.
+    fn take_unwritten(&mut self) -> Option<String> {
+        self.unwritten
+            .take()
+            .and_then(|p| serde_json::to_string(&p).ok())
     }
 }
 
@@ -256,11 +257,8 @@ impl Observer for JobObserver<'_> {
             job: self.id.clone(),
             progress: p.clone(),
         });
-        if self
-            .last_write
-            .is_none_or(|t| t.elapsed() >= Duration::from_millis(200))
-        {
-            self.last_write = Some(Instant::now());
+        if self.last_write.elapsed() >= Duration::from_millis(200) {
+            self.last_write = Instant::now();
             self.unwritten = None;
             self.write(p);
         } else {
@@ -305,20 +303,18 @@ fn run(s: &Shared, job: JobRow) {
     });
     tracing::info!(job = %id, robot = %job.robot, method = %job.method, attempt = job.attempts, "job started");
     let started = Instant::now();
-
+    let mut obs = JobObserver {
+        id: id.clone(),
+        shared: s,
+        cancel: cancel.clone(),
+        last_write: started,
+        unwritten: None,
+    };
     let result = prepare(s, &job).and_then(|(demo, options)| {
-        let mut obs = JobObserver {
-            id: id.clone(),
-            shared: s,
-            cancel: cancel.clone(),
-            last_write: None,
-            unwritten: None,
-        };
-        let result = std::panic::catch_unwind(AssertUnwindSafe(|| {
+        std::panic::catch_unwind(AssertUnwindSafe(|| {
             s.engine.retarget(&job.robot, &demo, &options, &mut obs)
-        }));
-        obs.flush();
-        result.unwrap_or_else(|panic| {
+        }))
+        .unwrap_or_else(|panic| {
             let msg = panic
                 .downcast_ref::<&str>()
                 .map(|s| s.to_string())
@@ -334,6 +330,8 @@ fn run(s: &Shared, job: JobRow) {
         r.remove(&job.id);
     }
     let seconds = started.elapsed().as_secs_f64();
+    let last_progress = obs.take_unwritten();
+    let progress_json = last_progress.as_deref();
     let cancelled_by_user = s
         .store
         .get_job(&job.id)
@@ -348,16 +346,29 @@ fn run(s: &Shared, job: JobRow) {
         }
         Ok(outcome) if outcome.status == Status::Cancelled => s
             .store
-            .finish_job(&job.id, JobStatus::Cancelled, None, None, None)
+            .finish_job(
+                &job.id,
+                &JobEnd {
+                    progress_json,
+                    ..JobEnd::new(JobStatus::Cancelled)
+                },
+            )
             .map(|_| JobStatus::Cancelled),
-        Ok(outcome) => store_outcome(s, &job.id, &outcome),
+        Ok(outcome) => store_outcome(s, &job.id, &outcome, progress_json),
         Err(e) => {
             if let RetargetError::Internal(msg) = &e {
                 tracing::error!(job = %id, error = %msg, "job failed with an internal error");
             }
             let doc = failure(&e).to_string();
             s.store
-                .finish_job(&job.id, JobStatus::Failed, None, Some(&doc), None)
+                .finish_job(
+                    &job.id,
+                    &JobEnd {
+                        error_json: Some(&doc),
+                        progress_json,
+                        ..JobEnd::new(JobStatus::Failed)
+                    },
+                )
                 .map(|_| JobStatus::Failed)
         }
     };
@@ -398,13 +409,25 @@ fn prepare(s: &Shared, job: &JobRow) -> Result<(Demonstration, Options), Retarge
     Ok((demo, options))
 }
 
-fn store_outcome(s: &Shared, id: &str, outcome: &Outcome) -> anyhow::Result<JobStatus> {
+fn store_outcome(
+    s: &Shared,
+    id: &str,
+    outcome: &Outcome,
+    progress_json: Option<&str>,
+) -> anyhow::Result<JobStatus> {
     let body = serde_json::to_string(outcome)?;
     let verdict = match outcome.status {
         Status::Feasible => "feasible",
         _ => "infeasible",
     };
-    s.store
-        .finish_job(id, JobStatus::Succeeded, Some(verdict), None, Some(&body))?;
+    s.store.finish_job(
+        id,
+        &JobEnd {
+            outcome: Some(verdict),
+            result: Some(&body),
+            progress_json,
+            ..JobEnd::new(JobStatus::Succeeded)
+        },
+    )?;
     Ok(JobStatus::Succeeded)
 }

@@ -310,6 +310,34 @@ impl Drop for Conn<'_> {
 }
 
 /// Current time, RFC 3339 in UTC with milliseconds.
+/// How a running job ended, for [`Store::finish_job`].
+#[derive(Debug, Clone, Copy)]
+pub struct JobEnd<'a> {
+    /// The final status (succeeded, failed or cancelled).
+    pub status: JobStatus,
+    /// `feasible` or `infeasible` for a succeeded job (the result's verdict, kept for listing).
+    pub outcome: Option<&'a str>,
+    /// The failure document of a failed job.
+    pub error_json: Option<&'a str>,
+    /// The result document of a succeeded job.
+    pub result: Option<&'a str>,
+    /// The last progress report, if not stored yet.
+    pub progress_json: Option<&'a str>,
+}
+
+impl<'a> JobEnd<'a> {
+    /// An end with `status` and nothing else.
+    pub fn new(status: JobStatus) -> JobEnd<'a> {
+        JobEnd {
+            status,
+            outcome: None,
+            error_json: None,
+            result: None,
+            progress_json: None,
+        }
+    }
+}
+
 pub fn now() -> String {
     let d = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
@@ -588,21 +616,28 @@ impl Store {
         Ok(())
     }
 
-    /// Ends a running job; stores its result document when there is one.
-    pub fn finish_job(
-        &self,
-        id: &str,
-        status: JobStatus,
-        outcome: Option<&str>,
-        error_json: Option<&str>,
-        result: Option<&str>,
-    ) -> anyhow::Result<()> {
+    /// Ends a running job in one transaction: its status, its result document when there is one, and
+    /// its last progress report when the run's throttled progress writes had not stored it yet.
+    pub fn finish_job(&self, id: &str, end: &JobEnd<'_>) -> anyhow::Result<()> {
+        let JobEnd {
+            status,
+            outcome,
+            error_json,
+            result,
+            progress_json,
+        } = *end;
         let mut conn = self.conn()?;
         let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
         if let Some(body) = result {
             tx.execute(
                 "INSERT OR REPLACE INTO results (job_id, body) VALUES (?1, ?2)",
                 params![id, body],
+            )?;
+        }
+        if let Some(p) = progress_json {
+            tx.execute(
+                "UPDATE jobs SET progress = ?2 WHERE id = ?1",
+                params![id, p],
             )?;
         }
         tx.execute(

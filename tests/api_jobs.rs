@@ -8,6 +8,12 @@ use std::time::Duration;
 use common::{crossing_demo, demo, read_events, spawn_app, spawn_app_with, TestApp};
 use serde_json::{json, Value};
 
+/// Options that make a job run for seconds (a 400-point solve to a 1e-12 relative cost decrease), so
+/// a cancel or a shutdown lands while it runs.
+static LONG_OPTIONS: std::sync::LazyLock<Value> = std::sync::LazyLock::new(
+    || json!({"points": 400, "max_rounds": 30, "joint": {"cost_tolerance": 1e-12, "max_iterations": 10000}}),
+);
+
 async fn post_demo(app: &TestApp, n: usize) -> String {
     post_demo_doc(app, &demo(n)).await
 }
@@ -291,10 +297,10 @@ async fn a_full_queue_answers_503_with_retry_after() {
 #[tokio::test]
 async fn cancelled_jobs_end_cancelled_queued_or_running() {
     let app = spawn_app().await;
-    // Hands that pass through each other at 400 path points: seconds of work, so the cancel lands
-    // while it runs.
+    // Hands that pass through each other at 400 path points, solved to a tight tolerance: seconds of
+    // work, so the cancel lands while it runs.
     let demo_id = post_demo_doc(&app, &crossing_demo(400)).await;
-    let long = json!({"demonstration_id": demo_id, "options": {"points": 400, "max_rounds": 30}});
+    let long = json!({"demonstration_id": demo_id, "options": LONG_OPTIONS.clone()});
     let running = post_job(&app, &long).await;
     let queued = post_job(&app, &long).await;
     let rid = running["id"].as_str().unwrap();
@@ -342,7 +348,7 @@ async fn shutdown_ends_event_streams_and_requeues_running_jobs() {
     let demo_id = post_demo_doc(&app, &crossing_demo(400)).await;
     let job = post_job(
         &app,
-        &json!({"demonstration_id": demo_id, "options": {"points": 400, "max_rounds": 30}}),
+        &json!({"demonstration_id": demo_id, "options": LONG_OPTIONS.clone()}),
     )
     .await;
     let id = job["id"].as_str().unwrap().to_string();
