@@ -231,10 +231,12 @@ else
   "$BIN" --version >/dev/null || fail "$BIN --version failed"
   lap "host release binary"
 
-  # A small build context: the Dockerfile and the binary, not the repository's build products.
+  # A small build context: the Dockerfile, the binary and the web page, not the repository's build
+  # products.
   # The plain `docker build` (legacy builder too) works: the prebuilt target precedes the builder.
   mkdir -p "$WORK/ctx"
   cp "$BIN" "$WORK/ctx/signmotion"
+  cp -a "$ROOT/static" "$WORK/ctx/static"   # the web page, served by the image
   docker build --target prebuilt --build-arg "RUNTIME_IMAGE=$BASE_IMAGE" --build-arg BINARY=signmotion \
     -f "$ROOT/Dockerfile" -t "$IMAGE" "$WORK/ctx" >"$WORK/build.log" 2>&1 \
     || { tail -30 "$WORK/build.log" >&2; fail "docker build failed"; }
