@@ -2,19 +2,13 @@
 //! on the shared `.pose` clips and mocap CSV, and clear errors (exit status 2 for bad input) on a
 //! truncated clip.
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::Command;
 
 fn shared() -> Option<PathBuf> {
-    let p = std::env::var("SIGNMOTION_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|_| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared")));
-    if p.join("data").is_dir() {
-        Some(p)
-    } else {
-        eprintln!("skipped: shared data not found at {}", p.display());
-        None
-    }
+    common::shared_with("data")
 }
 
 fn signmotion(args: &[&std::ffi::OsStr]) -> std::process::Output {

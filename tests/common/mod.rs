@@ -141,6 +141,26 @@ impl TestApp {
 
 /// A plausible two-arm demonstration in the torso frame: `n` frames over 2 s, arms in front of the
 /// chest, upper arm 0.30 m and forearm 0.26 m, the right hand moving up and down.
+/// The shared sample data folder (`$SIGNMOTION_SHARED`, else `../shared` beside the repository) when
+/// it holds `sub`; otherwise a notice on stderr and `None`, and the calling test returns (skipped).
+pub fn shared_with(sub: &str) -> Option<std::path::PathBuf> {
+    let root = std::env::var_os("SIGNMOTION_SHARED")
+        .filter(|v| !v.is_empty())
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared"))
+        });
+    if root.join(sub).is_dir() {
+        Some(root)
+    } else {
+        eprintln!(
+            "skipped: shared data not found at {}",
+            root.join(sub).display()
+        );
+        None
+    }
+}
+
 pub fn demo(n: usize) -> Value {
     let frames: Vec<Value> = (0..n)
         .map(|i| {

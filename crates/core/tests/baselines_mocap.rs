@@ -1,6 +1,8 @@
 //! Every baseline on the shared mocap demonstrations (made two-armed by mirroring the left arm
 //! through the sagittal plane, y -> -y).
 
+mod common;
+
 use std::path::PathBuf;
 
 use nalgebra::Vector3;
@@ -13,15 +15,7 @@ use signmotion_core::retarget::{ArmTrajectories, Method};
 use signmotion_core::robot::Robot;
 
 fn shared() -> Option<PathBuf> {
-    let p = std::env::var_os("SIGNMOTION_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared")));
-    if p.join("data/mocap").is_dir() {
-        Some(p)
-    } else {
-        eprintln!("skipped: shared data not found at {}", p.display());
-        None
-    }
+    common::shared_with("data/mocap")
 }
 
 /// Input of the baselines straight from the imported frames (robot base frame, every k-th frame),

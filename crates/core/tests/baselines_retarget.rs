@@ -3,6 +3,8 @@
 //! on a demonstration whose hands cross in front of the body, `pure-ik` is infeasible and `dmp`
 //! feasible.
 
+mod common;
+
 use std::path::PathBuf;
 
 use signmotion_core::demo::mocap::{import_csv, MocapOptions};
@@ -12,15 +14,7 @@ use signmotion_core::retarget::{retarget, Method, NoObserver, Options, Outcome};
 use signmotion_core::robot::Robot;
 
 fn shared() -> Option<PathBuf> {
-    let p = std::env::var_os("SIGNMOTION_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared")));
-    if p.join("data/mocap").is_dir() {
-        Some(p)
-    } else {
-        eprintln!("skipped: shared data not found at {}", p.display());
-        None
-    }
+    common::shared_with("data/mocap")
 }
 
 fn mocap(shared: &std::path::Path, file: &str) -> Demonstration {

@@ -1,5 +1,7 @@
 //! The mocap CSV importer: the shared recordings (mirrored to two arms) and the error cases.
 
+mod common;
+
 use nalgebra::{Matrix3, Vector3};
 use signmotion_core::demo::mocap::{import_csv, HandOffset, MocapOptions};
 use signmotion_core::demo::validate::{validate, ValidationLimits};
@@ -7,17 +9,7 @@ use signmotion_core::demo::{DemoFrame, Side};
 use signmotion_core::math::quat_from_wxyz;
 
 fn shared_dir() -> Option<std::path::PathBuf> {
-    let dir = std::env::var_os("SIGNMOTION_SHARED")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| {
-            std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared"))
-        });
-    if dir.join("data/mocap").is_dir() {
-        Some(dir)
-    } else {
-        println!("skipped: shared data not found at {}", dir.display());
-        None
-    }
+    common::shared_with("data/mocap")
 }
 
 fn rot(q: [f64; 4]) -> Matrix3<f64> {

@@ -1,6 +1,8 @@
 //! The DMP pipeline on the shared mocap recordings: import (mirrored), validate, pre-process to 50
 //! path points, learn the four leader-follower DMPs, reproduce with the original starts and goals.
 
+mod common;
+
 use nalgebra::{Rotation3, Vector3};
 use signmotion_core::demo::mocap::{import_csv, MocapOptions};
 use signmotion_core::demo::validate::{validate, ValidationLimits};
@@ -9,17 +11,7 @@ use signmotion_core::dmp::{DmpConfig, LeaderFollower};
 use signmotion_core::preprocess::{preprocess, RobotHand};
 
 fn shared_dir() -> Option<std::path::PathBuf> {
-    let dir = std::env::var_os("SIGNMOTION_SHARED")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| {
-            std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared"))
-        });
-    if dir.join("data/mocap").is_dir() {
-        Some(dir)
-    } else {
-        println!("skipped: shared data not found at {}", dir.display());
-        None
-    }
+    common::shared_with("data/mocap")
 }
 
 fn max_err(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> f64 {

@@ -1,23 +1,14 @@
 //! The MediaPipe Holistic importer on the shared clips, and its errors.
 
+mod common;
+
 use signmotion_core::pose::format::{Component, PoseFile};
 use signmotion_core::pose::{
     import_pose, import_pose_with_report, read_pose, LongGaps, PoseError, PoseImportOptions,
 };
 
 fn shared_pose_dir() -> Option<std::path::PathBuf> {
-    let root = std::env::var_os("SIGNMOTION_SHARED")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| {
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
-        });
-    let dir = root.join("data/pose");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!("skipped: shared data not found at {}", dir.display());
-        None
-    }
+    common::shared_with("data/pose").map(|root| root.join("data/pose"))
 }
 
 const CLIPS: [(&str, usize, f64); 2] = [

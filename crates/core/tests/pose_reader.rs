@@ -1,21 +1,12 @@
 //! The `.pose` reader on the shared clips, on truncated and corrupted copies, and on fuzz findings.
 
+mod common;
+
 use signmotion_core::pose::format::{read_header_only, FormatError};
 use signmotion_core::pose::{import_pose, read_pose, PoseImportOptions};
 
 fn shared_pose_dir() -> Option<std::path::PathBuf> {
-    let root = std::env::var_os("SIGNMOTION_SHARED")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| {
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
-        });
-    let dir = root.join("data/pose");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!("skipped: shared data not found at {}", dir.display());
-        None
-    }
+    common::shared_with("data/pose").map(|root| root.join("data/pose"))
 }
 
 fn clip(name: &str) -> Option<Vec<u8>> {

@@ -1,23 +1,14 @@
 //! The imported video clips retarget to feasible trajectories (default method, built-in robot).
 
+mod common;
+
 use signmotion_core::pose::{import_pose, PoseImportOptions};
 use signmotion_core::retarget::assess::assess;
 use signmotion_core::retarget::{retarget, NoObserver, Options, Status};
 use signmotion_core::robot::Robot;
 
 fn shared_pose_dir() -> Option<std::path::PathBuf> {
-    let root = std::env::var_os("SIGNMOTION_SHARED")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| {
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
-        });
-    let dir = root.join("data/pose");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!("skipped: shared data not found at {}", dir.display());
-        None
-    }
+    common::shared_with("data/pose").map(|root| root.join("data/pose"))
 }
 
 #[test]

@@ -3,6 +3,8 @@
 //! track their references; hands that pass through each other come out collision-free; same input,
 //! same output.
 
+mod common;
+
 use std::path::PathBuf;
 
 use signmotion_core::demo::mocap::{import_csv, MocapOptions};
@@ -12,15 +14,7 @@ use signmotion_core::retarget::{retarget, NoObserver, Options, Outcome, Status};
 use signmotion_core::robot::Robot;
 
 fn shared() -> Option<PathBuf> {
-    let p = std::env::var_os("SIGNMOTION_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared")));
-    if p.join("data/mocap").is_dir() {
-        Some(p)
-    } else {
-        eprintln!("skipped: shared data not found at {}", p.display());
-        None
-    }
+    common::shared_with("data/mocap")
 }
 
 fn mirrored(shared: &PathBuf, name: &str) -> Demonstration {

@@ -1,6 +1,8 @@
 //! The step-1 weights and solver settings in [`Options::joint`]: serde with defaults, validation
 //! naming the field, and an effect on the result.
 
+mod common;
+
 use std::path::PathBuf;
 
 use signmotion_core::demo::mocap::{import_csv, MocapOptions};
@@ -8,15 +10,7 @@ use signmotion_core::retarget::{retarget, JointOptions, NoObserver, Options, Ret
 use signmotion_core::robot::Robot;
 
 fn shared() -> Option<PathBuf> {
-    let p = std::env::var_os("SIGNMOTION_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared")));
-    if p.join("data/mocap").is_dir() {
-        Some(p)
-    } else {
-        eprintln!("skipped: shared data not found at {}", p.display());
-        None
-    }
+    common::shared_with("data/mocap")
 }
 
 #[test]

@@ -2,6 +2,8 @@
 //! makes `retarget` end soon after, with [`Status::Cancelled`], finite numbers and a round report
 //! that says why.
 
+mod common;
+
 use std::path::PathBuf;
 
 use signmotion_core::demo::mocap::{import_csv, MocapOptions};
@@ -9,15 +11,7 @@ use signmotion_core::retarget::{retarget, Observer, Options, Progress, Stage, St
 use signmotion_core::robot::Robot;
 
 fn shared() -> Option<PathBuf> {
-    let p = std::env::var_os("SIGNMOTION_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared")));
-    if p.join("data/mocap").is_dir() {
-        Some(p)
-    } else {
-        eprintln!("skipped: shared data not found at {}", p.display());
-        None
-    }
+    common::shared_with("data/mocap")
 }
 
 /// Asks to stop once it has received `after` progress reports; counts what arrives afterwards.

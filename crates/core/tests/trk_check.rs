@@ -1,6 +1,8 @@
 //! TRK-N (`../shared/bench/TRK-N.md`): the check values, and the analytic Jacobians of its
 //! residuals against central finite differences.
 
+mod common;
+
 use std::path::PathBuf;
 
 use nalgebra::{Matrix3, Vector3};
@@ -12,15 +14,7 @@ use signmotion_core::robot::{ArmJacobians, Robot};
 use signmotion_core::trk;
 
 fn shared() -> Option<PathBuf> {
-    let p = std::env::var_os("SIGNMOTION_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared")));
-    if p.join("data/mocap").is_dir() {
-        Some(p)
-    } else {
-        eprintln!("skipped: shared data not found at {}", p.display());
-        None
-    }
+    common::shared_with("data/mocap")
 }
 
 const CHECK: [(&str, f64, f64); 4] = [
