@@ -110,6 +110,14 @@ def statuses(ids):
         out.append(json.loads(text).get("status", "?") if code == 200 else f"http-{code}")
     return out
 
+def count(status):
+    """Jobs with this status, from the job list's total: polling the list (one small request), not
+    every job, so that on a 2-core machine the poller takes no CPU from the workers being measured."""
+    code, _, text = call("GET", f"/v1/jobs?status={status}&limit=1")
+    if code != 200:
+        sys.exit(f"GET /v1/jobs?status={status}: HTTP {code}")
+    return json.loads(text)["total"]
+
 def submit(demo, n):
     body = json.dumps({"demonstration_id": demo}).encode()
     return [post("/v1/jobs", body) for _ in range(n)]
@@ -120,14 +128,7 @@ elif cmd == "throughput":  # throughput DEMO N TIMEOUT -> "wall_seconds succeede
     demo, n, timeout = sys.argv[3], int(sys.argv[4]), float(sys.argv[5])
     t0 = time.monotonic()
     ids = submit(demo, n)
-    # Poll the job list's counts (two small requests), not every job: on a 2-core machine, polling
-    # each job would take CPU from the workers being measured. The server is fresh, so these are
-    # exactly the jobs just submitted.
-    def count(status):
-        code, _, text = call("GET", f"/v1/jobs?status={status}&limit=1")
-        if code != 200:
-            sys.exit(f"GET /v1/jobs?status={status}: HTTP {code}")
-        return json.loads(text)["total"]
+    # The server is fresh, so the list's counts are exactly the jobs just submitted.
     while count("queued") + count("running") > 0:
         if time.monotonic() - t0 > timeout:
             sys.exit(f"{n} jobs not done after {timeout} s")
@@ -140,12 +141,12 @@ elif cmd == "saturate":  # saturate DEMO N WORKERS IDSFILE: submit N, wait until
     ids = submit(demo, n)
     open(ids_file, "w").write("\n".join(ids))
     t0 = time.monotonic()
-    while statuses(ids).count("running") < w:
+    while count("running") < w:
         if time.monotonic() - t0 > 60:
             sys.exit("the workers never all became busy")
         time.sleep(0.1)
-elif cmd == "running":  # running IDSFILE -> number of running jobs
-    print(statuses(open(sys.argv[3]).read().split()).count("running"))
+elif cmd == "running":  # running -> number of running jobs on the (fresh) server
+    print(count("running"))
 elif cmd == "cancel":  # cancel IDSFILE
     for i in open(sys.argv[3]).read().split():
         call("DELETE", f"/v1/jobs/{i}")
@@ -204,7 +205,7 @@ for W in $WORKERS_LIST; do
   curl -sf -o /dev/null "$URL/v1/signs" || fail "GET /v1/signs failed"
   wrk -t1 -c"$CONNECTIONS" -d"${DURATION}s" --latency ${pace:+-s "$pace"} "$URL/v1/signs" >"$WORK/wrk.txt" 2>&1 \
     || { cat "$WORK/wrk.txt" >&2; fail "wrk failed"; }
-  busy_after=$(jobs running "$WORK/ids")
+  busy_after=$(jobs running)
   p50=$(wrk_pct 50 "$WORK/wrk.txt")
   p99=$(wrk_pct 99 "$WORK/wrk.txt")
   rps=$(awk '/^Requests\/sec:/ { printf "%.0f", $2 }' "$WORK/wrk.txt")

@@ -119,12 +119,9 @@ impl JobStatus {
     }
 
     fn parse(s: &str) -> rusqlite::Result<JobStatus> {
-        JobStatus::ALL
-            .into_iter()
-            .find(|j| j.as_str() == s)
-            .ok_or_else(|| {
-                rusqlite::Error::InvalidColumnType(0, s.to_string(), rusqlite::types::Type::Text)
-            })
+        JobStatus::from_name(s).ok_or_else(|| {
+            rusqlite::Error::InvalidColumnType(0, s.to_string(), rusqlite::types::Type::Text)
+        })
     }
 
     pub fn is_terminal(self) -> bool {

@@ -313,20 +313,10 @@ async fn cancelled_jobs_end_cancelled_queued_or_running() {
     assert_eq!(c.status, 200, "{}", c.text);
     assert_eq!(c.json()["status"], "cancelled");
 
-    // The first: wait until it runs, then cancel; it stops at its next check.
-    let start = std::time::Instant::now();
-    loop {
-        let j = app.get(&format!("/v1/jobs/{rid}")).await.json();
-        if j["status"] == "running" {
-            break;
-        }
-        assert_eq!(
-            j["status"], "queued",
-            "finished before it could be cancelled: {j}"
-        );
-        assert!(start.elapsed() < Duration::from_secs(60));
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    }
+    // The first: wait until it runs (it must not finish first), then cancel; it stops at its next
+    // check.
+    app.wait_status(rid, &["running"], &["queued"], Duration::from_secs(60))
+        .await;
     let c = app
         .send(app.client.delete(app.url(&format!("/v1/jobs/{rid}"))))
         .await;
@@ -358,13 +348,8 @@ async fn shutdown_ends_event_streams_and_requeues_running_jobs() {
         .send()
         .await
         .unwrap();
-    loop {
-        let j = app.get(&format!("/v1/jobs/{id}")).await.json();
-        if j["status"] == "running" {
-            break;
-        }
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    }
+    app.wait_status(&id, &["running"], &["queued"], Duration::from_secs(60))
+        .await;
     let server = app.server.take().unwrap();
     let stopping = tokio::spawn(server.stop());
     let events = read_events(res, Duration::from_secs(30)).await;

@@ -3,9 +3,9 @@
 
 mod common;
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use common::{demo, spawn_binary};
+use common::{demo, spawn_binary, wait_for_status};
 use serde_json::{json, Value};
 
 async fn get(client: &reqwest::Client, url: String) -> Value {
@@ -42,15 +42,16 @@ async fn sigkill_with_jobs_queued_and_running_then_restart_finishes_them() {
         jobs.push(job["id"].as_str().unwrap().to_string());
     }
     // Wait until the first runs, then kill while the others are queued.
-    let start = Instant::now();
-    loop {
-        let j = get(&client, format!("{}/v1/jobs/{}", server.base, jobs[0])).await;
-        if j["status"] == "running" {
-            break;
-        }
-        assert!(start.elapsed() < Duration::from_secs(30), "{j}");
-        tokio::time::sleep(Duration::from_millis(10)).await;
-    }
+    let url = format!("{}/v1/jobs/{}", server.base, jobs[0]);
+    let every = Duration::from_millis(10);
+    wait_for_status(
+        || get(&client, url.clone()),
+        &["running"],
+        &["queued"],
+        every,
+        3000,
+    )
+    .await;
     let statuses: Vec<String> = {
         let mut v = Vec::new();
         for id in &jobs {
@@ -69,19 +70,10 @@ async fn sigkill_with_jobs_queued_and_running_then_restart_finishes_them() {
 
     let mut server = spawn_binary(dir.path(), &["--workers", "2"]);
     for id in &jobs {
-        let start = Instant::now();
-        loop {
-            let j = get(&client, format!("{}/v1/jobs/{id}", server.base)).await;
-            if j["status"] == "succeeded" {
-                break;
-            }
-            assert!(
-                ["queued", "running"].contains(&j["status"].as_str().unwrap()),
-                "{j}"
-            );
-            assert!(start.elapsed() < Duration::from_secs(600), "{j}");
-            tokio::time::sleep(Duration::from_millis(100)).await;
-        }
+        let url = format!("{}/v1/jobs/{id}", server.base);
+        let (want, passing) = (&["succeeded"], &["queued", "running"]);
+        let every = Duration::from_millis(100);
+        wait_for_status(|| get(&client, url.clone()), want, passing, every, 6000).await;
         let t = client
             .get(format!("{}/v1/jobs/{id}/trajectory", server.base))
             .send()

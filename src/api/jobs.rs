@@ -225,16 +225,14 @@ async fn list(
     State(state): State<AppState>,
     AppQuery(q): AppQuery<ListQuery>,
 ) -> Result<Json<Value>, ApiError> {
-    let paging = Paging {
-        limit: q.limit,
-        offset: q.offset,
-    };
-    paging.check()?;
+    let paging = Paging::checked(q.limit, q.offset)?;
     let status = match q.status.as_deref() {
         None | Some("") => None,
         Some(s) => Some(JobStatus::from_name(s).ok_or_else(|| {
+            let names: Vec<&str> = JobStatus::ALL.iter().map(|j| j.as_str()).collect();
             ApiError::BadRequest(format!(
-                "query parameter status: {s:?} is not one of queued, running, succeeded, failed, cancelled"
+                "query parameter status: {s:?} is not one of {}",
+                names.join(", ")
             ))
         })?),
     };

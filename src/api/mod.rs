@@ -129,6 +129,14 @@ pub fn default_limit() -> i64 {
 }
 
 impl Paging {
+    /// The paging of a list query whose own struct carries `limit` and `offset` beside its filters
+    /// (serde's `flatten` cannot be combined with `deny_unknown_fields`), checked.
+    pub fn checked(limit: i64, offset: i64) -> Result<Paging, ApiError> {
+        let paging = Paging { limit, offset };
+        paging.check()?;
+        Ok(paging)
+    }
+
     pub fn check(&self) -> Result<(), ApiError> {
         if !(1..=100).contains(&self.limit) {
             return Err(ApiError::BadRequest(

@@ -63,11 +63,7 @@ async fn list(
     State(state): State<AppState>,
     AppQuery(q): AppQuery<ListQuery>,
 ) -> Result<Json<Value>, ApiError> {
-    let paging = Paging {
-        limit: q.limit,
-        offset: q.offset,
-    };
-    paging.check()?;
+    let paging = Paging::checked(q.limit, q.offset)?;
     let nonempty = |s: Option<String>| s.map(|t| t.trim().to_string()).filter(|t| !t.is_empty());
     let query = SignQuery {
         q: nonempty(q.q),

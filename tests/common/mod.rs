@@ -123,24 +123,37 @@ impl TestApp {
 
     /// Polls a job until it is in a final status (or `timeout` passes, which fails the test).
     pub async fn wait_job(&self, id: &str, timeout: Duration) -> Value {
-        let start = Instant::now();
-        loop {
-            let job = self.get(&format!("/v1/jobs/{id}")).await.json();
-            if ["succeeded", "failed", "cancelled"].contains(&job["status"].as_str().unwrap()) {
-                return job;
-            }
-            assert!(
-                start.elapsed() < timeout,
-                "job {id} still {} after {timeout:?}",
-                job["status"]
-            );
-            tokio::time::sleep(Duration::from_millis(50)).await;
-        }
+        self.wait_status(
+            id,
+            &["succeeded", "failed", "cancelled"],
+            &["queued", "running"],
+            timeout,
+        )
+        .await
+    }
+
+    /// [`wait_for_status`] on this server's job `id`, polled every 20 ms for at most `timeout`.
+    pub async fn wait_status(
+        &self,
+        id: &str,
+        want: &[&str],
+        passing: &[&str],
+        timeout: Duration,
+    ) -> Value {
+        let every = Duration::from_millis(20);
+        let tries = (timeout.as_millis() / every.as_millis()).max(1) as usize;
+        let url = format!("/v1/jobs/{id}");
+        wait_for_status(
+            || async { self.get(&url).await.json() },
+            want,
+            passing,
+            every,
+            tries,
+        )
+        .await
     }
 }
 
-/// A plausible two-arm demonstration in the torso frame: `n` frames over 2 s, arms in front of the
-/// chest, upper arm 0.30 m and forearm 0.26 m, the right hand moving up and down.
 /// The shared sample data folder (`$SIGNMOTION_SHARED`, else `../shared` beside the repository) when
 /// it holds `sub`; otherwise a notice on stderr and `None`, and the calling test returns (skipped).
 pub fn shared_with(sub: &str) -> Option<std::path::PathBuf> {
@@ -161,6 +174,39 @@ pub fn shared_with(sub: &str) -> Option<std::path::PathBuf> {
     }
 }
 
+/// Polls a job (`fetch` returns its document) every `every` until its status is one of `want`, at
+/// most `tries` times; a status that is neither wanted nor in `passing` fails at once. The bound is
+/// against a hang, far above the time the work takes: it is not a speed check.
+pub async fn wait_for_status<F, Fut>(
+    mut fetch: F,
+    want: &[&str],
+    passing: &[&str],
+    every: Duration,
+    tries: usize,
+) -> Value
+where
+    F: FnMut() -> Fut,
+    Fut: std::future::Future<Output = Value>,
+{
+    let mut last = Value::Null;
+    for _ in 0..tries {
+        let job = fetch().await;
+        let status = job["status"].as_str().unwrap_or("?");
+        if want.contains(&status) {
+            return job;
+        }
+        assert!(
+            passing.contains(&status),
+            "job became {status} while waiting for {want:?}: {job}"
+        );
+        last = job;
+        tokio::time::sleep(every).await;
+    }
+    panic!("job still not {want:?} after {tries} polls {every:?} apart: {last}");
+}
+
+/// A plausible two-arm demonstration in the torso frame: `n` frames over 2 s, arms in front of the
+/// chest, upper arm 0.30 m and forearm 0.26 m, the right hand moving up and down.
 pub fn demo(n: usize) -> Value {
     let frames: Vec<Value> = (0..n)
         .map(|i| {

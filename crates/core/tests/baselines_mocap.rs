@@ -7,7 +7,6 @@ use std::path::PathBuf;
 
 use nalgebra::Vector3;
 use signmotion_core::baselines::{self, BaselineInput};
-use signmotion_core::demo::mocap::{import_csv, MocapOptions};
 use signmotion_core::demo::shoulder::{estimate_shoulder, SphereFitOptions};
 use signmotion_core::demo::Side;
 use signmotion_core::math::{quat_from_wxyz, quat_to_wxyz};
@@ -21,16 +20,7 @@ fn shared() -> Option<PathBuf> {
 /// Input of the baselines straight from the imported frames (robot base frame, every k-th frame),
 /// without the hand-length correction.
 fn input(robot: &Robot, path: &std::path::Path, points: usize) -> BaselineInput {
-    let text = std::fs::read_to_string(path).unwrap();
-    let demo = import_csv(
-        &text,
-        &MocapOptions {
-            mirror: true,
-            ..Default::default()
-        },
-    )
-    .unwrap()
-    .demo;
+    let demo = common::mirrored_mocap(path);
     let n = demo.frames.len();
     let idx: Vec<usize> = (0..points).map(|k| k * (n - 1) / (points - 1)).collect();
     let mut raw = ArmTrajectories::default();

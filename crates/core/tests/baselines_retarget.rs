@@ -7,7 +7,6 @@ mod common;
 
 use std::path::PathBuf;
 
-use signmotion_core::demo::mocap::{import_csv, MocapOptions};
 use signmotion_core::demo::Demonstration;
 use signmotion_core::metrics::Similarity;
 use signmotion_core::retarget::{retarget, Method, NoObserver, Options, Outcome};
@@ -18,16 +17,7 @@ fn shared() -> Option<PathBuf> {
 }
 
 fn mocap(shared: &std::path::Path, file: &str) -> Demonstration {
-    let text = std::fs::read_to_string(shared.join("data/mocap").join(file)).unwrap();
-    import_csv(
-        &text,
-        &MocapOptions {
-            mirror: true,
-            ..Default::default()
-        },
-    )
-    .unwrap()
-    .demo
+    common::mirrored_mocap(&shared.join("data/mocap").join(file))
 }
 
 const BASELINES: [Method; 3] = [Method::PureIk, Method::PositionScaling, Method::Affine];

@@ -4,7 +4,6 @@
 mod common;
 
 use nalgebra::{Rotation3, Vector3};
-use signmotion_core::demo::mocap::{import_csv, MocapOptions};
 use signmotion_core::demo::validate::{validate, ValidationLimits};
 use signmotion_core::demo::Placement;
 use signmotion_core::dmp::{DmpConfig, LeaderFollower};
@@ -40,15 +39,7 @@ fn dmps_reproduce_every_mocap_recording() {
         .collect();
     files.sort();
     for f in files {
-        let imp = import_csv(
-            &std::fs::read_to_string(&f).unwrap(),
-            &MocapOptions {
-                mirror: true,
-                ..Default::default()
-            },
-        )
-        .unwrap();
-        let demo = validate(&imp.demo, &ValidationLimits::default()).unwrap();
+        let demo = validate(&common::mirrored_mocap(&f), &ValidationLimits::default()).unwrap();
         let origin = Placement {
             translation: [0.0; 3],
             rotation: None,

@@ -7,7 +7,6 @@ mod common;
 
 use std::path::PathBuf;
 
-use signmotion_core::demo::mocap::{import_csv, MocapOptions};
 use signmotion_core::demo::Demonstration;
 use signmotion_core::retarget::assess::assess;
 use signmotion_core::retarget::{retarget, NoObserver, Options, Outcome, Status};
@@ -18,18 +17,7 @@ fn shared() -> Option<PathBuf> {
 }
 
 fn mirrored(shared: &PathBuf, name: &str) -> Demonstration {
-    let text =
-        std::fs::read_to_string(shared.join(format!("data/mocap/left_arm_{name}_motion.csv")))
-            .unwrap();
-    import_csv(
-        &text,
-        &MocapOptions {
-            mirror: true,
-            ..MocapOptions::default()
-        },
-    )
-    .unwrap()
-    .demo
+    common::mirrored_mocap(&shared.join(format!("data/mocap/left_arm_{name}_motion.csv")))
 }
 
 fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {

@@ -5,7 +5,6 @@ mod common;
 
 use std::path::PathBuf;
 
-use signmotion_core::demo::mocap::{import_csv, MocapOptions};
 use signmotion_core::retarget::{retarget, JointOptions, NoObserver, Options, RetargetError};
 use signmotion_core::robot::Robot;
 
@@ -79,17 +78,7 @@ fn bad_joint_options_name_the_field() {
 fn a_heavier_elbow_weight_tracks_the_elbow_closer() {
     let Some(shared) = shared() else { return };
     let robot = Robot::builtin("yumi-inspire").unwrap();
-    let text =
-        std::fs::read_to_string(shared.join("data/mocap/left_arm_sweep_motion.csv")).unwrap();
-    let demo = import_csv(
-        &text,
-        &MocapOptions {
-            mirror: true,
-            ..MocapOptions::default()
-        },
-    )
-    .unwrap()
-    .demo;
+    let demo = common::mirrored_mocap(&shared.join("data/mocap/left_arm_sweep_motion.csv"));
     let elbow_error = |elbow: f64| {
         let opts = Options {
             points: 30,

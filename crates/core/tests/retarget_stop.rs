@@ -6,7 +6,6 @@ mod common;
 
 use std::path::PathBuf;
 
-use signmotion_core::demo::mocap::{import_csv, MocapOptions};
 use signmotion_core::retarget::{retarget, Observer, Options, Progress, Stage, Status};
 use signmotion_core::robot::Robot;
 
@@ -43,16 +42,7 @@ impl Observer for StopAfter {
 fn stop_request_ends_the_run_promptly_with_cancelled() {
     let Some(shared) = shared() else { return };
     let robot = Robot::builtin("yumi-inspire").unwrap();
-    let text = std::fs::read_to_string(shared.join("data/mocap/left_arm_push_motion.csv")).unwrap();
-    let demo = import_csv(
-        &text,
-        &MocapOptions {
-            mirror: true,
-            ..MocapOptions::default()
-        },
-    )
-    .unwrap()
-    .demo;
+    let demo = common::mirrored_mocap(&shared.join("data/mocap/left_arm_push_motion.csv"));
     // 0: before the first iteration; then inside the initial guess and inside step 1 of round 1.
     for k in [0usize, 1, 3, 6, 20, 40] {
         let mut obs = StopAfter {

@@ -1,24 +1,12 @@
 //! Collision distances, gradients and the dense segment check of the built-in robot, against
 //! brute-force references computed from the model's public view (primitives + link poses).
 
+mod common;
+
+use common::Rng;
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use signmotion_core::robot::view::ShapeView;
 use signmotion_core::robot::{PairKind, Robot};
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn config(&mut self, r: &Robot) -> Vec<f64> {
-        (0..r.dof())
-            .map(|i| r.lower()[i] + (r.upper()[i] - r.lower()[i]) * self.next())
-            .collect()
-    }
-}
 
 /// A primitive in the base frame, for the brute-force reference.
 enum Prim {
@@ -438,12 +426,7 @@ fn segment_through_collision(robot: &Robot, rng: &mut Rng) -> (Vec<f64>, Vec<f64
             let a = 0.05 * step as f64;
             let qa: Vec<f64> = qc.iter().zip(&d).map(|(x, y)| x + a * y).collect();
             let qb: Vec<f64> = qc.iter().zip(&d).map(|(x, y)| x - 1.37 * a * y).collect();
-            let inside = |q: &[f64]| {
-                q.iter()
-                    .enumerate()
-                    .all(|(i, x)| *x >= robot.lower()[i] && *x <= robot.upper()[i])
-            };
-            if !inside(&qa) || !inside(&qb) {
+            if !inside(robot, &qa) || !inside(robot, &qb) {
                 break;
             }
             if free(&qa, &mut st) && free(&qb, &mut st) {
@@ -547,6 +530,43 @@ fn dense_check_cannot_step_over_thin_collisions() {
     );
 }
 
+/// The configuration a fraction `s` of the way from `a` to `b`.
+fn lerp(a: &[f64], b: &[f64], s: f64) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect()
+}
+
+/// Every joint within its position limits.
+fn inside(robot: &Robot, q: &[f64]) -> bool {
+    q.iter()
+        .enumerate()
+        .all(|(i, x)| *x >= robot.lower()[i] && *x <= robot.upper()[i])
+}
+
+/// On the way from `home` (free) to `qc` (colliding): a configuration 2 mm or more deep just past the
+/// first contact (bisection to the contact, then small steps in), and its fraction of the way.
+fn past_first_contact(
+    depth: &mut impl FnMut(&[f64]) -> f64,
+    home: &[f64],
+    qc: &[f64],
+) -> (f64, Vec<f64>) {
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if depth(&lerp(home, qc, mid)) >= 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let mut s = hi;
+    let mut q = lerp(home, qc, s);
+    while depth(&q) > -0.002 && s < 1.0 {
+        s += 2e-5;
+        q = lerp(home, qc, s);
+    }
+    (hi, q)
+}
+
 #[test]
 fn dense_check_finds_a_thin_collision_that_uniform_sampling_misses() {
     // Fingers of the two hands touching 2-4 mm deep; then one arm joint swings so that the fingers
@@ -560,14 +580,6 @@ fn dense_check_finds_a_thin_collision_that_uniform_sampling_misses() {
         let m = robot.min_distance(&probe);
         (m.distance, m.pair)
     };
-    let lerp = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
-        a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect()
-    };
-    let inside = |q: &[f64]| {
-        q.iter()
-            .enumerate()
-            .all(|(i, x)| *x >= robot.lower()[i] && *x <= robot.upper()[i])
-    };
     let home = robot.home();
     let mut shown = 0;
     let mut stats = [0; 4];
@@ -577,25 +589,11 @@ fn dense_check_finds_a_thin_collision_that_uniform_sampling_misses() {
         if dist(&qc).0 >= 0.0 {
             continue;
         }
-        let (mut lo, mut hi) = (0.0, 1.0);
-        for _ in 0..40 {
-            let mid = 0.5 * (lo + hi);
-            if dist(&lerp(&home, &qc, mid)).0 >= 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        let (_, pair) = dist(&lerp(&home, &qc, hi));
+        let (contact, q_star) = past_first_contact(&mut |q| dist(q).0, &home, &qc);
+        let (_, pair) = dist(&lerp(&home, &qc, contact));
         if robot.pair_kinds()[pair] != PairKind::FingerFinger {
             stats[0] += 1;
             continue;
-        }
-        let mut s = hi;
-        let mut q_star = lerp(&home, &qc, s);
-        while dist(&q_star).0 > -0.002 && s < 1.0 {
-            s += 2e-5;
-            q_star = lerp(&home, &qc, s);
         }
         let depth = dist(&q_star).0;
         if !(-0.004..=-0.002).contains(&depth) {
@@ -610,7 +608,11 @@ fn dense_check_finds_a_thin_collision_that_uniform_sampling_misses() {
             let mut qb = q_star.clone();
             qa[j] += amp;
             qb[j] -= 1.37 * amp;
-            if !inside(&qa) || !inside(&qb) || dist(&qa).0 <= 0.0 || dist(&qb).0 <= 0.0 {
+            if !inside(&robot, &qa)
+                || !inside(&robot, &qb)
+                || dist(&qa).0 <= 0.0
+                || dist(&qb).0 <= 0.0
+            {
                 stats[2] += 1;
                 continue;
             }
@@ -745,14 +747,6 @@ fn dense_check_finds_thin_collisions_of_pairs_whose_links_share_joints() {
         let shared = (0..robot.dof()).any(|v| ja[v].norm() > 0.0 && jb[v].norm() > 0.0);
         (m.distance, shared)
     };
-    let lerp = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
-        a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect()
-    };
-    let inside = |q: &[f64]| {
-        q.iter()
-            .enumerate()
-            .all(|(i, x)| *x >= robot.lower()[i] && *x <= robot.upper()[i])
-    };
     let home = robot.home();
     let mut shown = 0;
     for _ in 0..40_000 {
@@ -761,23 +755,9 @@ fn dense_check_finds_thin_collisions_of_pairs_whose_links_share_joints() {
             continue;
         }
         // First contact on the way from home, pushed 2-4 mm deep, of a pair sharing joints.
-        let (mut lo, mut hi) = (0.0, 1.0);
-        for _ in 0..40 {
-            let mid = 0.5 * (lo + hi);
-            if dist(&lerp(&home, &qc, mid)).0 >= 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        if !dist(&lerp(&home, &qc, hi)).1 {
+        let (contact, q_star) = past_first_contact(&mut |q| dist(q).0, &home, &qc);
+        if !dist(&lerp(&home, &qc, contact)).1 {
             continue;
-        }
-        let mut s = hi;
-        let mut q_star = lerp(&home, &qc, s);
-        while dist(&q_star).0 > -0.002 && s < 1.0 {
-            s += 2e-5;
-            q_star = lerp(&home, &qc, s);
         }
         let (depth, shared) = dist(&q_star);
         if !shared || !(-0.004..=-0.002).contains(&depth) {
@@ -788,7 +768,11 @@ fn dense_check_finds_thin_collisions_of_pairs_whose_links_share_joints() {
             let mut qb = q_star.clone();
             qa[j] += amp;
             qb[j] -= 1.37 * amp;
-            if !inside(&qa) || !inside(&qb) || dist(&qa).0 <= 0.0 || dist(&qb).0 <= 0.0 {
+            if !inside(&robot, &qa)
+                || !inside(&robot, &qb)
+                || dist(&qa).0 <= 0.0
+                || dist(&qb).0 <= 0.0
+            {
                 continue;
             }
             if (0..=10).any(|k| dist(&lerp(&qa, &qb, k as f64 / 10.0)).0 < 0.0) {

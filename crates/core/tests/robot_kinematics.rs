@@ -1,6 +1,9 @@
 //! Forward kinematics and Jacobians of the built-in robot against an independent reference: the URDF
 //! is read here with roxmltree (not urdf-rs) and its transforms composed plainly as 4x4 matrices.
 
+mod common;
+
+use common::Rng;
 use nalgebra::{Matrix3, Matrix4, Vector3};
 use signmotion_core::demo::Side;
 use signmotion_core::math::log_so3;
@@ -8,22 +11,6 @@ use signmotion_core::robot::{ArmJacobians, Robot};
 use std::collections::HashMap;
 
 const URDF: &str = include_str!("../../../assets/robots/yumi-inspire/yumi_inspire.urdf");
-
-/// Small deterministic generator (xorshift64*).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn config(&mut self, r: &Robot) -> Vec<f64> {
-        (0..r.dof())
-            .map(|i| r.lower()[i] + (r.upper()[i] - r.lower()[i]) * self.next())
-            .collect()
-    }
-}
 
 struct RefJoint {
     parent: String,

@@ -1,4 +1,6 @@
-//! What the integration tests share: where the shared sample data is.
+//! What the integration tests share: where the shared sample data is, a deterministic generator of
+//! random configurations, and the mirrored mocap demonstrations.
+#![allow(dead_code)]
 
 use std::path::PathBuf;
 
@@ -18,4 +20,39 @@ pub fn shared_with(sub: &str) -> Option<PathBuf> {
         );
         None
     }
+}
+
+/// Small deterministic generator (xorshift64*).
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// Uniform in [0, 1).
+    pub fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// A configuration uniform within the robot's position limits.
+    pub fn config(&mut self, r: &signmotion_core::robot::Robot) -> Vec<f64> {
+        (0..r.dof())
+            .map(|i| r.lower()[i] + (r.upper()[i] - r.lower()[i]) * self.next())
+            .collect()
+    }
+}
+
+/// A one-armed mocap recording made two-armed by mirroring the left arm through the sagittal plane
+/// (y -> -y), as the engine's and the baselines' tests use them.
+pub fn mirrored_mocap(path: &std::path::Path) -> signmotion_core::demo::Demonstration {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    signmotion_core::demo::mocap::import_csv(
+        &text,
+        &signmotion_core::demo::mocap::MocapOptions {
+            mirror: true,
+            ..Default::default()
+        },
+    )
+    .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+    .demo
 }
