@@ -7,6 +7,7 @@
 //! through parry3d. The world-frame primitives are computed once per configuration; a bounding
 //! sphere per link prunes pairs farther than a finite cutoff before any exact query.
 
+use super::capsule_batch::CapsulePairs;
 use super::urdf::{Primitive, UrdfTree};
 use super::{LinkId, LinkKin, Motion, Robot, RobotError};
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, UnitQuaternion, Vector3};
@@ -74,10 +75,26 @@ pub(crate) struct Geometry {
     /// Per primitive: the capsule in the link frame (zeros for other primitives), whose `dd`,
     /// `inv_dd` and `r` the world copies share.
     pub caps_model: Vec<WCap>,
+    /// Every capsule-capsule primitive pair behind the checked pairs (primitive of link a, of link
+    /// b), grouped by checked pair: the batch of [`capsule_batch::capsule_pairs`].
+    pub cap_pairs: Vec<[u32; 2]>,
+    /// Per checked pair: its range in `cap_pairs`.
+    pub pair_caps: Vec<(u32, u32)>,
+    /// The other primitive pairs (one of them a box or cylinder), grouped by checked pair.
+    pub other_pairs: Vec<[u32; 2]>,
+    /// Per checked pair: its range in `other_pairs`.
+    pub pair_others: Vec<(u32, u32)>,
+    /// Per checked pair: its capsule pair when that is its only primitive pair (the common
+    /// case: its distance and witness come straight from the batch), else `u32::MAX`.
+    pub pair_single: Vec<u32>,
 }
 
 /// A capsule in the base frame, in the form the segment-segment distance wants.
+///
+/// Laid out as three rows of four f64 (`repr(C)`, 32-byte aligned) so that the capsule batch
+/// ([`capsule_batch`]) loads four capsules' fields with whole-row loads and a 4 x 4 transpose.
 #[derive(Debug, Clone, Copy)]
+#[repr(C, align(32))]
 pub(crate) struct WCap {
     /// First endpoint of the axis.
     pub a: Vector3<f64>,
@@ -88,10 +105,12 @@ pub(crate) struct WCap {
     /// `1 / dd`, or 0 for a sphere (`dd` <= [`SEGMENT_EPS`]).
     pub inv_dd: f64,
     pub r: f64,
+    /// Fills the third row (unused).
+    pub pad: [f64; 3],
 }
 
 /// Squared axis length below which a capsule is treated as a sphere.
-const SEGMENT_EPS: f64 = 1e-18;
+pub(crate) const SEGMENT_EPS: f64 = 1e-18;
 
 impl WCap {
     pub(crate) fn new(a: Vector3<f64>, d: Vector3<f64>, r: f64) -> WCap {
@@ -102,6 +121,7 @@ impl WCap {
             dd,
             inv_dd: if dd > SEGMENT_EPS { 1.0 / dd } else { 0.0 },
             r,
+            pad: [0.0; 3],
         }
     }
 }
@@ -149,6 +169,8 @@ pub struct WorldCache {
     pub(crate) caps: Vec<WCap>,
     /// Per primitive: bounding-sphere centre.
     pub(crate) prim_center: Vec<Vector3<f64>>,
+    /// Axis parameters and distances of every capsule pair ([`Geometry::cap_pairs`]).
+    pub(crate) cap_out: CapsulePairs,
 }
 
 impl WorldCache {
@@ -161,6 +183,7 @@ impl WorldCache {
             ],
             caps: vec![WCap::new(Vector3::zeros(), Vector3::zeros(), 0.0); g.prims.len()],
             prim_center: vec![Vector3::zeros(); g.prims.len()],
+            cap_out: CapsulePairs::new(&g.cap_pairs, g.prims.len()),
         }
     }
 }
@@ -413,7 +436,41 @@ impl Geometry {
                 _ => WCap::new(Vector3::zeros(), Vector3::zeros(), 0.0),
             })
             .collect();
+        let is_cap = |i: usize| matches!(prims[i], Primitive::Capsule { .. });
+        let (mut cap_pairs, mut pair_caps) = (Vec::new(), Vec::with_capacity(pairs.len()));
+        let (mut other_pairs, mut pair_others) = (Vec::new(), Vec::with_capacity(pairs.len()));
+        for &(a, b) in &pairs {
+            let (c0, o0) = (cap_pairs.len() as u32, other_pairs.len() as u32);
+            for i in link_prims[a].0..link_prims[a].1 {
+                for j in link_prims[b].0..link_prims[b].1 {
+                    let ij = [i as u32, j as u32];
+                    if is_cap(i) && is_cap(j) {
+                        cap_pairs.push(ij);
+                    } else {
+                        other_pairs.push(ij);
+                    }
+                }
+            }
+            pair_caps.push((c0, cap_pairs.len() as u32));
+            pair_others.push((o0, other_pairs.len() as u32));
+        }
+        let pair_single = pair_caps
+            .iter()
+            .zip(&pair_others)
+            .map(|(&(c0, c1), &(o0, o1))| {
+                if c1 == c0 + 1 && o1 == o0 {
+                    c0
+                } else {
+                    u32::MAX
+                }
+            })
+            .collect();
         Ok(Geometry {
+            pair_single,
+            cap_pairs,
+            pair_caps,
+            other_pairs,
+            pair_others,
             prims,
             link_prims,
             prim_sphere,
@@ -672,7 +729,7 @@ fn capsule_box_world(c: &WCap, bx: &WBox) -> Witness {
 
 /// Witness of two capsules from the closest points `c1`, `c2` of their axes.
 #[inline]
-fn capsule_witness(
+pub(crate) fn capsule_witness(
     c1: Vector3<f64>,
     c2: Vector3<f64>,
     d1: Vector3<f64>,
@@ -682,18 +739,26 @@ fn capsule_witness(
 ) -> Witness {
     let d = c2 - c1;
     let dn = d.norm();
-    let n = if dn > 1e-12 {
+    let n = if dn > AXES_APART {
         d * (1.0 / dn)
     } else {
-        // Axes intersect: any direction perpendicular to both.
-        let c = d1.cross(&d2);
-        if c.norm() > 1e-12 {
-            c.normalize()
-        } else {
-            perpendicular(&d1)
-        }
+        axes_normal(&d1, &d2)
     };
     (dn - r1 - r2, c1 + n * r1, c2 - n * r2, n)
+}
+
+/// Distance of two capsules' closest axis points above which the normal is their direction.
+pub(crate) const AXES_APART: f64 = 1e-12;
+
+/// The normal of two capsules whose axes intersect: any direction perpendicular to both.
+#[cold]
+pub(crate) fn axes_normal(d1: &Vector3<f64>, d2: &Vector3<f64>) -> Vector3<f64> {
+    let c = d1.cross(d2);
+    if c.norm() > 1e-12 {
+        c.normalize()
+    } else {
+        perpendicular(d1)
+    }
 }
 
 /// Distance of two world primitives: (signed distance, point on a, point on b, normal a to b), or
@@ -809,7 +874,7 @@ impl Robot {
         &self.geom.pair_kind
     }
 
-    fn ensure_world(&self, st: &super::KinState) {
+    pub(crate) fn ensure_world(&self, st: &super::KinState) {
         assert!(st.complete, "collision query without a full Robot::fk");
         if st.world_valid.get() {
             return;
@@ -877,7 +942,12 @@ impl Robot {
 
     /// Exact distance of a pair (minimum over its primitive pairs), None if farther than `max_dist`.
     #[inline]
-    fn pair_exact(&self, w: &WorldCache, pair: usize, max_dist: f64) -> Option<PairDistance> {
+    pub(crate) fn pair_exact(
+        &self,
+        w: &WorldCache,
+        pair: usize,
+        max_dist: f64,
+    ) -> Option<PairDistance> {
         let (a, b) = self.geom.pairs[pair];
         let (distance, point_a, point_b, normal) = match self.geom.pair_plan[pair] {
             PairPlan::CapCap(i, j) => match (&w.prims[i], &w.prims[j]) {
@@ -946,12 +1016,98 @@ impl Robot {
         }
     }
 
+    /// The world primitives and the capsule batch of the current configuration (after
+    /// [`Robot::fk`]).
+    fn ensure_batch<'s>(&self, st: &'s super::KinState) -> std::cell::Ref<'s, WorldCache> {
+        self.ensure_world(st);
+        {
+            let mut w = st.world.borrow_mut();
+            let w = &mut *w;
+            w.cap_out.compute(&w.caps);
+        }
+        st.world.borrow()
+    }
+
+    /// Exact distance of checked pair `p` from a filled capsule batch (its capsule pairs) and the
+    /// scalar closed forms (its other primitive pairs): the distance, the index of the deciding
+    /// capsule pair in [`Geometry::cap_pairs`] (`usize::MAX` when another primitive pair decides),
+    /// and that other pair's witness. An infinite distance when no primitive pair gives one (parry
+    /// found them disjoint).
+    #[inline(always)]
+    fn batch_pair(&self, w: &WorldCache, p: usize) -> (f64, usize, Option<Witness>) {
+        let g = &self.geom;
+        let (c0, c1) = g.pair_caps[p];
+        let mut best = f64::INFINITY;
+        let mut cap = usize::MAX;
+        for k in c0 as usize..c1 as usize {
+            let d = w.cap_out.dist(k);
+            if d < best {
+                best = d;
+                cap = k;
+            }
+        }
+        let (o0, o1) = g.pair_others[p];
+        let mut other = None;
+        for &[i, j] in &g.other_pairs[o0 as usize..o1 as usize] {
+            let (i, j) = (i as usize, j as usize);
+            // Bounding spheres of the two primitives at least `best` apart (no sqrt).
+            let reach = best + g.prim_radius[i] + g.prim_radius[j];
+            if reach <= 0.0 || (w.prim_center[i] - w.prim_center[j]).norm_squared() >= reach * reach
+            {
+                continue;
+            }
+            if let Some(wit) = prim_distance(&w.prims[i], &w.prims[j], best.max(0.0)) {
+                if wit.0 < best {
+                    best = wit.0;
+                    cap = usize::MAX;
+                    other = Some(wit);
+                }
+            }
+        }
+        (best, cap, other)
+    }
+
     /// Every checked pair closer than `cutoff` (after [`Robot::fk`]); `f64::INFINITY` gives all pairs.
+    ///
+    /// All pairs come from the capsule batch (every capsule pair at once, then a witness per
+    /// checked pair); a finite cutoff first prunes by bounding spheres, then computes the pairs
+    /// left one at a time.
     pub fn distances(&self, st: &super::KinState, cutoff: f64, out: &mut Vec<PairDistance>) {
         out.clear();
+        let prune = cutoff.is_finite();
+        if !prune {
+            let w = self.ensure_batch(st);
+            out.reserve(self.geom.pairs.len());
+            for (p, (&(a, b), &single)) in self
+                .geom
+                .pairs
+                .iter()
+                .zip(&self.geom.pair_single)
+                .enumerate()
+            {
+                if single != u32::MAX {
+                    out.push(w.cap_out.pair_distance(single as usize, p, a, b));
+                    continue;
+                }
+                let (distance, point_a, point_b, normal) = match self.batch_pair(&w, p) {
+                    (_, _, Some(wit)) => wit,
+                    (_, cap, None) if cap != usize::MAX => w.cap_out.witness(cap),
+                    _ => continue,
+                };
+                out.push(PairDistance {
+                    pair: p,
+                    a,
+                    b,
+                    distance,
+                    point_a,
+                    point_b,
+                    normal,
+                });
+            }
+            return;
+        }
         self.ensure_world(st);
         let w = st.world.borrow();
-        let prune = cutoff.is_finite();
         let caps = &w.caps[..];
         for (p, (&(a, b), plan)) in self.geom.pairs.iter().zip(&self.geom.pair_plan).enumerate() {
             if prune && self.pair_beyond(&w, p, a, b, cutoff) {

@@ -13,6 +13,7 @@
 //! hand (6); a hand's order is little, ring, middle, index, thumb bend, thumb rotation. Coupled joints
 //! (URDF `<mimic>` or the configuration's couplings) follow their driving variable.
 
+mod capsule_batch;
 pub mod collision;
 pub mod config;
 pub mod error;

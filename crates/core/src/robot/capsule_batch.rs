@@ -1,0 +1,529 @@
+//! Capsule-capsule distances of many primitive pairs at once, four pairs to a vector register.
+//!
+//! The closed form of [`super::collision::closest_segments`] is a chain of dependent operations
+//! (three dot products, a division, three clamps, a square root, another division): done one pair
+//! at a time, the processor mostly waits on that chain. Here the capsules of four pairs are
+//! gathered into the lanes of [`F4`] values and the same formulas run on all four at once: the
+//! same operations in the same order, so every lane gives exactly the scalar result (IEEE add,
+//! multiply, divide and square root are correctly rounded in every lane, and nothing is fused).
+//! Where the processor has AVX (checked at run time) an intrinsics kernel loads each capsule's
+//! fields as three whole rows and transposes four capsules at a time; elsewhere a portable kernel
+//! on plain lane arrays runs (the compiler vectorises it for the baseline instruction set).
+
+use super::collision::{axes_normal, PairDistance, WCap, AXES_APART, SEGMENT_EPS};
+use super::LinkId;
+use nalgebra::Vector3;
+use std::ops::{Add, Div, Mul, Sub};
+
+/// Pairs per batch step.
+const LANES: usize = 4;
+
+/// Four pairs' results, one array of lanes per component.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(32))]
+pub struct Chunk {
+    /// Signed distance (axis distance minus both radii).
+    pub dist: [f64; LANES],
+    /// Witness point on the first capsule (x, y, z).
+    pub pa: [[f64; LANES]; 3],
+    /// Witness point on the second capsule.
+    pub pb: [[f64; LANES]; 3],
+    /// Unit normal from the first capsule to the second.
+    pub n: [[f64; LANES]; 3],
+    /// The radii (carried from the AVX kernel's first pass to its second).
+    pub ra: [f64; LANES],
+    pub rb: [f64; LANES],
+}
+
+/// The signed distance, witness points and normal of every capsule pair of one configuration.
+#[derive(Debug, Clone, Default)]
+pub struct CapsulePairs {
+    /// The pairs `(i, j)` of capsule indices, four to a chunk (a short last chunk repeats its
+    /// first pair); every index is below `caps`.
+    pairs: Vec<[[u32; 2]; LANES]>,
+    /// Number of capsules the indices refer to.
+    caps: usize,
+    /// Results: pair `k` is lane `k % 4` of chunk `k / 4`.
+    chunks: Vec<Chunk>,
+}
+
+impl CapsulePairs {
+    /// The batch of `pairs`, capsule indices below `caps`.
+    ///
+    /// # Panics
+    /// If an index is `caps` or more (the geometry built the pairs wrongly).
+    pub(crate) fn new(pairs: &[[u32; 2]], caps: usize) -> CapsulePairs {
+        assert!(
+            pairs.iter().flatten().all(|&i| (i as usize) < caps),
+            "capsule batch: index out of range"
+        );
+        let chunked = pairs
+            .chunks(LANES)
+            .map(|c| {
+                let mut lanes = [c[0]; LANES];
+                lanes[..c.len()].copy_from_slice(c);
+                lanes
+            })
+            .collect::<Vec<_>>();
+        CapsulePairs {
+            chunks: vec![Chunk::default(); chunked.len()],
+            pairs: chunked,
+            caps,
+        }
+    }
+
+    /// Signed distance of pair `k`.
+    #[inline(always)]
+    pub(crate) fn dist(&self, k: usize) -> f64 {
+        self.chunks[k / LANES].dist[k % LANES]
+    }
+
+    /// Pair `k` as checked pair `pair` (links `a`, `b`).
+    #[inline(always)]
+    pub(crate) fn pair_distance(
+        &self,
+        k: usize,
+        pair: usize,
+        a: LinkId,
+        b: LinkId,
+    ) -> PairDistance {
+        let (c, l) = (&self.chunks[k / LANES], k % LANES);
+        PairDistance {
+            pair,
+            a,
+            b,
+            distance: c.dist[l],
+            point_a: Vector3::new(c.pa[0][l], c.pa[1][l], c.pa[2][l]),
+            point_b: Vector3::new(c.pb[0][l], c.pb[1][l], c.pb[2][l]),
+            normal: Vector3::new(c.n[0][l], c.n[1][l], c.n[2][l]),
+        }
+    }
+
+    /// The witness of pair `k`: (signed distance, point on the first, on the second, normal).
+    #[inline(always)]
+    pub(crate) fn witness(&self, k: usize) -> (f64, Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+        let (c, l) = (&self.chunks[k / LANES], k % LANES);
+        let v = |x: &[[f64; LANES]; 3]| Vector3::new(x[0][l], x[1][l], x[2][l]);
+        (c.dist[l], v(&c.pa), v(&c.pb), v(&c.n))
+    }
+}
+
+/// Four f64 lanes; every operation is lane-wise, written as plain loops that the compiler turns
+/// into vector instructions.
+#[derive(Debug, Clone, Copy)]
+#[repr(align(32))]
+struct F4([f64; LANES]);
+
+macro_rules! lane_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for F4 {
+            type Output = F4;
+            #[inline(always)]
+            fn $f(self, o: F4) -> F4 {
+                let mut r = [0.0; LANES];
+                for l in 0..LANES {
+                    r[l] = self.0[l] $op o.0[l];
+                }
+                F4(r)
+            }
+        }
+    };
+}
+lane_op!(Add, add, +);
+lane_op!(Sub, sub, -);
+lane_op!(Mul, mul, *);
+lane_op!(Div, div, /);
+
+impl F4 {
+    #[inline(always)]
+    fn splat(x: f64) -> F4 {
+        F4([x; LANES])
+    }
+    #[inline(always)]
+    fn sqrt(self) -> F4 {
+        F4(self.0.map(f64::sqrt))
+    }
+    /// Lane-wise `if self > o { t } else { f }` (false where either side is NaN).
+    #[inline(always)]
+    fn gt_select(self, o: F4, t: F4, f: F4) -> F4 {
+        let mut r = [0.0; LANES];
+        for l in 0..LANES {
+            r[l] = if self.0[l] > o.0[l] { t.0[l] } else { f.0[l] };
+        }
+        F4(r)
+    }
+    /// Clamp to [0, 1] with NaN to 0, as the scalar `unit_clamp` of [`super::collision`].
+    #[inline(always)]
+    fn unit_clamp(self) -> F4 {
+        let (zero, one) = (F4::splat(0.0), F4::splat(1.0));
+        let x = self.gt_select(zero, self, zero);
+        one.gt_select(x, x, one)
+    }
+}
+
+impl CapsulePairs {
+    /// Computes every pair for the world capsules `caps` (as many as given to
+    /// [`CapsulePairs::new`]).
+    pub(crate) fn compute(&mut self, caps: &[WCap]) {
+        assert_eq!(
+            caps.len(),
+            self.caps,
+            "capsule batch: wrong number of capsules"
+        );
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx") {
+            // SAFETY: the processor has AVX (just checked), and every index in `self.pairs` is
+            // below `self.caps == caps.len()` (checked in `new`).
+            return unsafe { avx::kernel(caps, &self.pairs, &mut self.chunks) };
+        }
+        portable_kernel(caps, &self.pairs, &mut self.chunks)
+    }
+}
+
+/// The kernel on [`F4`] lanes, for any processor.
+fn portable_kernel(caps: &[WCap], pairs: &[[[u32; 2]; LANES]], out: &mut [Chunk]) {
+    let eps = F4::splat(SEGMENT_EPS);
+    for (chunk, o) in pairs.iter().zip(out.iter_mut()) {
+        let c1 = chunk.map(|p| &caps[p[0] as usize]);
+        let c2 = chunk.map(|p| &caps[p[1] as usize]);
+        let g1 = |f: fn(&WCap) -> f64| F4(c1.map(f));
+        let g2 = |f: fn(&WCap) -> f64| F4(c2.map(f));
+        let (a1x, a1y, a1z) = (g1(|c| c.a.x), g1(|c| c.a.y), g1(|c| c.a.z));
+        let (d1x, d1y, d1z) = (g1(|c| c.d.x), g1(|c| c.d.y), g1(|c| c.d.z));
+        let (a2x, a2y, a2z) = (g2(|c| c.a.x), g2(|c| c.a.y), g2(|c| c.a.z));
+        let (d2x, d2y, d2z) = (g2(|c| c.d.x), g2(|c| c.d.y), g2(|c| c.d.z));
+        let (a, inv_a, r1) = (g1(|c| c.dd), g1(|c| c.inv_dd), g1(|c| c.r));
+        let (e, inv_e, r2) = (g2(|c| c.dd), g2(|c| c.inv_dd), g2(|c| c.r));
+        // The scalar closest_segments, lane by lane.
+        let (rx, ry, rz) = (a1x - a2x, a1y - a2y, a1z - a2z);
+        let f = d2x * rx + d2y * ry + d2z * rz;
+        let c = d1x * rx + d1y * ry + d1z * rz;
+        let b = d1x * d2x + d1y * d2y + d1z * d2z;
+        let denom = a * e - b * b;
+        let s0 = denom.gt_select(
+            eps * a * e,
+            ((b * f - c * e) / denom).unit_clamp(),
+            F4::splat(0.0),
+        );
+        let t = ((b * s0 + f) * inv_e).unit_clamp();
+        let s = ((b * t - c) * inv_a).unit_clamp();
+        // The scalar capsule_witness, lane by lane.
+        let p1 = [a1x + d1x * s, a1y + d1y * s, a1z + d1z * s];
+        let p2 = [a2x + d2x * t, a2y + d2y * t, a2z + d2z * t];
+        let (dx, dy, dz) = (p2[0] - p1[0], p2[1] - p1[1], p2[2] - p1[2]);
+        let dn = (dx * dx + dy * dy + dz * dz).sqrt();
+        let inv = F4::splat(1.0) / dn;
+        let n = [dx * inv, dy * inv, dz * inv];
+        o.dist = (dn - r1 - r2).0;
+        for x in 0..3 {
+            o.pa[x] = (p1[x] + n[x] * r1).0;
+            o.pb[x] = (p2[x] - n[x] * r2).0;
+            o.n[x] = n[x].0;
+        }
+        let p1 = p1.map(|v| v.0);
+        let p2 = p2.map(|v| v.0);
+        for l in 0..LANES {
+            if !(dn.0[l] > AXES_APART) {
+                let at = |p: &[[f64; LANES]; 3]| [p[0][l], p[1][l], p[2][l]];
+                fix_touching_axes(c1[l], c2[l], at(&p1), at(&p2), o, l);
+            }
+        }
+    }
+}
+
+/// The kernel in AVX intrinsics: each capsule's three rows of four fields are loaded whole and
+/// transposed four capsules at a time.
+#[cfg(target_arch = "x86_64")]
+mod avx {
+    use super::{fix_touching_axes, Chunk, LANES};
+    use crate::robot::collision::{WCap, AXES_APART, SEGMENT_EPS};
+    use std::arch::x86_64::*;
+
+    /// Row `row` (0..3) of four capsules as field vectors: result[f] holds field `4 row + f` of
+    /// the four capsules. Built from 128-bit loads of lanes 0 and 2 (1 and 3) joined into one
+    /// register, then unpacked: no cross-lane permutes (slow on processors whose vector units
+    /// are 128 bits wide).
+    #[target_feature(enable = "avx")]
+    #[inline]
+    fn row(c: [&WCap; LANES], row: usize) -> [__m256d; 4] {
+        debug_assert!(row < 3);
+        // SAFETY: WCap is repr(C) with 12 f64 fields (a, d, dd, inv_dd, r, pad) in three rows
+        // of four, so `4 row + h .. 4 row + h + 2` (h = 0, 2) is inside the capsule.
+        let half = |w: &WCap, h: usize| unsafe {
+            _mm_loadu_pd((w as *const WCap as *const f64).add(4 * row + h))
+        };
+        let join =
+            |lo: __m128d, hi: __m128d| _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(lo), hi);
+        // (c0[h], c0[h+1], c2[h], c2[h+1]) and the same of c1, c3.
+        let (e02, e13) = (
+            join(half(c[0], 0), half(c[2], 0)),
+            join(half(c[1], 0), half(c[3], 0)),
+        );
+        let (o02, o13) = (
+            join(half(c[0], 2), half(c[2], 2)),
+            join(half(c[1], 2), half(c[3], 2)),
+        );
+        [
+            _mm256_unpacklo_pd(e02, e13),
+            _mm256_unpackhi_pd(e02, e13),
+            _mm256_unpacklo_pd(o02, o13),
+            _mm256_unpackhi_pd(o02, o13),
+        ]
+    }
+
+    /// Clamp to [0, 1] with NaN to 0, as the scalar `unit_clamp`.
+    #[target_feature(enable = "avx")]
+    #[inline]
+    fn unit_clamp(x: __m256d) -> __m256d {
+        let (zero, one) = (_mm256_setzero_pd(), _mm256_set1_pd(1.0));
+        let x = _mm256_blendv_pd(zero, x, _mm256_cmp_pd::<_CMP_GT_OQ>(x, zero));
+        _mm256_blendv_pd(one, x, _mm256_cmp_pd::<_CMP_LT_OQ>(x, one))
+    }
+
+    #[target_feature(enable = "avx")]
+    #[inline]
+    fn store(dst: &mut [f64; LANES], v: __m256d) {
+        // SAFETY: `dst` is four f64.
+        unsafe { _mm256_storeu_pd(dst.as_mut_ptr(), v) }
+    }
+
+    #[target_feature(enable = "avx")]
+    #[inline]
+    fn load(src: &[f64; LANES]) -> __m256d {
+        // SAFETY: `src` is four f64.
+        unsafe { _mm256_loadu_pd(src.as_ptr()) }
+    }
+
+    /// Two passes over the chunks, so that the processor overlaps the dependency chains of
+    /// several chunks (one pass with the whole chain keeps about one chunk in flight): the first
+    /// finds the closest axis points (staged in `pa`, `pb`, their squared distance in `dist`, the
+    /// radii in `ra`, `rb`), the second the distance, normal and witness points from them.
+    /// The capsules of a chunk's pairs, lane by lane.
+    ///
+    /// # Safety
+    /// Every index in `chunk` is below `caps.len()`.
+    #[inline(always)]
+    unsafe fn lanes<'c>(
+        caps: &'c [WCap],
+        chunk: &[[u32; 2]; LANES],
+    ) -> ([&'c WCap; LANES], [&'c WCap; LANES]) {
+        // SAFETY: the caller's contract.
+        let at = |i: u32| unsafe { caps.get_unchecked(i as usize) };
+        (chunk.map(|p| at(p[0])), chunk.map(|p| at(p[1])))
+    }
+
+    /// # Safety
+    /// The processor has AVX, and every index in `pairs` is below `caps.len()`.
+    #[target_feature(enable = "avx")]
+    pub(super) unsafe fn kernel(caps: &[WCap], pairs: &[[[u32; 2]; LANES]], out: &mut [Chunk]) {
+        let (add, sub, mul) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
+        let dot = |x0, y0, z0, x1, y1, z1| add(add(mul(x0, x1), mul(y0, y1)), mul(z0, z1));
+        let eps = _mm256_set1_pd(SEGMENT_EPS);
+        for (chunk, o) in pairs.iter().zip(out.iter_mut()) {
+            // SAFETY: this function's contract.
+            let (c1, c2) = unsafe { lanes(caps, chunk) };
+            let [a1x, a1y, a1z, d1x] = row(c1, 0);
+            let [d1y, d1z, a, inv_a] = row(c1, 1);
+            let [r1, ..] = row(c1, 2);
+            let [a2x, a2y, a2z, d2x] = row(c2, 0);
+            let [d2y, d2z, e, inv_e] = row(c2, 1);
+            let [r2, ..] = row(c2, 2);
+            // The scalar closest_segments, lane by lane.
+            let (rx, ry, rz) = (sub(a1x, a2x), sub(a1y, a2y), sub(a1z, a2z));
+            let f = dot(d2x, d2y, d2z, rx, ry, rz);
+            let c = dot(d1x, d1y, d1z, rx, ry, rz);
+            let b = dot(d1x, d1y, d1z, d2x, d2y, d2z);
+            let denom = sub(mul(a, e), mul(b, b));
+            let s_free = unit_clamp(_mm256_div_pd(sub(mul(b, f), mul(c, e)), denom));
+            let proper = _mm256_cmp_pd::<_CMP_GT_OQ>(denom, mul(mul(eps, a), e));
+            let s0 = _mm256_blendv_pd(_mm256_setzero_pd(), s_free, proper);
+            let t = unit_clamp(mul(add(mul(b, s0), f), inv_e));
+            let s = unit_clamp(mul(sub(mul(b, t), c), inv_a));
+            let p1 = [
+                add(a1x, mul(d1x, s)),
+                add(a1y, mul(d1y, s)),
+                add(a1z, mul(d1z, s)),
+            ];
+            let p2 = [
+                add(a2x, mul(d2x, t)),
+                add(a2y, mul(d2y, t)),
+                add(a2z, mul(d2z, t)),
+            ];
+            let (dx, dy, dz) = (sub(p2[0], p1[0]), sub(p2[1], p1[1]), sub(p2[2], p1[2]));
+            store(&mut o.dist, dot(dx, dy, dz, dx, dy, dz));
+            for x in 0..3 {
+                store(&mut o.pa[x], p1[x]);
+                store(&mut o.pb[x], p2[x]);
+            }
+            store(&mut o.ra, r1);
+            store(&mut o.rb, r2);
+        }
+        let apart_min = _mm256_set1_pd(AXES_APART);
+        for (chunk, o) in pairs.iter().zip(out.iter_mut()) {
+            // The scalar capsule_witness, lane by lane.
+            let p1 = [load(&o.pa[0]), load(&o.pa[1]), load(&o.pa[2])];
+            let p2 = [load(&o.pb[0]), load(&o.pb[1]), load(&o.pb[2])];
+            let (r1, r2) = (load(&o.ra), load(&o.rb));
+            let (dx, dy, dz) = (sub(p2[0], p1[0]), sub(p2[1], p1[1]), sub(p2[2], p1[2]));
+            let dn = _mm256_sqrt_pd(load(&o.dist));
+            let inv = _mm256_div_pd(_mm256_set1_pd(1.0), dn);
+            let n = [mul(dx, inv), mul(dy, inv), mul(dz, inv)];
+            store(&mut o.dist, sub(sub(dn, r1), r2));
+            for x in 0..3 {
+                store(&mut o.pa[x], add(p1[x], mul(n[x], r1)));
+                store(&mut o.pb[x], sub(p2[x], mul(n[x], r2)));
+                store(&mut o.n[x], n[x]);
+            }
+            let apart = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(dn, apart_min));
+            if apart != 0b1111 {
+                // SAFETY: this function's contract.
+                let (c1, c2) = unsafe { lanes(caps, chunk) };
+                let mut q1 = [[0.0; LANES]; 3];
+                let mut q2 = [[0.0; LANES]; 3];
+                for x in 0..3 {
+                    store(&mut q1[x], p1[x]);
+                    store(&mut q2[x], p2[x]);
+                }
+                for l in (0..LANES).filter(|&l| apart & (1 << l) == 0) {
+                    let at = |p: &[[f64; LANES]; 3]| [p[0][l], p[1][l], p[2][l]];
+                    fix_touching_axes(c1[l], c2[l], at(&q1), at(&q2), o, l);
+                }
+            }
+        }
+    }
+}
+
+/// The witness of a pair whose axes (nearly) intersect, as the scalar path builds it (lane `l`
+/// of chunk `o`).
+#[cold]
+#[inline(never)]
+fn fix_touching_axes(c1: &WCap, c2: &WCap, p1: [f64; 3], p2: [f64; 3], o: &mut Chunk, l: usize) {
+    let n = axes_normal(&c1.d, &c2.d);
+    for x in 0..3 {
+        o.n[x][l] = n[x];
+        o.pa[x][l] = p1[x] + n[x] * c1.r;
+        o.pb[x][l] = p2[x] - n[x] * c2.r;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::collision::{capsule_witness, closest_segments};
+    use crate::robot::Robot;
+
+    /// A small deterministic generator (xorshift), so that failures reproduce.
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn vec(&mut self, scale: f64) -> Vector3<f64> {
+            Vector3::new(self.next() - 0.5, self.next() - 0.5, self.next() - 0.5) * scale
+        }
+    }
+
+    fn same(
+        a: &(f64, Vector3<f64>, Vector3<f64>, Vector3<f64>),
+        b: &(f64, Vector3<f64>, Vector3<f64>, Vector3<f64>),
+    ) -> bool {
+        let bits = |v: &Vector3<f64>| v.map(f64::to_bits);
+        a.0.to_bits() == b.0.to_bits()
+            && bits(&a.1) == bits(&b.1)
+            && bits(&a.2) == bits(&b.2)
+            && bits(&a.3) == bits(&b.3)
+    }
+
+    /// Both kernels against the scalar closed form, for every pair of `caps`.
+    fn check_all_pairs(caps: &[WCap]) {
+        let pairs: Vec<[u32; 2]> = (0..caps.len() as u32)
+            .flat_map(|i| (0..caps.len() as u32).map(move |j| [i, j]))
+            .filter(|p| p[0] != p[1])
+            .collect();
+        let mut dispatched = CapsulePairs::new(&pairs, caps.len());
+        dispatched.compute(caps);
+        let mut portable = CapsulePairs::new(&pairs, caps.len());
+        portable_kernel(caps, &portable.pairs, &mut portable.chunks);
+        for (k, &[i, j]) in pairs.iter().enumerate() {
+            let (c1, c2) = (&caps[i as usize], &caps[j as usize]);
+            let (p1, p2) = closest_segments(c1, c2);
+            let want = capsule_witness(p1, p2, c1.d, c2.d, c1.r, c2.r);
+            for (name, got) in [
+                ("dispatched", dispatched.witness(k)),
+                ("portable", portable.witness(k)),
+            ] {
+                assert!(
+                    same(&got, &want),
+                    "{name} kernel, pair {k} ({i}, {j}): {got:?} != scalar {want:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn batch_matches_the_scalar_closed_form_bit_for_bit_on_random_capsules() {
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        for _ in 0..20 {
+            let caps: Vec<WCap> = (0..13)
+                .map(|_| {
+                    let d = if rng.next() < 0.15 {
+                        Vector3::zeros()
+                    } else {
+                        rng.vec(0.3)
+                    };
+                    WCap::new(rng.vec(0.4), d, 0.05 * rng.next())
+                })
+                .collect();
+            check_all_pairs(&caps);
+        }
+    }
+
+    #[test]
+    fn batch_matches_the_scalar_closed_form_on_degenerate_pairs() {
+        let x = Vector3::x();
+        let y = Vector3::y();
+        let caps = [
+            // Axes that cross at (0.5, 0, 0): no direction between the closest points.
+            WCap::new(Vector3::zeros(), x, 0.02),
+            WCap::new(Vector3::new(0.5, -0.5, 0.0), y, 0.03),
+            // Parallel and overlapping axes.
+            WCap::new(Vector3::new(0.2, 0.0, 0.0), x, 0.01),
+            // A sphere on the first axis, and a second sphere at the same centre.
+            WCap::new(Vector3::new(0.7, 0.0, 0.0), Vector3::zeros(), 0.04),
+            WCap::new(Vector3::new(0.7, 0.0, 0.0), Vector3::zeros(), 0.01),
+        ];
+        check_all_pairs(&caps);
+    }
+
+    #[test]
+    fn all_pair_distances_equal_the_per_pair_scalar_path_bit_for_bit() {
+        let robot = Robot::builtin("yumi-inspire").unwrap();
+        let mut st = robot.new_state();
+        let mut rng = Rng(42);
+        let mut out = Vec::new();
+        let (lo, hi) = (robot.lower().to_vec(), robot.upper().to_vec());
+        for _ in 0..30 {
+            let q: Vec<f64> = lo
+                .iter()
+                .zip(&hi)
+                .map(|(l, h)| l + (h - l) * rng.next())
+                .collect();
+            robot.fk(&q, &mut st);
+            robot.distances(&st, f64::INFINITY, &mut out);
+            assert_eq!(out.len(), robot.pairs().len());
+            let w = st.world.borrow();
+            for pd in &out {
+                let want = robot.pair_exact(&w, pd.pair, f64::INFINITY).unwrap();
+                let as_tuple = |p: &PairDistance| (p.distance, p.point_a, p.point_b, p.normal);
+                assert!(
+                    same(&as_tuple(pd), &as_tuple(&want)),
+                    "pair {}: {pd:?} != {want:?}",
+                    pd.pair
+                );
+            }
+        }
+    }
+}
