@@ -325,6 +325,8 @@ pub fn lm_options() -> LmOptions {
     LmOptions {
         max_iterations: 200,
         cost_tolerance: 1e-6,
+        // From far-off initial guesses to a well-modelled tail: lambda may fall by 10x a step.
+        min_lambda_factor: 0.1,
         ..LmOptions::default()
     }
 }

@@ -183,6 +183,12 @@ pub struct LmOptions {
     pub min_diagonal: f64,
     /// Give up when lambda exceeds this (no downhill step exists at machine precision).
     pub max_lambda: f64,
+    /// Most an accepted step divides lambda by: lambda is multiplied by
+    /// `max(min_lambda_factor, 1 - (2 rho - 1)^3)` (Nielsen's update; he used 1/3, Marquardt's
+    /// original rule divides by 10). A smaller factor reaches Gauss-Newton steps sooner on a
+    /// problem whose model is good once near the solution (TRK-N), but can overshoot on a
+    /// problem whose curvature changes with the active collision pairs (step 1 keeps 1/3).
+    pub min_lambda_factor: f64,
 }
 
 impl Default for LmOptions {
@@ -195,6 +201,7 @@ impl Default for LmOptions {
             initial_lambda: 1e-4,
             min_diagonal: 1e-6,
             max_lambda: 1e16,
+            min_lambda_factor: 1.0 / 3.0,
         }
     }
 }
@@ -397,7 +404,7 @@ pub fn solve(
                     x.copy_from_slice(&ws.trial);
                     let old = cost;
                     cost = new_cost;
-                    lambda *= (1.0f64 / 3.0).max(1.0 - (2.0 * rho - 1.0).powi(3));
+                    lambda *= opts.min_lambda_factor.max(1.0 - (2.0 * rho - 1.0).powi(3));
                     nu = 2.0;
                     relinearize = true;
                     report.cost_history.push(cost);

@@ -72,6 +72,11 @@ impl CapsulePairs {
         }
     }
 
+    /// Whether this is the default, empty batch (no pairs, not yet built).
+    pub(crate) fn is_empty(&self) -> bool {
+        self.pairs.is_empty()
+    }
+
     /// Signed distance of pair `k`.
     #[inline(always)]
     pub(crate) fn dist(&self, k: usize) -> f64 {
@@ -525,5 +530,39 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn pruned_pair_distances_are_the_all_pairs_result_below_the_cutoff() {
+        let robot = Robot::builtin("yumi-inspire").unwrap();
+        let mut st = robot.new_state();
+        let mut rng = Rng(7);
+        let (mut all, mut near) = (Vec::new(), Vec::new());
+        let (lo, hi) = (robot.lower().to_vec(), robot.upper().to_vec());
+        let mut seen_near = 0;
+        for _ in 0..40 {
+            let q: Vec<f64> = lo
+                .iter()
+                .zip(&hi)
+                .map(|(l, h)| l + (h - l) * rng.next())
+                .collect();
+            robot.fk(&q, &mut st);
+            robot.distances(&st, f64::INFINITY, &mut all);
+            for cutoff in [0.0, 0.02, 0.1] {
+                robot.distances(&st, cutoff, &mut near);
+                let want: Vec<&PairDistance> = all.iter().filter(|p| p.distance < cutoff).collect();
+                assert_eq!(
+                    near.len(),
+                    want.len(),
+                    "cutoff {cutoff}: {near:?} vs {want:?}"
+                );
+                for (got, want) in near.iter().zip(want) {
+                    assert_eq!(got, want, "cutoff {cutoff}");
+                    assert_eq!(got.distance.to_bits(), want.distance.to_bits());
+                }
+                seen_near += near.len();
+            }
+        }
+        assert!(seen_near > 0, "no configuration had a pair within a cutoff");
     }
 }

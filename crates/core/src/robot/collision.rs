@@ -169,7 +169,9 @@ pub struct WorldCache {
     pub(crate) caps: Vec<WCap>,
     /// Per primitive: bounding-sphere centre.
     pub(crate) prim_center: Vec<Vector3<f64>>,
-    /// Axis parameters and distances of every capsule pair ([`Geometry::cap_pairs`]).
+    /// Distances and witnesses of every capsule pair ([`Geometry::cap_pairs`]); built by the
+    /// first all-pairs query (most states, such as the optimisers' per-point ones, never make
+    /// one).
     pub(crate) cap_out: CapsulePairs,
 }
 
@@ -183,7 +185,7 @@ impl WorldCache {
             ],
             caps: vec![WCap::new(Vector3::zeros(), Vector3::zeros(), 0.0); g.prims.len()],
             prim_center: vec![Vector3::zeros(); g.prims.len()],
-            cap_out: CapsulePairs::new(&g.cap_pairs, g.prims.len()),
+            cap_out: CapsulePairs::default(),
         }
     }
 }
@@ -1023,6 +1025,9 @@ impl Robot {
         {
             let mut w = st.world.borrow_mut();
             let w = &mut *w;
+            if w.cap_out.is_empty() {
+                w.cap_out = CapsulePairs::new(&self.geom.cap_pairs, self.geom.prims.len());
+            }
             w.cap_out.compute(&w.caps);
         }
         st.world.borrow()
