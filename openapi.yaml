@@ -683,7 +683,7 @@ components:
         wrist_orientation: { type: number, minimum: 0, maximum: 1e6, description: Wrist orientation, per radian (default 0.3). }
         elbow: { type: number, minimum: 0, maximum: 1e6, description: "Elbow position, per metre (default 0.1: the wrist takes priority)." }
         hand: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: Hand joints to their targets, per radian (default 0.3). }
-        smoothness: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: Change between consecutive path points, per radian (default 0.3). }
+        smoothness: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: 'Change between consecutive path points, per radian, at 50 path points (default 0.3); scaled by sqrt(n (n - 1) / (50 * 49)) at n points, so that the same demonstration gives the same motion at any number of points.' }
         limits: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: Position-limit violation, per radian (default 10). }
         collision: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: Collision potential, per metre inside the safety margin (default 10). }
         max_iterations: { type: integer, minimum: 1, maximum: 10000, description: Iteration cap of each LM pass (default 60). }

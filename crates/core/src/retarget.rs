@@ -281,7 +281,13 @@ pub struct JointOptions {
     pub elbow: f64,
     /// Hand joints to their targets, per radian. Default 0.3.
     pub hand: f64,
-    /// Change between consecutive path points, per radian. Default 0.3.
+    /// Change between consecutive path points, per radian, at 50 path points (the authors'
+    /// number). Default 0.3. Scaled with the number of points n by
+    /// `sqrt(n (n - 1) / (50 * 49))`, so that the same demonstration gives the same motion at any
+    /// number of points: the smoothness cost of a path sampled at n points falls as 1 / (n - 1)
+    /// while the tracking cost grows as n, and without the scaling a finer sampling would weaken
+    /// the smoothing by n^2 (and slow the solve, whose weakest directions are the ones only
+    /// smoothness holds).
     pub smoothness: f64,
     /// Position-limit violation, per radian. Default 10.
     pub limits: f64,
@@ -315,6 +321,9 @@ impl Default for JointOptions {
         }
     }
 }
+
+/// The number of path points at which [`JointOptions::smoothness`] applies unscaled.
+pub const SMOOTHNESS_REFERENCE_POINTS: f64 = 50.0;
 
 impl JointOptions {
     /// Checks every field; the error names it (`joint.<field>`).
@@ -365,15 +374,21 @@ impl JointOptions {
     }
 
     /// The step-1 settings these options give with safety margin `margin`.
-    pub fn settings(&self, margin: f64) -> crate::optim::joint::JointSettings {
+    /// The step-1 settings for a trajectory of `points` path points (the smoothness weight
+    /// scaled as its field says).
+    pub fn settings(&self, margin: f64, points: usize) -> crate::optim::joint::JointSettings {
         let d = crate::optim::joint::JointSettings::default();
+        let n = points.max(2) as f64;
+        let scale = (n * (n - 1.0)
+            / (SMOOTHNESS_REFERENCE_POINTS * (SMOOTHNESS_REFERENCE_POINTS - 1.0)))
+            .sqrt();
         crate::optim::joint::JointSettings {
             weights: crate::optim::joint::JointWeights {
                 wrist_position: self.wrist_position,
                 wrist_orientation: self.wrist_orientation,
                 elbow: self.elbow,
                 hand: self.hand,
-                smoothness: self.smoothness,
+                smoothness: self.smoothness * scale,
                 limits: self.limits,
                 collision: self.collision,
             },

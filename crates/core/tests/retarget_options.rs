@@ -112,3 +112,45 @@ fn a_heavier_elbow_weight_tracks_the_elbow_closer() {
     eprintln!("mean elbow error: weight 0.1 -> {light:.4} m, weight 1 -> {heavy:.4} m");
     assert!(heavy < light, "weight 1: {heavy}, weight 0.1: {light}");
 }
+
+/// Guards the scaling of the smoothness weight with the number of path points: the same
+/// demonstration, sampled at 50 or at 200 points, balances smoothness against tracking alike (the
+/// ratio of the two costs; without the scaling it fell to less than half at 200 points) and tracks
+/// its wrists as closely.
+#[test]
+fn smoothing_does_not_depend_on_the_number_of_path_points() {
+    let Some(shared) = shared() else { return };
+    let robot = Robot::builtin("yumi-inspire").unwrap();
+    let demo = common::mirrored_mocap(&shared.join("data/mocap/left_arm_push_motion.csv"));
+    let run = |points: usize| {
+        let opts = Options {
+            points,
+            ..Options::default()
+        };
+        retarget(&robot, &demo, &opts, &mut NoObserver).unwrap()
+    };
+    let (coarse, fine) = (run(50), run(200));
+    let ratio = |o: &signmotion_core::retarget::Outcome| {
+        let r = o.history.last().unwrap();
+        r.smoothness_cost / r.tracking_cost
+    };
+    let (rc, rf) = (ratio(&coarse), ratio(&fine));
+    eprintln!("smoothness / tracking: {rc:.3} at 50 points, {rf:.3} at 200");
+    assert!(
+        rf > 0.7 * rc && rf < 1.4 * rc,
+        "50 points: {rc}, 200 points: {rf}"
+    );
+    let wrist_error = |o: &signmotion_core::retarget::Outcome| {
+        let pairs = o.achieved.rw.iter().zip(&o.reference.rw);
+        let pairs = pairs.chain(o.achieved.lw.iter().zip(&o.reference.lw));
+        let d =
+            |a: &[f64; 3], b: &[f64; 3]| (0..3).map(|c| (a[c] - b[c]).powi(2)).sum::<f64>().sqrt();
+        pairs.map(|(a, b)| d(a, b)).sum::<f64>() / (2 * o.achieved.rw.len()) as f64
+    };
+    let (ec, ef) = (wrist_error(&coarse), wrist_error(&fine));
+    eprintln!("mean wrist tracking error: {ec:.4} m at 50 points, {ef:.4} m at 200");
+    assert!(
+        (ef - ec).abs() < 0.25 * ec,
+        "50 points: {ec}, 200 points: {ef}"
+    );
+}

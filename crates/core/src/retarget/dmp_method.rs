@@ -382,7 +382,7 @@ pub(super) fn run(
     let original = lf.demo_starts_goals();
     timings.insert("learn_dmp".to_string(), ms(t));
 
-    let settings = opts.joint.settings(opts.safety_margin);
+    let settings = opts.joint.settings(opts.safety_margin, paths.times.len());
     let dof = robot.dof();
     let mut ws = LmWorkspace::new(paths.times.len(), dof);
     let mut sg = original;
