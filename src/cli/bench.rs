@@ -28,12 +28,31 @@ pub struct TrkArgs {
     pub n: Vec<usize>,
     #[arg(long, value_enum, default_value = "markdown")]
     pub format: Format,
+    /// How the problem is solved: frame by frame first, then all frames (`warm-start`), or all
+    /// frames straight from the initial guess (`direct`).
+    #[arg(long, value_enum, default_value = "warm-start")]
+    pub solver: Solver,
     /// Timed solves per (demo, N); the median is reported.
     #[arg(long, default_value_t = 5)]
     pub runs: usize,
     /// The shared data directory (default: $SIGNMOTION_SHARED, else ../shared).
     #[arg(long, env = "SIGNMOTION_SHARED", default_value = "../shared")]
     pub shared: PathBuf,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum Solver {
+    WarmStart,
+    Direct,
+}
+
+impl From<Solver> for trk::TrkSolver {
+    fn from(s: Solver) -> Self {
+        match s {
+            Solver::WarmStart => trk::TrkSolver::WarmStart,
+            Solver::Direct => trk::TrkSolver::Direct,
+        }
+    }
 }
 
 const DEMOS: [&str; 4] = ["circle", "pull", "push", "sweep"];
@@ -77,7 +96,7 @@ fn trk_table(args: TrkArgs) -> Result<()> {
             let mut last = None;
             for _ in 0..args.runs {
                 let t0 = Instant::now();
-                let (run, _, _) = trk::solve_trk(&robot, &data, n)?;
+                let (run, _, _) = trk::solve_trk(&robot, &data, n, args.solver.into())?;
                 times.push(t0.elapsed().as_secs_f64() * 1e3);
                 last = Some(run);
             }
@@ -98,11 +117,11 @@ fn trk_table(args: TrkArgs) -> Result<()> {
     match args.format {
         Format::Json => println!("{}", serde_json::to_string_pretty(&rows)?),
         Format::Markdown => {
-            println!("| demo | N | initial cost | final cost | wrist pos err (m) | wrist ori err (rad) | elbow err (m) | iterations | median solve (ms) |");
-            println!("|---|---|---|---|---|---|---|---|---|");
+            println!("| demo | N | initial cost | final cost | wrist pos err (m) | wrist ori err (rad) | elbow err (m) | iterations | frame iterations | median solve (ms) |");
+            println!("|---|---|---|---|---|---|---|---|---|---|");
             for r in &rows {
                 println!(
-                    "| {} | {} | {:.8} | {:.6} | {:.4} | {:.4} | {:.4} | {} | {:.2} |",
+                    "| {} | {} | {:.8} | {:.6} | {:.4} | {:.4} | {:.4} | {} | {} | {:.2} |",
                     r.demo,
                     r.run.n,
                     r.run.initial_cost,
@@ -111,6 +130,7 @@ fn trk_table(args: TrkArgs) -> Result<()> {
                     r.run.wrist_orientation_error,
                     r.run.elbow_error,
                     r.run.iterations,
+                    r.run.frame_iterations,
                     r.median_solve_ms
                 );
             }

@@ -109,7 +109,10 @@ fn benches(c: &mut Criterion) {
     let mut g = c.benchmark_group("trk");
     g.sample_size(10);
     g.bench_function("pull_400", |b| {
-        b.iter(|| trk::solve_trk(&robot, &rows, 400).unwrap())
+        b.iter(|| trk::solve_trk(&robot, &rows, 400, trk::TrkSolver::WarmStart).unwrap())
+    });
+    g.bench_function("pull_400_direct", |b| {
+        b.iter(|| trk::solve_trk(&robot, &rows, 400, trk::TrkSolver::Direct).unwrap())
     });
     g.finish();
 }

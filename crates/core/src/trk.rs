@@ -4,7 +4,8 @@
 //! position at each of `N` frames resampled from a left-arm mocap file (right arm = its mirror
 //! through the x-z plane), with smoothness and limit residuals. Unknowns per frame: the 14 arm
 //! joints in the robot's actuated order (`yumi_joint_{1,2,7,3,4,5,6}_l`, then `_r`); the hands stay
-//! at 0. Solved with the same banded Levenberg-Marquardt as the joint-trajectory problem.
+//! at 0. Solved with the same banded Levenberg-Marquardt as the joint-trajectory problem, by
+//! default after frame-by-frame solves that warm-start it ([`TrkSolver`]).
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -306,17 +307,37 @@ impl Problem for TrkProblem<'_> {
     }
 }
 
+/// How TRK-N is solved (both from the problem's initial guess, both ending with the same banded LM
+/// over all frames).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TrkSolver {
+    /// Frame by frame first: each frame's 14 joints alone (its wrist, elbow and limit residuals;
+    /// smoothness couples frames and has no term within one), the first frame from the initial
+    /// guess, every later one from its predecessor's solution; then the banded LM over all frames
+    /// from there. The frames' small solves take the initial guess's large rotations (up to 3 rad)
+    /// each with its own damping, so the banded LM starts near a minimum and only refines.
+    WarmStart,
+    /// The banded LM over all frames straight from the initial guess.
+    Direct,
+}
+
 /// One TRK-N solve's figures.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct TrkRun {
     pub n: usize,
+    pub solver: TrkSolver,
     pub initial_cost: f64,
     pub final_cost: f64,
     /// Mean unweighted errors at the solution: wrist position (m), orientation (rad), elbow (m).
     pub wrist_position_error: f64,
     pub wrist_orientation_error: f64,
     pub elbow_error: f64,
+    /// Iterations of the banded LM over all frames.
     pub iterations: usize,
+    /// Iterations of the frame-by-frame solves ([`TrkSolver::WarmStart`]; 0 for `Direct`), summed
+    /// over the frames (each costs one frame's work, a banded iteration costs N frames').
+    pub frame_iterations: usize,
     pub termination: String,
 }
 
@@ -331,27 +352,62 @@ pub fn lm_options() -> LmOptions {
     }
 }
 
-/// Build the problem from the rows and solve it from the initial guess. Returns the figures and
-/// the solution.
+/// Settings of [`TrkSolver::WarmStart`]'s frame-by-frame solves: only a start, so a looser
+/// tolerance.
+fn frame_lm_options() -> LmOptions {
+    LmOptions {
+        max_iterations: 50,
+        cost_tolerance: 1e-3,
+        ..lm_options()
+    }
+}
+
+/// Build the problem from the rows and solve it from the initial guess with `solver`. Returns the
+/// figures, the banded LM's report and the solution.
 pub fn solve_trk(
     robot: &Robot,
     rows: &TrkRows,
     n: usize,
+    solver: TrkSolver,
 ) -> Result<(TrkRun, LmReport, Vec<f64>), TrkError> {
     let t = targets(rows, n)?;
+    let x0 = initial_guess(n);
+    let mut x = x0.clone();
+    let mut frame_iterations = 0;
+    if solver == TrkSolver::WarmStart {
+        let mut ws = LmWorkspace::new(1, DIM);
+        let opts = frame_lm_options();
+        for k in 0..n {
+            if k > 0 {
+                let (done, rest) = x.split_at_mut(k * DIM);
+                rest[..DIM].copy_from_slice(&done[(k - 1) * DIM..]);
+            }
+            let mut frame = TrkProblem::new(robot, &t[k..k + 1]);
+            let rep = solve(
+                &mut frame,
+                &mut x[k * DIM..(k + 1) * DIM],
+                &opts,
+                &mut ws,
+                &mut |_| true,
+            );
+            frame_iterations += rep.iterations;
+        }
+    }
     let mut p = TrkProblem::new(robot, &t);
-    let mut x = initial_guess(n);
+    let initial_cost = p.cost(&x0);
     let mut ws = LmWorkspace::new(n, DIM);
     let rep = solve(&mut p, &mut x, &lm_options(), &mut ws, &mut |_| true);
     let [ep, eo, ee] = p.errors(&x);
     let run = TrkRun {
         n,
-        initial_cost: rep.initial_cost,
+        solver,
+        initial_cost,
         final_cost: rep.final_cost,
         wrist_position_error: ep,
         wrist_orientation_error: eo,
         elbow_error: ee,
         iterations: rep.iterations,
+        frame_iterations,
         termination: rep.termination.as_str().to_string(),
     };
     Ok((run, rep, x))

@@ -169,13 +169,29 @@ fn trk_solve_lowers_the_cost() {
     let robot = Robot::builtin("yumi-inspire").unwrap();
     let text = std::fs::read_to_string(shared.join("data/mocap/left_arm_push_motion.csv")).unwrap();
     let rows = trk::parse_rows(&text).unwrap();
-    let (run, rep, x) = trk::solve_trk(&robot, &rows, 50).unwrap();
-    assert!(x.iter().all(|v| v.is_finite()));
-    assert!(run.final_cost < 0.2 * run.initial_cost, "{run:?}");
+    let mut finals = Vec::new();
+    for solver in [trk::TrkSolver::WarmStart, trk::TrkSolver::Direct] {
+        let (run, rep, x) = trk::solve_trk(&robot, &rows, 50, solver).unwrap();
+        assert!(x.iter().all(|v| v.is_finite()));
+        assert!(run.final_cost < 0.2 * run.initial_cost, "{run:?}");
+        assert!(
+            rep.termination.converged() || rep.iterations >= trk::lm_options().max_iterations,
+            "{rep:?}"
+        );
+        // Wrist position is the heaviest term: it should be tracked to within a few centimetres.
+        assert!(run.wrist_position_error < 0.05, "{run:?}");
+        assert_eq!(
+            run.frame_iterations > 0,
+            solver == trk::TrkSolver::WarmStart,
+            "{run:?}"
+        );
+        finals.push(run.final_cost);
+    }
+    // The frame-by-frame start leads the banded LM to the same minimum as the direct solve.
     assert!(
-        rep.termination.converged() || rep.iterations >= trk::lm_options().max_iterations,
-        "{rep:?}"
+        (finals[0] - finals[1]).abs() <= 1e-4 * finals[1],
+        "warm start {}, direct {}",
+        finals[0],
+        finals[1]
     );
-    // Wrist position is the heaviest term: it should be tracked to within a few centimetres.
-    assert!(run.wrist_position_error < 0.05, "{run:?}");
 }
