@@ -976,7 +976,8 @@ impl Robot {
     fn pair_general(&self, w: &WorldCache, a: LinkId, b: LinkId, max_dist: f64) -> Option<Witness> {
         let (a0, a1) = self.geom.link_prims[a];
         let (b0, b1) = self.geom.link_prims[b];
-        let mut best_d = f64::INFINITY;
+        // Nothing at `max_dist` or beyond is returned: it is the pruning threshold from the start.
+        let mut best_d = max_dist;
         // Capsule-capsule candidates are kept as closest axis points; the witness is built once.
         let mut best_caps: Option<(Vector3<f64>, Vector3<f64>, usize, usize)> = None;
         let mut best_other: Option<Witness> = None;
@@ -998,6 +999,10 @@ impl Robot {
                         best_caps = Some((p1, p2, i, j));
                         best_other = None;
                     }
+                } else if self.prim_lower_bound(w, i, j) >= best_d {
+                    // A box's bounding sphere is loose: the distance from the capsule's sphere to
+                    // the box itself prunes far more.
+                    continue;
                 } else if let Some(wit) =
                     prim_distance(&w.prims[i], &w.prims[j], max_dist.min(best_d.max(0.0)))
                 {
@@ -1031,6 +1036,27 @@ impl Robot {
             w.cap_out.compute(&w.caps);
         }
         st.world.borrow()
+    }
+
+    /// A lower bound of the signed distance of primitives `i` and `j`: for a capsule and a box,
+    /// the distance from the capsule's bounding-sphere centre to the box minus the sphere's radius
+    /// (minus infinity when the centre is inside the box, where that would not bound a
+    /// penetration); otherwise the bounding spheres' distance.
+    fn prim_lower_bound(&self, w: &WorldCache, i: usize, j: usize) -> f64 {
+        let g = &self.geom;
+        let sphere_box = |c: usize, bx: &WBox| {
+            let sq = point_box_sq(&bx.rot.tr_mul(&(w.prim_center[c] - bx.c)), &bx.h);
+            if sq > 0.0 {
+                sq.sqrt() - g.prim_radius[c]
+            } else {
+                f64::NEG_INFINITY
+            }
+        };
+        match (&w.prims[i], &w.prims[j]) {
+            (WorldPrim::Capsule(_), WorldPrim::Cuboid(bx)) => sphere_box(i, bx),
+            (WorldPrim::Cuboid(bx), WorldPrim::Capsule(_)) => sphere_box(j, bx),
+            _ => (w.prim_center[i] - w.prim_center[j]).norm() - g.prim_radius[i] - g.prim_radius[j],
+        }
     }
 
     /// Exact distance of checked pair `p` from a filled capsule batch (its capsule pairs) and the
@@ -1273,7 +1299,9 @@ impl Robot {
                 if lb >= here_min && lb_step >= step {
                     continue;
                 }
-                let Some(pd) = self.pair_exact(&w, p, f64::INFINITY) else {
+                // Only a distance below here_min, or one that would shorten the step, matters.
+                let matters = if m > 0.0 { here_min.max(step * m) } else { here_min };
+                let Some(pd) = self.pair_exact(&w, p, matters) else {
                     continue;
                 };
                 if pd.distance < here_min {
