@@ -1300,7 +1300,11 @@ impl Robot {
                     continue;
                 }
                 // Only a distance below here_min, or one that would shorten the step, matters.
-                let matters = if m > 0.0 { here_min.max(step * m) } else { here_min };
+                let matters = if m > 0.0 {
+                    here_min.max(step * m)
+                } else {
+                    here_min
+                };
                 let Some(pd) = self.pair_exact(&w, p, matters) else {
                     continue;
                 };
