@@ -2,7 +2,8 @@
 
 use nalgebra::{DMatrix, DVector};
 use signmotion_core::optim::{
-    solve, BlockCholesky, LmOptions, LmWorkspace, NormalEquations, Problem, Termination,
+    solve, BlockCholesky, BlockTridiag, LmOptions, LmWorkspace, NormalEquations, Problem,
+    Termination,
 };
 
 /// A small deterministic generator (tests must not depend on a crate's RNG stream).
@@ -38,6 +39,16 @@ fn random_spd(n: usize, m: usize, rng: &mut Lcg) -> NormalEquations {
     ne
 }
 
+/// Largest deviation of the banded solution `x` from the dense solve of `(H + diag(shift)) x = b`,
+/// and the dense solution's largest entry (for a relative bound).
+fn deviation_from_dense(h: &BlockTridiag, shift: &[f64], b: &[f64], x: &[f64]) -> (f64, f64) {
+    let xd = (h.to_dense() + DMatrix::from_diagonal(&DVector::from_vec(shift.to_vec())))
+        .cholesky()
+        .expect("dense SPD")
+        .solve(&DVector::from_vec(b.to_vec()));
+    ((DVector::from_vec(x.to_vec()) - &xd).amax(), xd.amax())
+}
+
 #[test]
 fn banded_solve_equals_dense_solve() {
     let mut rng = Lcg(7);
@@ -49,17 +60,8 @@ fn banded_solve_equals_dense_solve() {
         chol.factor(&ne.h, &shift).expect("SPD");
         let mut x = vec![0.0; n * m];
         chol.solve(&b, &mut x);
-        let dense = ne.h.to_dense() + DMatrix::from_diagonal(&DVector::from_vec(shift.clone()));
-        let xd = dense
-            .clone()
-            .cholesky()
-            .expect("dense SPD")
-            .solve(&DVector::from_vec(b.clone()));
-        let err = (DVector::from_vec(x.clone()) - &xd).amax();
-        assert!(
-            err < 1e-9 * (1.0 + xd.amax()),
-            "n={n} m={m}: max error {err}"
-        );
+        let (err, scale) = deviation_from_dense(&ne.h, &shift, &b, &x);
+        assert!(err < 1e-9 * (1.0 + scale), "n={n} m={m}: max error {err}");
         // And the product routine agrees with the dense matrix.
         let mut y = vec![0.0; n * m];
         ne.h.mul_vec(&x, &mut y);
@@ -118,40 +120,24 @@ fn grouped_banded_solve_equals_dense_solve() {
             chol.factor(&ne.h, &shift).expect("SPD");
             chol.solve(&b, &mut x);
         }
-        let dense = ne.h.to_dense() + DMatrix::from_diagonal(&DVector::from_vec(shift.clone()));
-        let xd = dense
-            .cholesky()
-            .expect("dense SPD")
-            .solve(&DVector::from_vec(b.clone()));
-        let err = (DVector::from_vec(x.clone()) - &xd).amax();
-        assert!(err < 1e-9 * (1.0 + xd.amax()), "n={n}: max error {err}");
+        let (err, scale) = deviation_from_dense(&ne.h, &shift, &b, &x);
+        assert!(err < 1e-9 * (1.0 + scale), "n={n}: max error {err}");
         // Analysed once, factored with another shift (as LM's trials do).
         let shift2: Vec<f64> = shift.iter().map(|v| 3.0 * v + 0.01).collect();
         chol.analyse(&ne.h);
         chol.factor_analysed(&ne.h, &shift2).expect("SPD");
         chol.solve(&b, &mut x);
-        let xd = (ne.h.to_dense() + DMatrix::from_diagonal(&DVector::from_vec(shift2)))
-            .cholesky()
-            .expect("dense SPD")
-            .solve(&DVector::from_vec(b.clone()));
-        let err = (DVector::from_vec(x.clone()) - &xd).amax();
+        let (err, scale) = deviation_from_dense(&ne.h, &shift2, &b, &x);
         assert!(
-            err < 1e-9 * (1.0 + xd.amax()),
+            err < 1e-9 * (1.0 + scale),
             "n={n} second shift: max error {err}"
         );
         // A coupled matrix after a grouped one: the factor must notice and solve it whole.
         let full = random_spd(n, m, &mut rng);
         chol.factor(&full.h, &shift).expect("SPD");
         chol.solve(&b, &mut x);
-        let xd = (full.h.to_dense() + DMatrix::from_diagonal(&DVector::from_vec(shift.clone())))
-            .cholesky()
-            .expect("dense SPD")
-            .solve(&DVector::from_vec(b.clone()));
-        let err = (DVector::from_vec(x.clone()) - &xd).amax();
-        assert!(
-            err < 1e-9 * (1.0 + xd.amax()),
-            "n={n} coupled: max error {err}"
-        );
+        let (err, scale) = deviation_from_dense(&full.h, &shift, &b, &x);
+        assert!(err < 1e-9 * (1.0 + scale), "n={n} coupled: max error {err}");
     }
 }
 

@@ -10,8 +10,7 @@
 //! fields as three whole rows and transposes four capsules at a time; elsewhere a portable kernel
 //! on plain lane arrays runs (the compiler vectorises it for the baseline instruction set).
 
-use super::collision::{axes_normal, PairDistance, WCap, AXES_APART, SEGMENT_EPS};
-use super::LinkId;
+use super::collision::{axes_normal, WCap, AXES_APART, SEGMENT_EPS};
 use nalgebra::Vector3;
 use std::ops::{Add, Div, Mul, Sub};
 
@@ -81,27 +80,6 @@ impl CapsulePairs {
     #[inline(always)]
     pub(crate) fn dist(&self, k: usize) -> f64 {
         self.chunks[k / LANES].dist[k % LANES]
-    }
-
-    /// Pair `k` as checked pair `pair` (links `a`, `b`).
-    #[inline(always)]
-    pub(crate) fn pair_distance(
-        &self,
-        k: usize,
-        pair: usize,
-        a: LinkId,
-        b: LinkId,
-    ) -> PairDistance {
-        let (c, l) = (&self.chunks[k / LANES], k % LANES);
-        PairDistance {
-            pair,
-            a,
-            b,
-            distance: c.dist[l],
-            point_a: Vector3::new(c.pa[0][l], c.pa[1][l], c.pa[2][l]),
-            point_b: Vector3::new(c.pb[0][l], c.pb[1][l], c.pb[2][l]),
-            normal: Vector3::new(c.n[0][l], c.n[1][l], c.n[2][l]),
-        }
     }
 
     /// The witness of pair `k`: (signed distance, point on the first, on the second, normal).
@@ -414,7 +392,7 @@ fn fix_touching_axes(c1: &WCap, c2: &WCap, p1: [f64; 3], p2: [f64; 3], o: &mut C
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::collision::{capsule_witness, closest_segments};
+    use crate::robot::collision::{capsule_witness, closest_segments, PairDistance};
     use crate::robot::Robot;
 
     /// A small deterministic generator (xorshift), so that failures reproduce.
@@ -428,6 +406,14 @@ mod tests {
         }
         fn vec(&mut self, scale: f64) -> Vector3<f64> {
             Vector3::new(self.next() - 0.5, self.next() - 0.5, self.next() - 0.5) * scale
+        }
+        /// A configuration uniform within the robot's position limits.
+        fn config(&mut self, robot: &Robot) -> Vec<f64> {
+            let (lo, hi) = (robot.lower(), robot.upper());
+            lo.iter()
+                .zip(hi)
+                .map(|(l, h)| l + (h - l) * self.next())
+                .collect()
         }
     }
 
@@ -509,13 +495,8 @@ mod tests {
         let mut st = robot.new_state();
         let mut rng = Rng(42);
         let mut out = Vec::new();
-        let (lo, hi) = (robot.lower().to_vec(), robot.upper().to_vec());
         for _ in 0..30 {
-            let q: Vec<f64> = lo
-                .iter()
-                .zip(&hi)
-                .map(|(l, h)| l + (h - l) * rng.next())
-                .collect();
+            let q = rng.config(&robot);
             robot.fk(&q, &mut st);
             robot.distances(&st, f64::INFINITY, &mut out);
             assert_eq!(out.len(), robot.pairs().len());
@@ -538,14 +519,9 @@ mod tests {
         let mut st = robot.new_state();
         let mut rng = Rng(7);
         let (mut all, mut near) = (Vec::new(), Vec::new());
-        let (lo, hi) = (robot.lower().to_vec(), robot.upper().to_vec());
         let mut seen_near = 0;
         for _ in 0..40 {
-            let q: Vec<f64> = lo
-                .iter()
-                .zip(&hi)
-                .map(|(l, h)| l + (h - l) * rng.next())
-                .collect();
+            let q = rng.config(&robot);
             robot.fk(&q, &mut st);
             robot.distances(&st, f64::INFINITY, &mut all);
             for cutoff in [0.0, 0.02, 0.1] {

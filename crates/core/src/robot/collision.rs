@@ -84,9 +84,6 @@ pub(crate) struct Geometry {
     pub other_pairs: Vec<[u32; 2]>,
     /// Per checked pair: its range in `other_pairs`.
     pub pair_others: Vec<(u32, u32)>,
-    /// Per checked pair: its capsule pair when that is its only primitive pair (the common
-    /// case: its distance and witness come straight from the batch), else `u32::MAX`.
-    pub pair_single: Vec<u32>,
 }
 
 /// A capsule in the base frame, in the form the segment-segment distance wants.
@@ -456,19 +453,7 @@ impl Geometry {
             pair_caps.push((c0, cap_pairs.len() as u32));
             pair_others.push((o0, other_pairs.len() as u32));
         }
-        let pair_single = pair_caps
-            .iter()
-            .zip(&pair_others)
-            .map(|(&(c0, c1), &(o0, o1))| {
-                if c1 == c0 + 1 && o1 == o0 {
-                    c0
-                } else {
-                    u32::MAX
-                }
-            })
-            .collect();
         Ok(Geometry {
-            pair_single,
             cap_pairs,
             pair_caps,
             other_pairs,
@@ -956,7 +941,7 @@ impl Robot {
                 (WorldPrim::Capsule(c1), WorldPrim::Capsule(c2)) => capsule_capsule(c1, c2),
                 _ => unreachable!("CapCap plans name capsules"),
             },
-            PairPlan::General => self.pair_general(w, a, b, max_dist)?,
+            PairPlan::General => self.pair_general(w, pair, max_dist)?,
         };
         if distance >= max_dist {
             return None;
@@ -972,55 +957,73 @@ impl Robot {
         })
     }
 
-    /// Minimum over the primitive pairs of links a and b.
-    fn pair_general(&self, w: &WorldCache, a: LinkId, b: LinkId, max_dist: f64) -> Option<Witness> {
-        let (a0, a1) = self.geom.link_prims[a];
-        let (b0, b1) = self.geom.link_prims[b];
+    /// Minimum over the primitive pairs of checked pair `p`, None if none is closer than
+    /// `max_dist`: its capsule pairs by the scalar closed form, then its other primitive pairs.
+    fn pair_general(&self, w: &WorldCache, p: usize, max_dist: f64) -> Option<Witness> {
+        let g = &self.geom;
+        let (c0, c1) = g.pair_caps[p];
         // Nothing at `max_dist` or beyond is returned: it is the pruning threshold from the start.
         let mut best_d = max_dist;
         // Capsule-capsule candidates are kept as closest axis points; the witness is built once.
         let mut best_caps: Option<(Vector3<f64>, Vector3<f64>, usize, usize)> = None;
-        let mut best_other: Option<Witness> = None;
-        for i in a0..a1 {
-            for j in b0..b1 {
-                // Bounding spheres of the two primitives at least `best_d` apart (no sqrt).
-                let reach = best_d + self.geom.prim_radius[i] + self.geom.prim_radius[j];
-                if reach <= 0.0
-                    || (w.prim_center[i] - w.prim_center[j]).norm_squared() >= reach * reach
-                {
-                    continue;
-                }
-                if let (WorldPrim::Capsule(c1), WorldPrim::Capsule(c2)) = (&w.prims[i], &w.prims[j])
-                {
-                    let (p1, p2) = closest_segments(c1, c2);
-                    let d = (p2 - p1).norm() - c1.r - c2.r;
-                    if d < best_d {
-                        best_d = d;
-                        best_caps = Some((p1, p2, i, j));
-                        best_other = None;
-                    }
-                } else if self.prim_lower_bound(w, i, j) >= best_d {
-                    // A box's bounding sphere is loose: the distance from the capsule's sphere to
-                    // the box itself prunes far more.
-                    continue;
-                } else if let Some(wit) =
-                    prim_distance(&w.prims[i], &w.prims[j], max_dist.min(best_d.max(0.0)))
-                {
-                    if wit.0 < best_d {
-                        best_d = wit.0;
-                        best_other = Some(wit);
-                        best_caps = None;
-                    }
-                }
+        for &[i, j] in &g.cap_pairs[c0 as usize..c1 as usize] {
+            let (i, j) = (i as usize, j as usize);
+            if self.spheres_beyond(w, i, j, best_d) {
+                continue;
+            }
+            let (c1, c2) = (&w.caps[i], &w.caps[j]);
+            let (p1, p2) = closest_segments(c1, c2);
+            let d = (p2 - p1).norm() - c1.r - c2.r;
+            if d < best_d {
+                best_d = d;
+                best_caps = Some((p1, p2, i, j));
             }
         }
-        match (best_caps, best_other) {
-            (Some((p1, p2, i, j)), _) => {
+        self.other_pairs_closer(w, p, best_d, max_dist).or_else(|| {
+            best_caps.map(|(p1, p2, i, j)| {
                 let (c1, c2) = (&w.caps[i], &w.caps[j]);
-                Some(capsule_witness(p1, p2, c1.d, c2.d, c1.r, c2.r))
+                capsule_witness(p1, p2, c1.d, c2.d, c1.r, c2.r)
+            })
+        })
+    }
+
+    /// Whether the bounding spheres of primitives `i` and `j` are at least `d` apart (no sqrt).
+    #[inline(always)]
+    fn spheres_beyond(&self, w: &WorldCache, i: usize, j: usize, d: f64) -> bool {
+        let reach = d + self.geom.prim_radius[i] + self.geom.prim_radius[j];
+        reach <= 0.0 || (w.prim_center[i] - w.prim_center[j]).norm_squared() >= reach * reach
+    }
+
+    /// The closest of checked pair `p`'s other primitive pairs (with a box or cylinder) if it is
+    /// closer than `best`, computed in full only where the bounds cannot rule it out; parry is
+    /// asked for nothing beyond `max_dist`.
+    fn other_pairs_closer(
+        &self,
+        w: &WorldCache,
+        p: usize,
+        mut best: f64,
+        max_dist: f64,
+    ) -> Option<Witness> {
+        let (o0, o1) = self.geom.pair_others[p];
+        let mut found = None;
+        for &[i, j] in &self.geom.other_pairs[o0 as usize..o1 as usize] {
+            let (i, j) = (i as usize, j as usize);
+            // A box's bounding sphere is loose: the distance from the capsule's sphere to the box
+            // itself prunes far more (once there is something to prune against).
+            if self.spheres_beyond(w, i, j, best)
+                || (best < f64::INFINITY && self.prim_lower_bound(w, i, j) >= best)
+            {
+                continue;
             }
-            (None, other) => other,
+            if let Some(wit) = prim_distance(&w.prims[i], &w.prims[j], max_dist.min(best.max(0.0)))
+            {
+                if wit.0 < best {
+                    best = wit.0;
+                    found = Some(wit);
+                }
+            }
         }
+        found
     }
 
     /// The world primitives and the capsule batch of the current configuration (after
@@ -1059,43 +1062,22 @@ impl Robot {
         }
     }
 
-    /// Exact distance of checked pair `p` from a filled capsule batch (its capsule pairs) and the
-    /// scalar closed forms (its other primitive pairs): the distance, the index of the deciding
-    /// capsule pair in [`Geometry::cap_pairs`] (`usize::MAX` when another primitive pair decides),
-    /// and that other pair's witness. An infinite distance when no primitive pair gives one (parry
-    /// found them disjoint).
+    /// Witness of checked pair `p` from a filled capsule batch (its capsule pairs) and the scalar
+    /// closed forms (its other primitive pairs); None when no primitive pair gives a distance
+    /// (parry found them disjoint).
     #[inline(always)]
-    fn batch_pair(&self, w: &WorldCache, p: usize) -> (f64, usize, Option<Witness>) {
-        let g = &self.geom;
-        let (c0, c1) = g.pair_caps[p];
-        let mut best = f64::INFINITY;
-        let mut cap = usize::MAX;
+    fn batch_pair(&self, w: &WorldCache, p: usize) -> Option<Witness> {
+        let (c0, c1) = self.geom.pair_caps[p];
+        let (mut best, mut cap) = (f64::INFINITY, None);
         for k in c0 as usize..c1 as usize {
             let d = w.cap_out.dist(k);
             if d < best {
                 best = d;
-                cap = k;
+                cap = Some(k);
             }
         }
-        let (o0, o1) = g.pair_others[p];
-        let mut other = None;
-        for &[i, j] in &g.other_pairs[o0 as usize..o1 as usize] {
-            let (i, j) = (i as usize, j as usize);
-            // Bounding spheres of the two primitives at least `best` apart (no sqrt).
-            let reach = best + g.prim_radius[i] + g.prim_radius[j];
-            if reach <= 0.0 || (w.prim_center[i] - w.prim_center[j]).norm_squared() >= reach * reach
-            {
-                continue;
-            }
-            if let Some(wit) = prim_distance(&w.prims[i], &w.prims[j], best.max(0.0)) {
-                if wit.0 < best {
-                    best = wit.0;
-                    cap = usize::MAX;
-                    other = Some(wit);
-                }
-            }
-        }
-        (best, cap, other)
+        self.other_pairs_closer(w, p, best, f64::INFINITY)
+            .or_else(|| cap.map(|k| w.cap_out.witness(k)))
     }
 
     /// Every checked pair closer than `cutoff` (after [`Robot::fk`]); `f64::INFINITY` gives all pairs.
@@ -1105,25 +1087,18 @@ impl Robot {
     /// left one at a time.
     pub fn distances(&self, st: &super::KinState, cutoff: f64, out: &mut Vec<PairDistance>) {
         out.clear();
-        let prune = cutoff.is_finite();
-        if !prune {
+        if cutoff == f64::INFINITY {
             let w = self.ensure_batch(st);
             out.reserve(self.geom.pairs.len());
-            for (p, (&(a, b), &single)) in self
-                .geom
-                .pairs
-                .iter()
-                .zip(&self.geom.pair_single)
-                .enumerate()
+            for (p, (&(a, b), plan)) in self.geom.pairs.iter().zip(&self.geom.pair_plan).enumerate()
             {
-                if single != u32::MAX {
-                    out.push(w.cap_out.pair_distance(single as usize, p, a, b));
-                    continue;
-                }
-                let (distance, point_a, point_b, normal) = match self.batch_pair(&w, p) {
-                    (_, _, Some(wit)) => wit,
-                    (_, cap, None) if cap != usize::MAX => w.cap_out.witness(cap),
-                    _ => continue,
+                let (distance, point_a, point_b, normal) = match plan {
+                    // One capsule pair: the batch's result is the pair's.
+                    PairPlan::CapCap(..) => w.cap_out.witness(self.geom.pair_caps[p].0 as usize),
+                    PairPlan::General => match self.batch_pair(&w, p) {
+                        Some(wit) => wit,
+                        None => continue,
+                    },
                 };
                 out.push(PairDistance {
                     pair: p,
@@ -1141,12 +1116,12 @@ impl Robot {
         let w = st.world.borrow();
         let caps = &w.caps[..];
         for (p, (&(a, b), plan)) in self.geom.pairs.iter().zip(&self.geom.pair_plan).enumerate() {
-            if prune && self.pair_beyond(&w, p, a, b, cutoff) {
+            if self.pair_beyond(&w, p, a, b, cutoff) {
                 continue;
             }
             let (distance, point_a, point_b, normal) = match *plan {
                 PairPlan::CapCap(i, j) => capsule_capsule(&caps[i], &caps[j]),
-                PairPlan::General => match self.pair_general(&w, a, b, cutoff) {
+                PairPlan::General => match self.pair_general(&w, p, cutoff) {
                     Some(wit) => wit,
                     None => continue,
                 },
