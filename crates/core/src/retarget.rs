@@ -373,9 +373,8 @@ impl JointOptions {
         Ok(())
     }
 
-    /// The step-1 settings these options give with safety margin `margin`.
-    /// The step-1 settings for a trajectory of `points` path points (the smoothness weight
-    /// scaled as its field says).
+    /// The step-1 settings these options give with safety margin `margin`, for a trajectory of
+    /// `points` path points (the smoothness weight scaled as its field says).
     pub fn settings(&self, margin: f64, points: usize) -> crate::optim::joint::JointSettings {
         let d = crate::optim::joint::JointSettings::default();
         let n = points.max(2) as f64;

@@ -371,18 +371,24 @@ pub fn solve_trk(
     solver: TrkSolver,
 ) -> Result<(TrkRun, LmReport, Vec<f64>), TrkError> {
     let t = targets(rows, n)?;
-    let x0 = initial_guess(n);
-    let mut x = x0.clone();
+    let mut p = TrkProblem::new(robot, &t);
+    let mut x = initial_guess(n);
+    // The reported cost at the initial guess; the direct solve's first evaluation then finds the
+    // kinematics of every frame cached.
+    let initial_cost = p.cost(&x);
     let mut frame_iterations = 0;
     if solver == TrkSolver::WarmStart {
         let mut ws = LmWorkspace::new(1, DIM);
         let opts = frame_lm_options();
+        // One frame problem, its target moved along (its cached kinematics depend on the joints
+        // only, so they stay valid).
+        let mut frame = TrkProblem::new(robot, &t[..1]);
         for k in 0..n {
             if k > 0 {
                 let (done, rest) = x.split_at_mut(k * DIM);
                 rest[..DIM].copy_from_slice(&done[(k - 1) * DIM..]);
             }
-            let mut frame = TrkProblem::new(robot, &t[k..k + 1]);
+            frame.targets = &t[k..k + 1];
             let rep = solve(
                 &mut frame,
                 &mut x[k * DIM..(k + 1) * DIM],
@@ -393,8 +399,6 @@ pub fn solve_trk(
             frame_iterations += rep.iterations;
         }
     }
-    let mut p = TrkProblem::new(robot, &t);
-    let initial_cost = p.cost(&x0);
     let mut ws = LmWorkspace::new(n, DIM);
     let rep = solve(&mut p, &mut x, &lm_options(), &mut ws, &mut |_| true);
     let [ep, eo, ee] = p.errors(&x);
