@@ -78,7 +78,7 @@ proptest! {
         cx in 0.25f64..0.4, cy in 0.1f64..0.25, cz in 0.15f64..0.35,
         ax in 0.0f64..0.08, ay in 0.0f64..0.08, az in 0.0f64..0.08,
         rx in -0.5f64..0.5, ry in -0.5f64..0.5, rz in -0.5f64..0.5,
-        phase in 0.0f64..6.28, duration in 0.5f64..5.0,
+        phase in 0.0f64..std::f64::consts::TAU, duration in 0.5f64..5.0,
     ) {
         let robot = Robot::builtin("yumi-inspire").unwrap();
         let d = demo([cx, cy, cz], [ax, ay, az], [rx, ry, rz], phase, duration, 40);

@@ -76,8 +76,15 @@ pub(crate) struct Geometry {
     /// `inv_dd` and `r` the world copies share.
     pub caps_model: Vec<WCap>,
     /// Every capsule-capsule primitive pair behind the checked pairs (primitive of link a, of link
-    /// b), grouped by checked pair: the batch of [`capsule_batch::capsule_pairs`].
+    /// b), grouped by checked pair, those of the [`PairPlan::CapCap`] pairs first: the batch of
+    /// [`CapsulePairs`].
     pub cap_pairs: Vec<[u32; 2]>,
+    /// The first `cap_slots.len()` capsule pairs are each the only primitive pair of a checked
+    /// pair: per such capsule pair, that pair's index and links (the batch writes their results
+    /// straight into the all-pairs results).
+    pub cap_slots: Vec<[usize; 3]>,
+    /// The [`PairPlan::General`] pairs.
+    pub general_pairs: Vec<usize>,
     /// Per checked pair: its range in `cap_pairs`.
     pub pair_caps: Vec<(u32, u32)>,
     /// The other primitive pairs (one of them a box or cylinder), grouped by checked pair.
@@ -188,7 +195,11 @@ impl WorldCache {
 }
 
 /// Signed distance of one checked pair.
+///
+/// `repr(C)`: the capsule batch writes `distance`, `point_a`, `point_b` and `normal` as ten
+/// consecutive f64.
 #[derive(Debug, Clone, PartialEq)]
+#[repr(C)]
 pub struct PairDistance {
     /// Index into [`Robot::pairs`] (`usize::MAX` when there is no pair at all).
     pub pair: usize,
@@ -203,6 +214,17 @@ pub struct PairDistance {
     /// Unit normal from a to b (the direction that increases the distance when b moves along it).
     pub normal: Vector3<f64>,
 }
+
+/// No pair (`pair == usize::MAX`) at an infinite distance.
+const NO_PAIR: PairDistance = PairDistance {
+    pair: usize::MAX,
+    a: 0,
+    b: 0,
+    distance: f64::INFINITY,
+    point_a: Vector3::new(0.0, 0.0, 0.0),
+    point_b: Vector3::new(0.0, 0.0, 0.0),
+    normal: Vector3::new(0.0, 0.0, 1.0),
+};
 
 /// Result of the dense check between two configurations.
 #[derive(Debug, Clone, PartialEq)]
@@ -436,25 +458,42 @@ impl Geometry {
             })
             .collect();
         let is_cap = |i: usize| matches!(prims[i], Primitive::Capsule { .. });
-        let (mut cap_pairs, mut pair_caps) = (Vec::new(), Vec::with_capacity(pairs.len()));
+        let mut cap_pairs = Vec::new();
+        let mut pair_caps = vec![(0, 0); pairs.len()];
         let (mut other_pairs, mut pair_others) = (Vec::new(), Vec::with_capacity(pairs.len()));
-        for &(a, b) in &pairs {
-            let (c0, o0) = (cap_pairs.len() as u32, other_pairs.len() as u32);
-            for i in link_prims[a].0..link_prims[a].1 {
-                for j in link_prims[b].0..link_prims[b].1 {
-                    let ij = [i as u32, j as u32];
-                    if is_cap(i) && is_cap(j) {
-                        cap_pairs.push(ij);
-                    } else {
-                        other_pairs.push(ij);
+        let mut cap_slots = Vec::new();
+        let mut general_pairs = Vec::new();
+        for (p, (&(a, b), plan)) in pairs.iter().zip(&pair_plan).enumerate() {
+            if let PairPlan::CapCap(i, j) = *plan {
+                pair_caps[p] = (cap_pairs.len() as u32, cap_pairs.len() as u32 + 1);
+                cap_pairs.push([i as u32, j as u32]);
+                cap_slots.push([p, a, b]);
+            } else {
+                general_pairs.push(p);
+            }
+        }
+        for (p, &(a, b)) in pairs.iter().enumerate() {
+            let o0 = other_pairs.len() as u32;
+            if let PairPlan::General = pair_plan[p] {
+                let c0 = cap_pairs.len() as u32;
+                for i in link_prims[a].0..link_prims[a].1 {
+                    for j in link_prims[b].0..link_prims[b].1 {
+                        let ij = [i as u32, j as u32];
+                        if is_cap(i) && is_cap(j) {
+                            cap_pairs.push(ij);
+                        } else {
+                            other_pairs.push(ij);
+                        }
                     }
                 }
+                pair_caps[p] = (c0, cap_pairs.len() as u32);
             }
-            pair_caps.push((c0, cap_pairs.len() as u32));
             pair_others.push((o0, other_pairs.len() as u32));
         }
         Ok(Geometry {
             cap_pairs,
+            cap_slots,
+            general_pairs,
             pair_caps,
             other_pairs,
             pair_others,
@@ -1027,16 +1066,23 @@ impl Robot {
     }
 
     /// The world primitives and the capsule batch of the current configuration (after
-    /// [`Robot::fk`]).
-    fn ensure_batch<'s>(&self, st: &'s super::KinState) -> std::cell::Ref<'s, WorldCache> {
+    /// [`Robot::fk`]); the batch writes the [`PairPlan::CapCap`] pairs' results into `out` (one
+    /// result per checked pair).
+    fn ensure_batch<'s>(
+        &self,
+        st: &'s super::KinState,
+        out: &mut [PairDistance],
+    ) -> std::cell::Ref<'s, WorldCache> {
         self.ensure_world(st);
         {
             let mut w = st.world.borrow_mut();
             let w = &mut *w;
             if w.cap_out.is_empty() {
-                w.cap_out = CapsulePairs::new(&self.geom.cap_pairs, self.geom.prims.len());
+                let g = &self.geom;
+                w.cap_out =
+                    CapsulePairs::new(&g.cap_pairs, &g.cap_slots, g.prims.len(), g.pairs.len());
             }
-            w.cap_out.compute(&w.caps);
+            w.cap_out.compute(&w.caps, out);
         }
         st.world.borrow()
     }
@@ -1082,36 +1128,43 @@ impl Robot {
 
     /// Every checked pair closer than `cutoff` (after [`Robot::fk`]); `f64::INFINITY` gives all pairs.
     ///
-    /// All pairs come from the capsule batch (every capsule pair at once, then a witness per
-    /// checked pair); a finite cutoff first prunes by bounding spheres, then computes the pairs
-    /// left one at a time.
+    /// All pairs come from the capsule batch: every capsule pair at once, the checked pairs of
+    /// one capsule pair each written straight into `out` (one result per pair, in pair order, so
+    /// a reused `out` is overwritten in place), then the other pairs (several primitive pairs, or
+    /// a box) as the minimum over theirs. A finite cutoff first prunes by bounding spheres, then
+    /// computes the pairs left one at a time.
     pub fn distances(&self, st: &super::KinState, cutoff: f64, out: &mut Vec<PairDistance>) {
-        out.clear();
         if cutoff == f64::INFINITY {
-            let w = self.ensure_batch(st);
-            out.reserve(self.geom.pairs.len());
-            for (p, (&(a, b), plan)) in self.geom.pairs.iter().zip(&self.geom.pair_plan).enumerate()
-            {
-                let (distance, point_a, point_b, normal) = match plan {
-                    // One capsule pair: the batch's result is the pair's.
-                    PairPlan::CapCap(..) => w.cap_out.witness(self.geom.pair_caps[p].0 as usize),
-                    PairPlan::General => match self.batch_pair(&w, p) {
-                        Some(wit) => wit,
-                        None => continue,
+            // One result per checked pair, overwritten in place (a caller that reuses `out`
+            // allocates and fills it once): the batch writes the pairs of one capsule pair each,
+            // then the others are filled in here.
+            out.resize(self.geom.pairs.len(), NO_PAIR);
+            let w = self.ensure_batch(st, out);
+            let mut missing = false;
+            for &p in &self.geom.general_pairs {
+                let (a, b) = self.geom.pairs[p];
+                out[p] = match self.batch_pair(&w, p) {
+                    Some((distance, point_a, point_b, normal)) => PairDistance {
+                        pair: p,
+                        a,
+                        b,
+                        distance,
+                        point_a,
+                        point_b,
+                        normal,
                     },
+                    None => {
+                        missing = true;
+                        NO_PAIR
+                    }
                 };
-                out.push(PairDistance {
-                    pair: p,
-                    a,
-                    b,
-                    distance,
-                    point_a,
-                    point_b,
-                    normal,
-                });
+            }
+            if missing {
+                out.retain(|pd| pd.pair != usize::MAX);
             }
             return;
         }
+        out.clear();
         self.ensure_world(st);
         let w = st.world.borrow();
         let caps = &w.caps[..];
@@ -1164,15 +1217,7 @@ impl Robot {
     pub fn min_distance(&self, st: &super::KinState) -> PairDistance {
         self.ensure_world(st);
         let w = st.world.borrow();
-        let mut best = PairDistance {
-            pair: usize::MAX,
-            a: 0,
-            b: 0,
-            distance: f64::INFINITY,
-            point_a: Vector3::zeros(),
-            point_b: Vector3::zeros(),
-            normal: Vector3::z(),
-        };
+        let mut best = NO_PAIR;
         for (p, &(a, b)) in self.geom.pairs.iter().enumerate() {
             if self.pair_lower_bound(&w, a, b) >= best.distance {
                 continue;
