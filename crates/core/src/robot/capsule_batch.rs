@@ -14,7 +14,7 @@
 //! straight into the caller's [`PairDistance`], transposed in registers: copying the results out
 //! of the batch afterwards, a field at a time, took a third of an all-pairs query.
 
-use super::collision::{axes_normal, PairDistance, WCap, AXES_APART, SEGMENT_EPS};
+use super::collision::{axes_normal, PairDistance, WCap, Witness, AXES_APART, SEGMENT_EPS};
 use nalgebra::Vector3;
 use std::ops::{Add, Div, Mul, Sub};
 
@@ -33,6 +33,24 @@ pub struct Chunk {
     pub pb: [[f64; LANES]; 3],
     /// Unit normal from the first capsule to the second.
     pub n: [[f64; LANES]; 3],
+}
+
+impl Chunk {
+    /// Lane `l`'s result.
+    #[inline(always)]
+    fn lane(&self, l: usize) -> Witness {
+        let v = |x: &[[f64; LANES]; 3]| Vector3::new(x[0][l], x[1][l], x[2][l]);
+        (self.dist[l], v(&self.pa), v(&self.pb), v(&self.n))
+    }
+
+    /// Lane `l`'s normal and witness points from [`touching_axes`].
+    fn set_touching(&mut self, l: usize, [n, pa, pb]: [[f64; 3]; 3]) {
+        for x in 0..3 {
+            self.n[x][l] = n[x];
+            self.pa[x][l] = pa[x];
+            self.pb[x][l] = pb[x];
+        }
+    }
 }
 
 /// Where a direct pair's result goes: the caller's result `pair`, for the links `a`, `b`.
@@ -126,10 +144,9 @@ impl CapsulePairs {
 
     /// The witness of kept pair `k`: (signed distance, point on the first, on the second, normal).
     #[inline(always)]
-    pub(crate) fn witness(&self, k: usize) -> (f64, Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    pub(crate) fn witness(&self, k: usize) -> Witness {
         let (c, l) = self.kept_lane(k);
-        let v = |x: &[[f64; LANES]; 3]| Vector3::new(x[0][l], x[1][l], x[2][l]);
-        (c.dist[l], v(&c.pa), v(&c.pb), v(&c.n))
+        c.lane(l)
     }
 }
 
@@ -221,15 +238,15 @@ impl CapsulePairs {
         for (pairs, slots) in self.direct.iter().zip(&self.slots) {
             portable_kernel(caps, pairs, &mut chunk);
             for (l, s) in slots.iter().enumerate() {
-                let v = |x: &[[f64; LANES]; 3]| Vector3::new(x[0][l], x[1][l], x[2][l]);
+                let (distance, point_a, point_b, normal) = chunk.lane(l);
                 out[s[0]] = PairDistance {
                     pair: s[0],
                     a: s[1],
                     b: s[2],
-                    distance: chunk.dist[l],
-                    point_a: v(&chunk.pa),
-                    point_b: v(&chunk.pb),
-                    normal: v(&chunk.n),
+                    distance,
+                    point_a,
+                    point_b,
+                    normal,
                 };
             }
         }
@@ -281,12 +298,7 @@ fn portable_kernel(caps: &[WCap], chunk: &[[u32; 2]; LANES], o: &mut Chunk) {
     for l in 0..LANES {
         if !(dn.0[l] > AXES_APART) {
             let at = |p: &[F4; 3]| [p[0].0[l], p[1].0[l], p[2].0[l]];
-            let [n, pa, pb] = touching_axes(c1[l], c2[l], at(&p1), at(&p2));
-            for x in 0..3 {
-                o.n[x][l] = n[x];
-                o.pa[x][l] = pa[x];
-                o.pb[x][l] = pb[x];
-            }
+            o.set_touching(l, touching_axes(c1[l], c2[l], at(&p1), at(&p2)));
         }
     }
 }
@@ -509,12 +521,8 @@ mod avx {
                             store(&mut o.n[x], fields[7 + x]);
                         }
                         for (l, f) in fix.iter().enumerate() {
-                            if let Some([n, pa, pb]) = f {
-                                for x in 0..3 {
-                                    o.n[x][l] = n[x];
-                                    o.pa[x][l] = pa[x];
-                                    o.pb[x][l] = pb[x];
-                                }
+                            if let Some(f) = f {
+                                o.set_touching(l, *f);
                             }
                         }
                     }
@@ -617,10 +625,7 @@ mod tests {
         }
     }
 
-    fn same(
-        a: &(f64, Vector3<f64>, Vector3<f64>, Vector3<f64>),
-        b: &(f64, Vector3<f64>, Vector3<f64>, Vector3<f64>),
-    ) -> bool {
+    fn same(a: &Witness, b: &Witness) -> bool {
         let bits = |v: &Vector3<f64>| v.map(f64::to_bits);
         a.0.to_bits() == b.0.to_bits()
             && bits(&a.1) == bits(&b.1)

@@ -559,7 +559,7 @@ fn capsule_capsule(c1: &WCap, c2: &WCap) -> Witness {
 }
 
 /// (signed distance, point on a, point on b, unit normal from a to b).
-type Witness = (f64, Vector3<f64>, Vector3<f64>, Vector3<f64>);
+pub(crate) type Witness = (f64, Vector3<f64>, Vector3<f64>, Vector3<f64>);
 
 /// A unit vector perpendicular to `v` (any).
 fn perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
