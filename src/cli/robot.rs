@@ -1,11 +1,14 @@
 //! `signmotion robot show`: print a robot model (DOF, joints with limits, links with their collision
-//! primitives, checked pairs) as text or JSON.
+//! primitives, checked pairs) as text or JSON; `signmotion robot acm`: generate its
+//! allowed-collision matrix.
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand, ValueEnum};
 use signmotion_core::robot::view::{RobotView, ShapeView};
-use signmotion_core::robot::Robot;
+use signmotion_core::robot::acm::{self, AcmOptions, NeverScope};
+use signmotion_core::robot::{PackagePaths, Robot};
 use std::collections::BTreeMap;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Debug, Args)]
@@ -16,25 +19,74 @@ pub struct RobotCommand {
 
 #[derive(Debug, Subcommand)]
 pub enum RobotAction {
-    /// Print the model: DOF (arm and hand), joints with limits, links with collision primitives,
-    /// checked collision pairs.
+    /// Print the model: DOF (arm and hand), joints with limits, links with collision primitives
+    /// (the proxies fitted to the meshes, with their volume against the mesh hull's), checked
+    /// collision pairs.
     Show(ShowArgs),
+    /// Generate the allowed-collision matrix (an SRDF of <disable_collisions> pairs) as MoveIt's
+    /// setup assistant does: adjacent links, pairs colliding at the home pose, pairs colliding
+    /// (nearly) always and pairs never colliding over random configurations, on the meshes.
+    Acm(AcmArgs),
 }
 
+/// Which robot: a built-in one, or a URDF with its configuration (and meshes, SRDF).
 #[derive(Debug, Args)]
-pub struct ShowArgs {
+pub struct RobotArgs {
     /// Built-in robot id.
     #[arg(long, default_value = "yumi-inspire")]
     pub robot: String,
     /// Load this URDF instead of a built-in robot (needs --config).
     #[arg(long, requires = "config")]
-    pub urdf: Option<std::path::PathBuf>,
+    pub urdf: Option<PathBuf>,
     /// The robot configuration (TOML) beside --urdf.
     #[arg(long, requires = "urdf")]
-    pub config: Option<std::path::PathBuf>,
+    pub config: Option<PathBuf>,
+    /// An SRDF whose <disable_collisions> pairs are not checked (with --urdf).
+    #[arg(long, requires = "urdf")]
+    pub srdf: Option<PathBuf>,
+    /// Where `package://NAME/` mesh files are: NAME=DIR (repeatable).
+    #[arg(long = "package", value_name = "NAME=DIR")]
+    pub packages: Vec<String>,
+    /// A directory holding package directories (`package://NAME/x` is ROOT/NAME/x; repeatable).
+    #[arg(long = "package-root", value_name = "DIR")]
+    pub package_roots: Vec<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct ShowArgs {
+    #[command(flatten)]
+    pub robot: RobotArgs,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Never {
+    /// No pair is disabled for never colliding.
+    None,
+    /// Only pairs of links moved by one arm (and its hand).
+    SameChain,
+    /// Every pair never seen colliding (MoveIt's setup assistant).
+    All,
+}
+
+#[derive(Debug, Args)]
+pub struct AcmArgs {
+    #[command(flatten)]
+    pub robot: RobotArgs,
+    /// Random configurations sampled.
+    #[arg(long, default_value_t = AcmOptions::default().samples)]
+    pub samples: usize,
+    /// Seed of the sampler.
+    #[arg(long, default_value_t = AcmOptions::default().seed)]
+    pub seed: u64,
+    /// Which pairs sampling may disable as never colliding.
+    #[arg(long, value_enum, default_value_t = Never::SameChain)]
+    pub never: Never,
+    /// Write the SRDF here (standard output when absent).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -46,10 +98,13 @@ pub enum Format {
 pub fn run(cmd: RobotCommand) -> ExitCode {
     let result = match cmd.action {
         RobotAction::Show(args) => show(&args),
+        RobotAction::Acm(args) => acm(&args),
     };
     match result {
         Ok(text) => {
-            println!("{text}");
+            if !text.is_empty() {
+                println!("{text}");
+            }
             ExitCode::SUCCESS
         }
         Err(e) => {
@@ -59,24 +114,89 @@ pub fn run(cmd: RobotCommand) -> ExitCode {
     }
 }
 
-fn load(args: &ShowArgs) -> Result<Robot> {
+/// Load the robot the arguments name; `with_acm: false` ignores any allowed-collision matrix.
+fn load(args: &RobotArgs, with_acm: bool) -> Result<Robot> {
     match (&args.urdf, &args.config) {
         (Some(u), Some(c)) => {
             let urdf =
                 std::fs::read_to_string(u).with_context(|| format!("reading {}", u.display()))?;
             let config =
                 std::fs::read_to_string(c).with_context(|| format!("reading {}", c.display()))?;
+            let srdf = match (&args.srdf, with_acm) {
+                (Some(p), true) => Some(
+                    std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
+                ),
+                _ => None,
+            };
+            let mut paths = PackagePaths {
+                base_dir: u.parent().map(|p| p.to_path_buf()),
+                roots: args.package_roots.clone(),
+                ..Default::default()
+            };
+            for p in &args.packages {
+                let Some((name, dir)) = p.split_once('=') else {
+                    bail!("--package {p}: expected NAME=DIR");
+                };
+                paths.packages.push((name.to_string(), PathBuf::from(dir)));
+            }
             let id = u.file_stem().and_then(|s| s.to_str()).unwrap_or("custom");
-            Robot::from_strs(id, &urdf, &config).with_context(|| format!("loading {}", u.display()))
+            Robot::load(id, &urdf, &config, srdf.as_deref(), &paths)
+                .with_context(|| format!("loading {}", u.display()))
         }
-        (None, None) => Ok(Robot::builtin(&args.robot)?),
+        (None, None) if with_acm => Ok(Robot::builtin(&args.robot)?),
+        (None, None) => Ok(Robot::builtin_without_acm(&args.robot)?),
         _ => bail!("--urdf and --config go together"),
+    }
+}
+
+/// `robot acm`: the generated SRDF (written to --output, or returned for standard output).
+pub fn acm(args: &AcmArgs) -> Result<String> {
+    let robot = load(&args.robot, false)?;
+    let opts = AcmOptions {
+        never: match args.never {
+            Never::None => NeverScope::None,
+            Never::SameChain => NeverScope::SameChain,
+            Never::All => NeverScope::All,
+        },
+        samples: args.samples,
+        seed: args.seed,
+        ..AcmOptions::default()
+    };
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let t = std::time::Instant::now();
+    let report = acm::generate(&robot, &opts, threads);
+    let counts: Vec<String> = report.by_reason.iter().map(|(r, n)| format!("{r} {n}")).collect();
+    let comment = format!(
+        "Allowed-collision matrix of '{}', generated on its collision meshes by signmotion robot acm\n(samples {}, seed {}, never {}): {} pairs disabled ({}), {} checked.",
+        robot.id(),
+        args.samples,
+        args.seed,
+        args.never.to_possible_value().map(|v| v.get_name().to_string()).unwrap_or_default(),
+        report.pairs.len(),
+        counts.join(", "),
+        report.checked
+    );
+    let srdf = acm::write_srdf(robot.id(), &report.pairs, &comment);
+    eprintln!(
+        "{} pairs disabled ({}), {} checked, {} samples in {:.1} s",
+        report.pairs.len(),
+        counts.join(", "),
+        report.checked,
+        args.samples,
+        t.elapsed().as_secs_f64()
+    );
+    match &args.output {
+        Some(p) => {
+            std::fs::write(p, srdf).with_context(|| format!("writing {}", p.display()))?;
+            Ok(String::new())
+        }
+        None => Ok(srdf),
     }
 }
 
 /// The text or JSON the command prints.
 pub fn show(args: &ShowArgs) -> Result<String> {
-    let view = load(args)?.view();
+    let view = load(&args.robot, true)?.view();
     Ok(match args.format {
         Format::Json => serde_json::to_string_pretty(&view)?,
         Format::Text => text(&view),
@@ -122,13 +242,31 @@ fn text(v: &RobotView) -> String {
             j.offset.unwrap_or(0.0)
         );
     }
-    let _ = writeln!(s, "\nLinks and collision primitives (link frame):");
+    let _ = writeln!(
+        s,
+        "\nLinks and collision primitives (link frame; for links with meshes, the proxies fitted to them):"
+    );
     for l in &v.links {
         if l.shapes.is_empty() {
             let _ = writeln!(s, "  {:<16} (no geometry)", l.name);
             continue;
         }
-        let _ = writeln!(s, "  {}", l.name);
+        match &l.mesh {
+            Some(m) => {
+                let _ = writeln!(
+                    s,
+                    "  {} (mesh of {} triangles; proxies {:.1} cm^3 for a hull of {:.1} cm^3, x{:.2})",
+                    l.name,
+                    m.triangles,
+                    m.proxy_volume * 1e6,
+                    m.hull_volume * 1e6,
+                    m.proxy_volume / m.hull_volume.max(1e-300)
+                );
+            }
+            None => {
+                let _ = writeln!(s, "  {}", l.name);
+            }
+        }
         for sh in &l.shapes {
             let d = match sh {
                 ShapeView::Capsule {
@@ -190,9 +328,14 @@ mod tests {
 
     fn args(format: Format) -> ShowArgs {
         ShowArgs {
-            robot: "yumi-inspire".into(),
-            urdf: None,
-            config: None,
+            robot: RobotArgs {
+                robot: "yumi-inspire".into(),
+                urdf: None,
+                config: None,
+                srdf: None,
+                packages: Vec::new(),
+                package_roots: Vec::new(),
+            },
             format,
         }
     }
@@ -210,8 +353,15 @@ mod tests {
             .iter()
             .find(|l| l["name"] == "yumi_body")
             .unwrap();
-        assert_eq!(body["shapes"][0]["type"], "box");
-        assert!(v["pairs"].as_array().unwrap().len() > 100);
+        // The body's collision mesh (YuMi's coarse body, 2000 triangles) with its fitted proxy.
+        assert_eq!(body["mesh"]["triangles"], 2000);
+        assert!(!body["shapes"].as_array().unwrap().is_empty());
+        let (hull, proxy) = (
+            body["mesh"]["hull_volume"].as_f64().unwrap(),
+            body["mesh"]["proxy_volume"].as_f64().unwrap(),
+        );
+        assert!(proxy >= hull && hull > 0.0, "proxy {proxy} hull {hull}");
+        assert_eq!(v["pairs"].as_array().unwrap().len(), 778);
     }
 
     #[test]
@@ -220,14 +370,14 @@ mod tests {
         assert!(out.contains("DOF 26: 2 arms x 7 + 2 hands x 6"));
         assert!(out.contains("yumi_joint_3_l") && out.contains("-2.1555"));
         assert!(out.contains("link11   = +1.060 x link1"));
-        assert!(out.contains("capsule r 0.0500"));
+        assert!(out.contains("yumi_body (mesh of 2000 triangles; proxies"), "{out}");
         assert!(out.contains("Checked collision pairs:"));
     }
 
     #[test]
     fn unknown_robot_is_an_error() {
         let mut a = args(Format::Text);
-        a.robot = "nao".into();
+        a.robot.robot = "nao".into();
         let e = show(&a).unwrap_err().to_string();
         assert!(e.contains("unknown robot 'nao'"), "{e}");
     }

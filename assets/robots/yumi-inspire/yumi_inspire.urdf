@@ -4,9 +4,11 @@
 
   Kinematic figures (joint names, origins, axes, position and velocity limits) are copied from
   shared/reference/yumi_with_inspire_hands.urdf. Everything else is authored for signmotion:
-  - no meshes: every link's collision geometry is a few primitives (capsules for arm links and
-    phalanges, boxes for the body, three capsules side by side for each palm), sized generously from the reference's link offsets
-    and inertial origins (the meshes themselves were not available);
+  - collision geometry: YuMi's collision meshes (meshes/yumi_description, the "coarse" meshes the
+    reference's <collision> elements name; BSD 2-clause, see its LICENSE) and, for the hands, the
+    convex hull of each Inspire link mesh of the reference (meshes/inspire_hand_hulls, derived by
+    crates/core/examples/derive_hand_hulls.rs). signmotion fits proxies (capsules, boxes) to them
+    for the optimiser and decides feasibility on the meshes themselves;
   - no inertials, transmissions or Gazebo tags (signmotion does kinematics only);
   - the Inspire hand's couplings as <mimic> (the reference has 12 free joints per hand; the real hand
     has 6 actuators). Multipliers (also documented in robot.toml):
@@ -18,30 +20,25 @@
   - Finger identity, from the geometry: in both hands link1/Link1 is the INDEX finger (its base is next
     to the thumb's base), link2 middle, link3 ring, link4 little.
   The base frame of all poses in signmotion is yumi_base_link; the reference's world sits 0.1 m below.
-  The file uses no package:// paths and no xacro: it is read from a string.
+  The file uses no xacro; its package:// meshes are compiled into the binary (robot/mod.rs).
 -->
 <robot name="yumi_inspire">
-  <link name="world"/>
+  <link name="world"></link>
   <joint name="world_joint" type="fixed">
     <parent link="world"/>
     <child link="yumi_base_link"/>
     <origin xyz="0 0 0.1" rpy="0 0 0"/>
   </joint>
-  <link name="yumi_base_link"/>
+  <link name="yumi_base_link"></link>
   <joint name="yumi_base_link_to_body" type="fixed">
     <parent link="yumi_base_link"/>
     <child link="yumi_body"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
   </joint>
-  <!-- Body: boxes for the wide lower base (z 0..0.2) and the narrower torso between the shoulders (z 0.2..0.5). -->
   <link name="yumi_body">
     <collision>
-      <origin xyz="-0.02 0 0.1" rpy="0 0 0"/>
-      <geometry><box size="0.34 0.4 0.2"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="-0.06 0 0.35" rpy="0 0 0"/>
-      <geometry><box size="0.22 0.2 0.3"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://yumi_description/meshes/coarse/body.stl"/></geometry>
     </collision>
   </link>
 
@@ -55,8 +52,8 @@
   </joint>
   <link name="yumi_link_1_l">
     <collision>
-      <origin xyz="0.015 0 0.05" rpy="-0.291457 0 -1.5708"/>
-      <geometry><capsule radius="0.05" length="0.104403"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://yumi_description/meshes/coarse/link_1.stl"/></geometry>
     </collision>
   </link>
   <joint name="yumi_joint_2_l" type="revolute">
@@ -68,8 +65,8 @@
   </joint>
   <link name="yumi_link_2_l">
     <collision>
-      <origin xyz="-0.0225 0.075 0" rpy="0 -1.5708 0"/>
-      <geometry><capsule radius="0.05" length="0.150748"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://yumi_description/meshes/coarse/link_2.stl"/></geometry>
     </collision>
   </link>
   <joint name="yumi_joint_7_l" type="revolute">
@@ -81,8 +78,8 @@
   </joint>
   <link name="yumi_link_3_l">
     <collision>
-      <origin xyz="-0.0175 0 0.04" rpy="0.41241 0 -1.5708"/>
-      <geometry><capsule radius="0.045" length="0.0873212"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://yumi_description/meshes/coarse/link_3.stl"/></geometry>
     </collision>
   </link>
   <joint name="yumi_joint_3_l" type="revolute">
@@ -94,8 +91,8 @@
   </joint>
   <link name="yumi_link_4_l">
     <collision>
-      <origin xyz="0.02775 0.0725 0" rpy="0 -1.5708 0"/>
-      <geometry><capsule radius="0.045" length="0.147225"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://yumi_description/meshes/coarse/link_4.stl"/></geometry>
     </collision>
   </link>
   <joint name="yumi_joint_4_l" type="revolute">
@@ -107,8 +104,8 @@
   </joint>
   <link name="yumi_link_5_l">
     <collision>
-      <origin xyz="-0.0135 0 0.0475" rpy="0.276909 0 -1.5708"/>
-      <geometry><capsule radius="0.04" length="0.0987623"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://yumi_description/meshes/coarse/link_5.stl"/></geometry>
     </collision>
   </link>
   <joint name="yumi_joint_5_l" type="revolute">
@@ -120,8 +117,8 @@
   </joint>
   <link name="yumi_link_6_l">
     <collision>
-      <origin xyz="0.0135 0.0145 0" rpy="0 -1.5708 0"/>
-      <geometry><capsule radius="0.035" length="0.0396232"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://yumi_description/meshes/coarse/link_6.stl"/></geometry>
     </collision>
   </link>
   <joint name="yumi_joint_6_l" type="revolute">
@@ -134,8 +131,8 @@
   <!-- flange and hand adapter (diameter 55.8 mm) -->
   <link name="yumi_link_7_l">
     <collision>
-      <origin xyz="0 0 0.01" rpy="0 0 -1.5708"/>
-      <geometry><capsule radius="0.03" length="0.04"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://yumi_description/meshes/coarse/link_7.stl"/></geometry>
     </collision>
   </link>
 
@@ -149,8 +146,8 @@
   </joint>
   <link name="yumi_link_1_r">
     <collision>
-      <origin xyz="0.015 0 0.05" rpy="-0.291457 0 -1.5708"/>
-      <geometry><capsule radius="0.05" length="0.104403"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://yumi_description/meshes/coarse/link_1.stl"/></geometry>
     </collision>
   </link>
   <joint name="yumi_joint_2_r" type="revolute">
@@ -162,8 +159,8 @@
   </joint>
   <link name="yumi_link_2_r">
     <collision>
-      <origin xyz="-0.0225 0.075 0" rpy="0 -1.5708 0"/>
-      <geometry><capsule radius="0.05" length="0.150748"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://yumi_description/meshes/coarse/link_2.stl"/></geometry>
     </collision>
   </link>
   <joint name="yumi_joint_7_r" type="revolute">
@@ -175,8 +172,8 @@
   </joint>
   <link name="yumi_link_3_r">
     <collision>
-      <origin xyz="-0.0175 0 0.04" rpy="0.41241 0 -1.5708"/>
-      <geometry><capsule radius="0.045" length="0.0873212"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://yumi_description/meshes/coarse/link_3.stl"/></geometry>
     </collision>
   </link>
   <joint name="yumi_joint_3_r" type="revolute">
@@ -188,8 +185,8 @@
   </joint>
   <link name="yumi_link_4_r">
     <collision>
-      <origin xyz="0.02775 0.0725 0" rpy="0 -1.5708 0"/>
-      <geometry><capsule radius="0.045" length="0.147225"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://yumi_description/meshes/coarse/link_4.stl"/></geometry>
     </collision>
   </link>
   <joint name="yumi_joint_4_r" type="revolute">
@@ -201,8 +198,8 @@
   </joint>
   <link name="yumi_link_5_r">
     <collision>
-      <origin xyz="-0.0135 0 0.0475" rpy="0.276909 0 -1.5708"/>
-      <geometry><capsule radius="0.04" length="0.0987623"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://yumi_description/meshes/coarse/link_5.stl"/></geometry>
     </collision>
   </link>
   <joint name="yumi_joint_5_r" type="revolute">
@@ -214,8 +211,8 @@
   </joint>
   <link name="yumi_link_6_r">
     <collision>
-      <origin xyz="0.0135 0.0145 0" rpy="0 -1.5708 0"/>
-      <geometry><capsule radius="0.035" length="0.0396232"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://yumi_description/meshes/coarse/link_6.stl"/></geometry>
     </collision>
   </link>
   <joint name="yumi_joint_6_r" type="revolute">
@@ -228,8 +225,8 @@
   <!-- flange and hand adapter (diameter 55.8 mm) -->
   <link name="yumi_link_7_r">
     <collision>
-      <origin xyz="0 0 0.01" rpy="0 0 -1.5708"/>
-      <geometry><capsule radius="0.03" length="0.04"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://yumi_description/meshes/coarse/link_7.stl"/></geometry>
     </collision>
   </link>
 
@@ -239,25 +236,17 @@
     <child link="left_hand_base"/>
     <origin xyz="0 0 0" rpy="0 0 3.1415"/>
   </joint>
-  <link name="left_hand_base"/>
+  <link name="left_hand_base"></link>
   <joint name="link111_shift" type="fixed">
     <parent link="left_hand_base"/>
     <child link="link111"/>
     <origin xyz="-0.00850 -0.0190 0.0404" rpy="3.1415 0 -1.5707"/>
   </joint>
-  <!-- Palm: three side-by-side capsules (radius 17 mm) from the hand adapter (wrist z 0.04) to the finger bases (z 0.126). -->
+  <!-- Palm. -->
   <link name="link111">
     <collision>
-      <origin xyz="-0.044841 -0.00949798 -0.0426009" rpy="3.14159 -9.26536e-05 1.5708"/>
-      <geometry><capsule radius="0.017" length="0.052"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="-0.0219779 -0.00949789 -0.0426009" rpy="3.14159 -9.26536e-05 1.5708"/>
-      <geometry><capsule radius="0.017" length="0.052"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0.000885206 -0.00949781 -0.0426009" rpy="3.14159 -9.26536e-05 1.5708"/>
-      <geometry><capsule radius="0.017" length="0.052"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/left/link111.stl"/></geometry>
     </collision>
   </link>
   <!-- index finger, proximal (actuated) -->
@@ -270,8 +259,8 @@
   </joint>
   <link name="link1">
     <collision>
-      <origin xyz="0.016066 0 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.032132"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/left/link1.stl"/></geometry>
     </collision>
   </link>
   <!-- index finger, distal: 1.06 x proximal -->
@@ -285,8 +274,8 @@
   </joint>
   <link name="link11">
     <collision>
-      <origin xyz="0.02 0.004 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.0401995"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/left/link11.stl"/></geometry>
     </collision>
   </link>
   <!-- middle finger, proximal (actuated) -->
@@ -299,8 +288,8 @@
   </joint>
   <link name="link2">
     <collision>
-      <origin xyz="0.016066 0 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.032132"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/left/link2.stl"/></geometry>
     </collision>
   </link>
   <!-- middle finger, distal: 1.06 x proximal -->
@@ -314,8 +303,8 @@
   </joint>
   <link name="link22">
     <collision>
-      <origin xyz="0.02 0.004 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.0401995"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/left/link22.stl"/></geometry>
     </collision>
   </link>
   <!-- ring finger, proximal (actuated) -->
@@ -328,8 +317,8 @@
   </joint>
   <link name="link3">
     <collision>
-      <origin xyz="0.016066 0 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.032132"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/left/link3.stl"/></geometry>
     </collision>
   </link>
   <!-- ring finger, distal: 1.06 x proximal -->
@@ -343,8 +332,8 @@
   </joint>
   <link name="link33">
     <collision>
-      <origin xyz="0.02 0.004 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.0401995"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/left/link33.stl"/></geometry>
     </collision>
   </link>
   <!-- little finger, proximal (actuated) -->
@@ -357,8 +346,8 @@
   </joint>
   <link name="link4">
     <collision>
-      <origin xyz="0.016066 0 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.032132"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/left/link4.stl"/></geometry>
     </collision>
   </link>
   <!-- little finger, distal: 1.06 x proximal -->
@@ -372,8 +361,8 @@
   </joint>
   <link name="link44">
     <collision>
-      <origin xyz="0.0165 0.004 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.0332415"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/left/link44.stl"/></geometry>
     </collision>
   </link>
   <!-- thumb rotation (actuated) -->
@@ -386,8 +375,8 @@
   </joint>
   <link name="link5">
     <collision>
-      <origin xyz="-0.002 0 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.011" length="0.012"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/left/link5.stl"/></geometry>
     </collision>
   </link>
   <!-- thumb bend (actuated) -->
@@ -400,8 +389,8 @@
   </joint>
   <link name="link51">
     <collision>
-      <origin xyz="0.0280005 0 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0095" length="0.056001"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/left/link51.stl"/></geometry>
     </collision>
   </link>
   <!-- thumb middle: -1.0 x thumb bend -->
@@ -415,8 +404,8 @@
   </joint>
   <link name="link52">
     <collision>
-      <origin xyz="-0.0113265 0 0" rpy="0 -1.5708 0"/>
-      <geometry><capsule radius="0.009" length="0.022653"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/left/link52.stl"/></geometry>
     </collision>
   </link>
   <!-- thumb tip: -1.1 x thumb bend -->
@@ -430,8 +419,8 @@
   </joint>
   <link name="link53">
     <collision>
-      <origin xyz="0.012 0.0015 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.0241868"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/left/link53.stl"/></geometry>
     </collision>
   </link>
 
@@ -441,25 +430,17 @@
     <child link="right_hand_base"/>
     <origin xyz="0 0 0" rpy="0 0 3.1415"/>
   </joint>
-  <link name="right_hand_base"/>
+  <link name="right_hand_base"></link>
   <joint name="Link111_shift" type="fixed">
     <parent link="right_hand_base"/>
     <child link="Link111"/>
     <origin xyz="-0.00850 0.0180 0.0404" rpy="1.5707 -1.5707 0"/>
   </joint>
-  <!-- Palm: three side-by-side capsules (radius 17 mm) from the hand adapter (wrist z 0.04) to the finger bases (z 0.126). -->
+  <!-- Palm. -->
   <link name="Link111">
     <collision>
-      <origin xyz="0.0426009 -0.0094946 0.00198247" rpy="-9.63268e-05 1.5708 0"/>
-      <geometry><capsule radius="0.017" length="0.052"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0.0426009 -0.00949892 0.0247996" rpy="-9.63268e-05 1.5708 0"/>
-      <geometry><capsule radius="0.017" length="0.052"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0.0426009 -0.00950323 0.0476167" rpy="-9.63268e-05 1.5708 0"/>
-      <geometry><capsule radius="0.017" length="0.052"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/right/Link111.stl"/></geometry>
     </collision>
   </link>
   <!-- index finger, proximal (actuated) -->
@@ -472,8 +453,8 @@
   </joint>
   <link name="Link1">
     <collision>
-      <origin xyz="0.016066 0 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.032132"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/right/Link1.stl"/></geometry>
     </collision>
   </link>
   <!-- index finger, distal: 1.06 x proximal -->
@@ -487,8 +468,8 @@
   </joint>
   <link name="Link11">
     <collision>
-      <origin xyz="0.02 0.004 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.0401995"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/right/Link11.stl"/></geometry>
     </collision>
   </link>
   <!-- middle finger, proximal (actuated) -->
@@ -501,8 +482,8 @@
   </joint>
   <link name="Link2">
     <collision>
-      <origin xyz="0.016066 0 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.032132"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/right/Link2.stl"/></geometry>
     </collision>
   </link>
   <!-- middle finger, distal: 1.06 x proximal -->
@@ -516,8 +497,8 @@
   </joint>
   <link name="Link22">
     <collision>
-      <origin xyz="0.02 0.004 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.0401995"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/right/Link22.stl"/></geometry>
     </collision>
   </link>
   <!-- ring finger, proximal (actuated) -->
@@ -530,8 +511,8 @@
   </joint>
   <link name="Link3">
     <collision>
-      <origin xyz="0.016066 0 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.032132"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/right/Link3.stl"/></geometry>
     </collision>
   </link>
   <!-- ring finger, distal: 1.06 x proximal -->
@@ -545,8 +526,8 @@
   </joint>
   <link name="Link33">
     <collision>
-      <origin xyz="0.02 0.004 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.0401995"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/right/Link33.stl"/></geometry>
     </collision>
   </link>
   <!-- little finger, proximal (actuated) -->
@@ -559,8 +540,8 @@
   </joint>
   <link name="Link4">
     <collision>
-      <origin xyz="0.016066 0 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.032132"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/right/Link4.stl"/></geometry>
     </collision>
   </link>
   <!-- little finger, distal: 1.06 x proximal -->
@@ -574,8 +555,8 @@
   </joint>
   <link name="Link44">
     <collision>
-      <origin xyz="0.0165 0.004 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.0332415"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/right/Link44.stl"/></geometry>
     </collision>
   </link>
   <!-- thumb rotation (actuated) -->
@@ -588,8 +569,8 @@
   </joint>
   <link name="Link5">
     <collision>
-      <origin xyz="-0.002 0 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.011" length="0.012"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/right/Link5.stl"/></geometry>
     </collision>
   </link>
   <!-- thumb bend (actuated) -->
@@ -602,8 +583,8 @@
   </joint>
   <link name="Link51">
     <collision>
-      <origin xyz="0.0280005 0 0" rpy="0 1.5708 0"/>
-      <geometry><capsule radius="0.0095" length="0.056001"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/right/Link51.stl"/></geometry>
     </collision>
   </link>
   <!-- thumb middle: -1.0 x thumb bend -->
@@ -617,8 +598,8 @@
   </joint>
   <link name="Link52">
     <collision>
-      <origin xyz="-0.0113265 0 0" rpy="0 -1.5708 0"/>
-      <geometry><capsule radius="0.009" length="0.022653"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/right/Link52.stl"/></geometry>
     </collision>
   </link>
   <!-- thumb tip: -1.1 x thumb bend -->
@@ -632,8 +613,8 @@
   </joint>
   <link name="Link53">
     <collision>
-      <origin xyz="0 0.012 0" rpy="0 -1.5708 0"/>
-      <geometry><capsule radius="0.0085" length="0.024"/></geometry>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><mesh filename="package://inspire_hand_hulls/right/Link53.stl"/></geometry>
     </collision>
   </link>
 </robot>

@@ -1,6 +1,6 @@
 //! End-to-end retargeting time per demonstration at 50, 100, 200 and 400 path points (the mirrored
 //! `push` mocap recording), one step-1 optimiser iteration (linearisation + banded solve) at 50
-//! points, and a TRK-N solve at 400 frames. Needs `../shared` (or `SIGNMOTION_SHARED`).
+//! points, the mesh verdict of a 50-point trajectory, and a TRK-N solve at 400 frames. Needs `../shared` (or `SIGNMOTION_SHARED`).
 
 use std::path::PathBuf;
 
@@ -57,6 +57,15 @@ fn benches(c: &mut Criterion) {
     // trajectory's neighbourhood (linearisation, banded factor and solve, one trial evaluation).
     let o = retarget(&robot, &demo, &Options::default(), &mut NoObserver).unwrap();
     let x: Vec<f64> = o.positions.iter().flatten().copied().collect();
+
+    // The verdict on the meshes of that 50-point trajectory (every path point and enough
+    // configurations between them that no link moves more than 5 mm).
+    let mut g = c.benchmark_group("mesh_verdict");
+    g.sample_size(10);
+    g.bench_function("push_50", |b| {
+        b.iter(|| robot.check_path(&x, signmotion_core::robot::verdict::DEFAULT_MAX_STEP))
+    });
+    g.finish();
     let rot = |q: &[f64; 4]| {
         signmotion_core::math::quat_from_wxyz(*q)
             .to_rotation_matrix()

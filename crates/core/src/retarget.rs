@@ -119,14 +119,27 @@ pub enum Status {
     Cancelled,
 }
 
-/// The feasibility verdict of a trajectory, checked densely between path points.
+/// The feasibility verdict of a trajectory, checked densely between path points on the robot's
+/// exact shapes (its collision meshes; see [`crate::robot::verdict`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Feasibility {
     pub feasible: bool,
     pub collision_free: bool,
     pub within_position_limits: bool,
     pub within_velocity_limits: bool,
-    /// Smallest signed distance between checked link pairs over the dense check (m).
+    /// Which geometry decided `collision_free`: `meshes` (the links' collision meshes) or
+    /// `primitives` (a robot described by primitives only).
+    pub geometry: crate::robot::VerdictGeometry,
+    /// The first collision along the path, when there is one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_collision: Option<CollisionReport>,
+    /// Largest motion of any link point between two checked configurations (m, a bound; 0 when
+    /// only the path points were checked).
+    pub max_link_step: f64,
+    /// Smallest clearance between checked link pairs over the dense check (m): the fitted
+    /// proxies' distance over the pairs whose proxies are apart (a lower bound of the meshes'), 0
+    /// at a collision; pairs whose proxies overlap while their meshes do not intersect are free
+    /// without a distance.
     pub min_distance: f64,
     /// The pair of links where it occurs.
     pub min_distance_pair: [String; 2],
@@ -136,6 +149,17 @@ pub struct Feasibility {
     pub colliding_segments: usize,
     /// Configurations checked in all.
     pub checked_configurations: usize,
+}
+
+/// Where a path first collides.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CollisionReport {
+    /// The two links.
+    pub pair: [String; 2],
+    /// Segment index: between path points `segment` and `segment + 1`.
+    pub segment: usize,
+    /// Time (s) of the colliding configuration.
+    pub time: f64,
 }
 
 /// Position trajectories of the arm model's points, one `[x, y, z]` per path point.

@@ -304,7 +304,11 @@ impl<'a> JointProblem<'a> {
                 }
             }
             for pd in &self.point_pds[k] {
-                let res = w.collision * (margin - pd.distance);
+                let d = pd.distance + robot.pair_allowance(pd.pair);
+                if d >= margin {
+                    continue;
+                }
+                let res = w.collision * (margin - d);
                 terms.collision += 0.5 * res * res;
                 if let Some(ne) = ne.as_deref_mut() {
                     robot.distance_gradient(st, pd, &mut self.grad);
@@ -335,7 +339,11 @@ impl<'a> JointProblem<'a> {
             self.profile.distance_queries += 1;
             self.profile.distance_ms += ms_since(td);
             for pd in &self.pds {
-                let res = w.collision * (margin - pd.distance);
+                let d = pd.distance + robot.pair_allowance(pd.pair);
+                if d >= margin {
+                    continue;
+                }
+                let res = w.collision * (margin - d);
                 terms.collision += 0.5 * res * res;
                 if let Some(ne) = ne.as_deref_mut() {
                     robot.distance_gradient(&self.st, pd, &mut self.grad);

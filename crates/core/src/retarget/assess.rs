@@ -4,79 +4,62 @@
 use std::collections::BTreeMap;
 
 use super::{
-    ArmTrajectories, DmpRecord, Feasibility, Method, Outcome, RoundReport, Status, OUTCOME_FORMAT,
+    ArmTrajectories, CollisionReport, DmpRecord, Feasibility, Method, Outcome, RoundReport,
+    Status, OUTCOME_FORMAT,
 };
 use crate::demo::Side;
 use crate::math::quat_to_wxyz;
 use crate::optim::timing::velocity_ratio;
-use crate::robot::Robot;
+use crate::robot::{verdict, Robot};
 
 /// Tolerance on the position limits (rad): a joint exactly at its limit is within it.
 pub const LIMIT_TOLERANCE: f64 = 1e-9;
 
 /// The feasibility of a joint trajectory (`positions` point-major, `robot.dof()` per point, at
-/// `times`): every segment between consecutive points is checked densely by the robot's
-/// conservative segment check (it cannot step over a thin collision, so it is at least as strict
-/// as the authors' 50 interpolated configurations per segment); feasible = no colliding segment,
-/// every joint within its position limits and within its velocity limit.
+/// `times`): collision-free when no checked pair of the robot's exact shapes (its meshes)
+/// intersects at a path point or between them, checked so densely that no link point moves more
+/// than [`verdict::DEFAULT_MAX_STEP`] between two checked configurations
+/// ([`Robot::check_path`]); feasible = collision-free, every joint within its position limits and
+/// within its velocity limit.
 pub fn assess(robot: &Robot, times: &[f64], positions: &[f64]) -> Feasibility {
     let dof = robot.dof();
     let n = positions.len() / dof;
-    let mut st = robot.new_state();
     let (lower, upper) = (robot.lower(), robot.upper());
     let within_position_limits = positions.iter().enumerate().all(|(i, v)| {
         *v >= lower[i % dof] - LIMIT_TOLERANCE && *v <= upper[i % dof] + LIMIT_TOLERANCE
     });
     let within_velocity_limits = times.len() == n
         && velocity_ratio(times, positions, dof, robot.velocity_limits()) <= 1.0 + 1e-9;
-    let mut min_distance = f64::INFINITY;
-    let mut pair = None;
-    let mut at = 0.0;
-    let mut colliding = 0;
-    let mut checked = 0;
-    if n == 1 {
-        robot.fk(positions, &mut st);
-        let pd = robot.min_distance(&st);
-        min_distance = pd.distance;
-        pair = Some((pd.a, pd.b));
-        checked = 1;
-        if pd.distance < 0.0 {
-            colliding = 1;
-        }
-    }
-    for k in 0..n.saturating_sub(1) {
-        let seg = robot.check_segment(
-            &positions[k * dof..(k + 1) * dof],
-            &positions[(k + 1) * dof..(k + 2) * dof],
-            &mut st,
-            0.0,
-        );
-        checked += seg.configurations;
-        if seg.collides {
-            colliding += 1;
-        }
-        if seg.min_distance < min_distance {
-            min_distance = seg.min_distance;
-            pair = seg.pair;
-            at = k as f64 + seg.at;
-        }
-    }
+    let check = robot.check_path(positions, verdict::DEFAULT_MAX_STEP);
     let names = robot.link_names();
-    let min_distance_pair = match pair {
+    let pair_names = |p: Option<(usize, usize)>| match p {
         Some((a, b)) => [names[a].clone(), names[b].clone()],
         None => [String::new(), String::new()],
     };
-    let collision_free = colliding == 0;
+    let time_at = |segment: usize, at: f64| {
+        let t0 = times.get(segment).copied().unwrap_or(0.0);
+        let t1 = times.get(segment + 1).copied().unwrap_or(t0);
+        t0 + at * (t1 - t0)
+    };
+    let first_collision = check.first_collision.as_ref().map(|c| CollisionReport {
+        pair: pair_names(Some(c.pair)),
+        segment: c.segment,
+        time: time_at(c.segment, c.at),
+    });
+    let collision_free = check.colliding_segments == 0;
     Feasibility {
         feasible: collision_free && within_position_limits && within_velocity_limits,
         collision_free,
         within_position_limits,
         within_velocity_limits,
-        min_distance,
-        min_distance_pair,
-        min_distance_at: at,
-        colliding_segments: colliding,
-        checked_configurations: checked,
+        geometry: check.geometry,
+        first_collision,
+        max_link_step: check.max_link_step,
+        min_distance: check.min_distance,
+        min_distance_pair: pair_names(check.min_pair),
+        min_distance_at: check.min_at,
+        colliding_segments: check.colliding_segments,
+        checked_configurations: check.configurations,
     }
 }
 

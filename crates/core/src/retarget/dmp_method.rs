@@ -263,18 +263,16 @@ impl Control for RoundControl<'_> {
 fn assess_points_only(robot: &Robot, times: &[f64], x: &[f64]) -> super::Feasibility {
     let dof = robot.dof();
     let n = x.len() / dof;
-    let mut st = robot.new_state();
     let mut colliding_point = vec![false; n];
     let (mut min_distance, mut pair, mut at) = (f64::INFINITY, None, 0.0);
     for (k, q) in x.chunks_exact(dof).enumerate() {
-        robot.fk(q, &mut st);
-        let pd = robot.min_distance(&st);
-        if pd.distance < min_distance {
-            min_distance = pd.distance;
-            pair = Some((pd.a, pd.b));
+        let c = robot.check_path(q, crate::robot::verdict::DEFAULT_MAX_STEP);
+        if c.min_distance < min_distance {
+            min_distance = c.min_distance;
+            pair = c.min_pair;
             at = k as f64;
         }
-        colliding_point[k] = pd.distance < 0.0;
+        colliding_point[k] = c.colliding_segments > 0;
     }
     let names = robot.link_names();
     let (lower, upper) = (robot.lower(), robot.upper());
@@ -286,6 +284,9 @@ fn assess_points_only(robot: &Robot, times: &[f64], x: &[f64]) -> super::Feasibi
         }),
         within_velocity_limits: times.len() == n
             && velocity_ratio(times, x, dof, robot.velocity_limits()) <= 1.0 + 1e-9,
+        geometry: robot.verdict_geometry(),
+        first_collision: None,
+        max_link_step: 0.0,
         min_distance,
         min_distance_pair: match pair {
             Some((a, b)) => [names[a].clone(), names[b].clone()],

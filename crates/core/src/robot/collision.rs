@@ -36,6 +36,10 @@ pub enum PairKind {
     FingerFinger,
     /// A hand link vs a body link.
     HandBody,
+    /// Two links of one arm (not adjacent), e.g. link 1 vs the forearm.
+    ArmSelf,
+    /// Two links of one hand (not adjacent), e.g. the thumb vs the index finger or the palm.
+    HandSelf,
 }
 
 /// Which part of the robot a link belongs to.
@@ -91,6 +95,19 @@ pub(crate) struct Geometry {
     pub other_pairs: Vec<[u32; 2]>,
     /// Per checked pair: its range in `other_pairs`.
     pub pair_others: Vec<(u32, u32)>,
+    /// Per checked pair: how much the optimiser's proxy queries ([`Robot::check_segment`],
+    /// [`Robot::pair_allowance`]) add to the proxies' distance (m): for a pair whose proxies
+    /// overlap at the home pose although its meshes are apart (the thumb in its notch of the palm,
+    /// neighbouring fingers, the shoulder link against the body), the overlap there plus
+    /// [`ALLOWANCE_MARGIN`], so that the optimiser holds it to its home overlap instead of pushing
+    /// proxies apart that the meshes do not need apart; 0 for every other pair. The verdict never
+    /// uses it (it tests such pairs on the meshes).
+    pub pair_allowance: Vec<f64>,
+    /// Per link: the exact shape that decides the verdict (the collision meshes, or the
+    /// primitives themselves for a link the URDF describes by primitives), link frame.
+    pub exact: Vec<Vec<(Isometry3<f64>, parry3d_f64::shape::SharedShape)>>,
+    /// Per link: its primitives are fitted proxies of meshes (`exact` differs from them).
+    pub fitted: Vec<bool>,
 }
 
 /// A capsule in the base frame, in the form the segment-segment distance wants.
@@ -280,6 +297,9 @@ impl Geometry {
         wrist: [LinkId; 2],
         never_collide: &[[String; 2]],
         never_collide_subtree: &[[String; 2]],
+        disabled: &HashSet<(usize, usize)>,
+        exact: Vec<Vec<(Isometry3<f64>, parry3d_f64::shape::SharedShape)>>,
+        fitted: Vec<bool>,
     ) -> Result<Geometry, RobotError> {
         let n = tree.links.len();
         let mut prims = Vec::new();
@@ -405,6 +425,7 @@ impl Geometry {
             for b in a + 1..n {
                 if !has_geom(b)
                     || skip.contains(&(a, b))
+                    || disabled.contains(&(a, b))
                     || geom_parent(a) == Some(b)
                     || geom_parent(b) == Some(a)
                 {
@@ -418,8 +439,14 @@ impl Geometry {
                     (Part::Body, Part::Hand(..)) | (Part::Hand(..), Part::Body) => {
                         Some(PairKind::HandBody)
                     }
-                    (Part::Arm(s), Part::Arm(t)) => (s != t).then_some(PairKind::ArmArm),
-                    (Part::Hand(s, fa), Part::Hand(t, fb)) => (s != t).then_some(if fa && fb {
+                    (Part::Arm(s), Part::Arm(t)) => Some(if s != t {
+                        PairKind::ArmArm
+                    } else {
+                        PairKind::ArmSelf
+                    }),
+                    (Part::Hand(s, fa), Part::Hand(t, fb)) => Some(if s == t {
+                        PairKind::HandSelf
+                    } else if fa && fb {
                         PairKind::FingerFinger
                     } else {
                         PairKind::HandHand
@@ -506,9 +533,12 @@ impl Geometry {
             pairs,
             pair_kind,
             pair_common: vec![0; pair_plan.len()],
+            pair_allowance: vec![0.0; pair_plan.len()],
             pair_plan,
             pair_rsum,
             caps_model,
+            exact,
+            fitted,
         })
     }
 }
@@ -839,6 +869,23 @@ impl ParryShape {
     }
 }
 
+/// A link-frame primitive as a parry shape with its pose in the link frame (the exact shape of a
+/// link the URDF describes by primitives).
+pub(crate) fn exact_shape(p: &Primitive) -> (Isometry3<f64>, parry3d_f64::shape::SharedShape) {
+    use parry3d_f64::shape::SharedShape;
+    match p {
+        Primitive::Capsule { a, b, radius } => {
+            (Isometry3::identity(), SharedShape::new(Capsule::new(*a, *b, *radius)))
+        }
+        Primitive::Cuboid { pose, half } => (*pose, SharedShape::new(Cuboid::new(*half))),
+        Primitive::Cylinder {
+            pose,
+            half_height,
+            radius,
+        } => (*pose, SharedShape::new(Cylinder::new(*half_height, *radius))),
+    }
+}
+
 /// A world primitive as a parry shape with its pose.
 fn parry_shape(p: &WorldPrim) -> (Isometry3<f64>, ParryShape) {
     match p {
@@ -876,7 +923,33 @@ fn contact(
     ))
 }
 
+/// Added to a pair's home overlap in [`Geometry::pair_allowance`] (m): the optimisers' default
+/// collision margin, so that the home pose itself is not pushed.
+pub const ALLOWANCE_MARGIN: f64 = 0.01;
+
 impl Robot {
+    /// Fill [`Geometry::pair_allowance`] at the home pose (after the rest of the model is built).
+    pub(crate) fn fill_pair_allowance(&mut self) {
+        let mut st = self.new_state();
+        self.fk(&self.home(), &mut st);
+        let mut pds = Vec::new();
+        self.distances(&st, 0.0, &mut pds);
+        let mut allowance = vec![0.0; self.geom.pairs.len()];
+        for pd in &pds {
+            let fitted = self.geom.fitted[pd.a] || self.geom.fitted[pd.b];
+            if pd.distance < 0.0 && fitted && !self.links_intersect_exact(&st, pd.a, pd.b) {
+                allowance[pd.pair] = -pd.distance + ALLOWANCE_MARGIN;
+            }
+        }
+        self.geom.pair_allowance = allowance;
+    }
+
+    /// What the optimisers add to checked pair `p`'s proxy distance (m; see
+    /// [`Geometry::pair_allowance`]).
+    pub fn pair_allowance(&self, p: usize) -> f64 {
+        self.geom.pair_allowance[p]
+    }
+
     /// Fill [`Geometry::pair_common`] from the chains.
     pub(crate) fn fill_pair_common(&mut self) {
         for (p, &(a, b)) in self.geom.pairs.iter().enumerate() {
@@ -1232,7 +1305,8 @@ impl Robot {
     }
 
     /// Dense collision check of the straight joint-space segment from `qa` to `qb` by conservative
-    /// advancement.
+    /// advancement, on the proxies with each pair's [`Robot::pair_allowance`] added (the
+    /// optimiser's view; the verdict is [`Robot::check_path`]).
     ///
     /// For q(s) = qa + s (qb - qa), any point of link L moves at most
     /// `B_L = sum_j |mult_j dq_j| * reach_{L,j}` per unit of s (reach: the largest distance of L's
@@ -1310,7 +1384,8 @@ impl Robot {
                 let k = self.geom.pair_common[p];
                 let m = st.bound[self.chain_range[a].0 + a + k]
                     + st.bound[self.chain_range[b].0 + b + k];
-                let lb = self.pair_lower_bound(&w, a, b);
+                let allow = self.geom.pair_allowance[p];
+                let lb = self.pair_lower_bound(&w, a, b) + allow;
                 let lb_step = if m > 0.0 {
                     lb.max(margin) / m
                 } else {
@@ -1325,15 +1400,16 @@ impl Robot {
                 } else {
                     here_min
                 };
-                let Some(pd) = self.pair_exact(&w, p, matters) else {
+                let Some(pd) = self.pair_exact(&w, p, matters - allow) else {
                     continue;
                 };
-                if pd.distance < here_min {
-                    here_min = pd.distance;
+                let d = pd.distance + allow;
+                if d < here_min {
+                    here_min = d;
                     here_pair = Some((a, b));
                 }
                 if m > 0.0 {
-                    step = step.min(pd.distance.max(margin) / m);
+                    step = step.min(d.max(margin) / m);
                 }
             }
             drop(w);

@@ -23,6 +23,12 @@ pub enum RobotError {
     /// A joint, link or value in the URDF is inconsistent; the message names the element.
     #[error("URDF element {element}: {message}")]
     Model { element: String, message: String },
+    /// A collision mesh could not be had or read.
+    #[error("mesh {file}: {message}")]
+    Mesh { file: String, message: String },
+    /// The SRDF (allowed-collision matrix) is malformed or names unknown links.
+    #[error("SRDF: {0}")]
+    Srdf(String),
     /// The configuration refers to something wrong; the message names the field.
     #[error("robot configuration field {field}: {message}")]
     ConfigField { field: String, message: String },

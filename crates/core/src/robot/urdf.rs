@@ -2,7 +2,8 @@
 //! a kinematic tree (links in topological order, joints, collision primitives) with every
 //! inconsistency reported by name.
 //!
-//! Never resolves `package://` paths and never runs xacro: only `urdf_rs::read_from_string`.
+//! Never reads mesh files (they are named, see [`super::mesh`]) and never runs xacro: only
+//! `urdf_rs::read_from_string`.
 
 use super::error::RobotError;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
@@ -199,6 +200,8 @@ pub struct UrdfLink {
     pub parent_joint: Option<usize>,
     /// Collision primitives (visual elements are ignored).
     pub shapes: Vec<Primitive>,
+    /// Collision meshes, not yet read (see [`super::mesh`]).
+    pub meshes: Vec<super::mesh::MeshRef>,
 }
 
 /// The kinematic tree: links in topological order (root first, parents before children).
@@ -404,6 +407,7 @@ pub fn parse(xml: &str) -> Result<UrdfTree, RobotError> {
         let l = &robot.links[old];
         let el = format!("link '{}'", l.name);
         let mut shapes = Vec::new();
+        let mut meshes = Vec::new();
         for c in &l.collision {
             let pose = iso(&c.origin);
             finite(
@@ -447,11 +451,18 @@ pub fn parse(xml: &str) -> Result<UrdfTree, RobotError> {
                     positive("<cylinder>", &[*radius, *length])?;
                     Primitive::Cylinder { pose, half_height: length * 0.5, radius: *radius }
                 }
-                urdf_rs::Geometry::Mesh { .. } => {
-                    return Err(RobotError::model(
-                        el,
-                        "collision <mesh> is not supported: describe the link with primitives (capsule, box, sphere, cylinder)",
-                    ))
+                urdf_rs::Geometry::Mesh { filename, scale } => {
+                    let scale = scale.map_or(Vector3::repeat(1.0), |s| Vector3::from(s.0));
+                    positive("<mesh scale>", scale.as_slice())?;
+                    if filename.trim().is_empty() {
+                        return Err(RobotError::model(&el, "collision <mesh> has no filename"));
+                    }
+                    meshes.push(super::mesh::MeshRef {
+                        filename: filename.clone(),
+                        scale,
+                        pose,
+                    });
+                    continue;
                 }
             };
             shapes.push(shape);
@@ -460,6 +471,7 @@ pub fn parse(xml: &str) -> Result<UrdfTree, RobotError> {
             name: l.name.clone(),
             parent_joint: parent_of[old],
             shapes,
+            meshes,
         });
     }
     Ok(UrdfTree {

@@ -76,6 +76,19 @@ pub struct LinkView {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub parent: Option<String>,
     pub shapes: Vec<ShapeView>,
+    /// For a link with collision meshes: `shapes` are proxies fitted to them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<MeshView>,
+}
+
+/// A link's collision mesh, as far as the view tells it.
+#[derive(Debug, Clone, Serialize)]
+pub struct MeshView {
+    pub triangles: usize,
+    /// Volume of the mesh's convex hull (m^3).
+    pub hull_volume: f64,
+    /// Sum of the fitted proxies' volumes (m^3).
+    pub proxy_volume: f64,
 }
 
 /// A primitive in its link's frame. Capsules and cylinders run along the local z axis of `pose`,
@@ -208,6 +221,11 @@ impl Robot {
                     name: names[l].clone(),
                     parent: (p != usize::MAX).then(|| names[p].clone()),
                     shapes: self.geom.prims[a..b].iter().map(shape_view).collect(),
+                    mesh: self.proxy_fit(l).map(|f| MeshView {
+                        triangles: self.link_mesh(l).map_or(0, |m| m.triangles.len()),
+                        hull_volume: f.hull_volume,
+                        proxy_volume: f.proxy_volume,
+                    }),
                 }
             })
             .collect();

@@ -1,0 +1,344 @@
+//! Triangle meshes of the links: reading STL (binary and ASCII, through `stl_io`), resolving the
+//! URDF's `package://NAME/...` file names, and the per-link mesh in the link frame (the URDF
+//! `<collision><origin>` and `scale` applied).
+//!
+//! The robot model never touches the file system by itself: a [`MeshSource`] hands it the bytes of
+//! a mesh file name. [`PackagePaths`] reads files (for robots given on the command line);
+//! [`EmbeddedMeshes`] serves meshes compiled into the binary (the built-in robots).
+
+use super::error::RobotError;
+use nalgebra::{Isometry3, Point3, Vector3};
+use std::borrow::Cow;
+use std::path::{Path, PathBuf};
+
+/// Largest mesh file accepted (bytes). YuMi's detailed meshes are about 4 MB.
+pub const MAX_MESH_BYTES: usize = 64 << 20;
+/// Most triangles accepted in one mesh file.
+pub const MAX_TRIANGLES: usize = 1_000_000;
+
+/// A triangle mesh in its link's frame.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LinkMesh {
+    pub vertices: Vec<Point3<f64>>,
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl LinkMesh {
+    /// Append `other` (its indices shifted).
+    pub fn append(&mut self, other: &LinkMesh) {
+        let base = self.vertices.len() as u32;
+        self.vertices.extend_from_slice(&other.vertices);
+        self.triangles.extend(
+            other
+                .triangles
+                .iter()
+                .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
+        );
+    }
+
+    /// The mesh with every vertex mapped by `pose` after scaling by `scale`.
+    pub fn transformed(&self, pose: &Isometry3<f64>, scale: &Vector3<f64>) -> LinkMesh {
+        LinkMesh {
+            vertices: self
+                .vertices
+                .iter()
+                .map(|v| pose * Point3::from(v.coords.component_mul(scale)))
+                .collect(),
+            triangles: self.triangles.clone(),
+        }
+    }
+
+    /// The mesh as binary STL (f32 coordinates, normals from the vertex order).
+    pub fn to_binary_stl(&self) -> Vec<u8> {
+        let mut b = Vec::with_capacity(84 + 50 * self.triangles.len());
+        let mut header = [0u8; 80];
+        let h = b"signmotion binary STL";
+        header[..h.len()].copy_from_slice(h);
+        b.extend_from_slice(&header);
+        b.extend_from_slice(&(self.triangles.len() as u32).to_le_bytes());
+        for t in &self.triangles {
+            let [a, p, c] = t.map(|i| self.vertices[i as usize]);
+            let n = (p - a).cross(&(c - a)).try_normalize(1e-30).unwrap_or_default();
+            for x in n.iter().chain(a.coords.iter()).chain(p.coords.iter()).chain(c.coords.iter()) {
+                b.extend_from_slice(&(*x as f32).to_le_bytes());
+            }
+            b.extend_from_slice(&[0, 0]);
+        }
+        b
+    }
+
+    /// Volume enclosed by a closed, consistently oriented mesh (divergence theorem); the absolute
+    /// value, so either orientation gives the same figure.
+    pub fn volume(&self) -> f64 {
+        let mut v = 0.0;
+        for t in &self.triangles {
+            let [a, b, c] = t.map(|i| self.vertices[i as usize].coords);
+            v += a.dot(&b.cross(&c));
+        }
+        (v / 6.0).abs()
+    }
+}
+
+/// Read an STL file (binary or ASCII). `what` names it in errors.
+pub fn read_stl(bytes: &[u8], what: &str) -> Result<LinkMesh, RobotError> {
+    let bad = |m: String| RobotError::Mesh {
+        file: what.to_string(),
+        message: m,
+    };
+    if bytes.len() > MAX_MESH_BYTES {
+        return Err(bad(format!(
+            "{} bytes, more than the {MAX_MESH_BYTES} allowed",
+            bytes.len()
+        )));
+    }
+    // A binary STL says how many triangles it has; refuse absurd counts before allocating.
+    let ascii = bytes.trim_ascii_start().starts_with(b"solid")
+        && bytes.len() >= 84
+        && 84 + 50 * u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize
+            != bytes.len();
+    if !ascii && bytes.len() >= 84 {
+        let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
+        if n > MAX_TRIANGLES {
+            return Err(bad(format!(
+                "declares {n} triangles, more than the {MAX_TRIANGLES} allowed"
+            )));
+        }
+        if 84 + 50 * n != bytes.len() {
+            return Err(bad(format!(
+                "binary STL declares {n} triangles ({} bytes) but has {} bytes",
+                84 + 50 * n,
+                bytes.len()
+            )));
+        }
+    }
+    let mut cur = std::io::Cursor::new(bytes);
+    let m = stl_io::read_stl(&mut cur).map_err(|e| bad(format!("not a readable STL: {e}")))?;
+    if m.faces.is_empty() {
+        return Err(bad("has no triangles".into()));
+    }
+    if m.faces.len() > MAX_TRIANGLES {
+        return Err(bad(format!(
+            "has {} triangles, more than the {MAX_TRIANGLES} allowed",
+            m.faces.len()
+        )));
+    }
+    let mut vertices = Vec::with_capacity(m.vertices.len());
+    for (i, v) in m.vertices.iter().enumerate() {
+        let p = Point3::new(v[0] as f64, v[1] as f64, v[2] as f64);
+        if !p.coords.iter().all(|x| x.is_finite()) {
+            return Err(bad(format!("vertex {i} is not finite")));
+        }
+        vertices.push(p);
+    }
+    let triangles = m
+        .faces
+        .iter()
+        .map(|f| f.vertices.map(|i| i as u32))
+        .collect();
+    Ok(LinkMesh {
+        vertices,
+        triangles,
+    })
+}
+
+/// Where the bytes of a mesh file name (as the URDF writes it) come from.
+pub trait MeshSource {
+    /// The file's bytes, or why it cannot be had (the message names what was looked for).
+    fn read(&self, filename: &str) -> Result<Cow<'_, [u8]>, String>;
+}
+
+/// No meshes at all (a URDF described by primitives only).
+pub struct NoMeshes;
+
+impl MeshSource for NoMeshes {
+    fn read(&self, filename: &str) -> Result<Cow<'_, [u8]>, String> {
+        Err(format!(
+            "'{filename}': this robot was loaded without mesh files (give the package paths)"
+        ))
+    }
+}
+
+/// Meshes compiled into the binary: (file name as the URDF writes it, bytes).
+pub struct EmbeddedMeshes(pub &'static [(&'static str, &'static [u8])]);
+
+impl MeshSource for EmbeddedMeshes {
+    fn read(&self, filename: &str) -> Result<Cow<'_, [u8]>, String> {
+        self.0
+            .iter()
+            .find(|(n, _)| *n == filename)
+            .map(|(_, b)| Cow::Borrowed(*b))
+            .ok_or_else(|| format!("'{filename}' is not among the built-in meshes"))
+    }
+}
+
+/// Mesh files on disk: `package://NAME/rest` is looked up as `DIR/rest` for an explicit
+/// `NAME=DIR`, else as `ROOT/NAME/rest` for each package root in order; `file://PATH` and plain
+/// paths are read as they are, relative ones against the URDF's directory.
+#[derive(Debug, Clone, Default)]
+pub struct PackagePaths {
+    /// The URDF's directory (for relative file names).
+    pub base_dir: Option<PathBuf>,
+    /// `NAME=DIR` pairs.
+    pub packages: Vec<(String, PathBuf)>,
+    /// Directories holding package directories.
+    pub roots: Vec<PathBuf>,
+}
+
+impl PackagePaths {
+    /// The candidate paths of a file name, in the order they are tried.
+    pub fn candidates(&self, filename: &str) -> Vec<PathBuf> {
+        if let Some(rest) = filename.strip_prefix("package://") {
+            let (name, tail) = rest.split_once('/').unwrap_or((rest, ""));
+            let mut out: Vec<PathBuf> = self
+                .packages
+                .iter()
+                .filter(|(n, _)| n == name)
+                .map(|(_, d)| d.join(tail))
+                .collect();
+            out.extend(self.roots.iter().map(|r| r.join(name).join(tail)));
+            return out;
+        }
+        let path = filename.strip_prefix("file://").unwrap_or(filename);
+        let p = Path::new(path);
+        if p.is_absolute() {
+            vec![p.to_path_buf()]
+        } else {
+            vec![self
+                .base_dir
+                .clone()
+                .unwrap_or_else(|| PathBuf::from("."))
+                .join(p)]
+        }
+    }
+}
+
+impl MeshSource for PackagePaths {
+    fn read(&self, filename: &str) -> Result<Cow<'_, [u8]>, String> {
+        let cands = self.candidates(filename);
+        for c in &cands {
+            if let Ok(meta) = std::fs::metadata(c) {
+                if meta.len() as usize > MAX_MESH_BYTES {
+                    return Err(format!(
+                        "'{}' has {} bytes, more than the {MAX_MESH_BYTES} allowed",
+                        c.display(),
+                        meta.len()
+                    ));
+                }
+                return std::fs::read(c)
+                    .map(Cow::Owned)
+                    .map_err(|e| format!("reading '{}': {e}", c.display()));
+            }
+        }
+        if cands.is_empty() {
+            return Err(format!(
+                "'{filename}': no package path is configured for its package (give NAME=DIR or a package root)"
+            ));
+        }
+        Err(format!(
+            "'{filename}' was not found (looked for {})",
+            cands
+                .iter()
+                .map(|c| c.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))
+    }
+}
+
+/// A mesh file named by a URDF `<collision>` element, not yet read.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshRef {
+    /// The file name as written (`package://...`).
+    pub filename: String,
+    /// `<mesh scale>` (1, 1, 1 when absent).
+    pub scale: Vector3<f64>,
+    /// `<collision><origin>`: mesh frame to link frame.
+    pub pose: Isometry3<f64>,
+}
+
+/// Read and merge the meshes of one link (link frame).
+pub(crate) fn load_link_mesh(
+    link: &str,
+    refs: &[MeshRef],
+    source: &dyn MeshSource,
+) -> Result<LinkMesh, RobotError> {
+    let mut out = LinkMesh::default();
+    for r in refs {
+        let bytes = source.read(&r.filename).map_err(|m| RobotError::Mesh {
+            file: r.filename.clone(),
+            message: format!("link '{link}': {m}"),
+        })?;
+        let m = read_stl(&bytes, &r.filename)?;
+        out.append(&m.transformed(&r.pose, &r.scale));
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn binary_stl(tris: &[[[f32; 3]; 3]]) -> Vec<u8> {
+        let mut b = vec![0u8; 80];
+        b.extend_from_slice(&(tris.len() as u32).to_le_bytes());
+        for t in tris {
+            b.extend_from_slice(&[0u8; 12]);
+            for v in t {
+                for x in v {
+                    b.extend_from_slice(&x.to_le_bytes());
+                }
+            }
+            b.extend_from_slice(&[0u8; 2]);
+        }
+        b
+    }
+
+    const TET: [[[f32; 3]; 3]; 4] = [
+        [[0., 0., 0.], [0., 1., 0.], [1., 0., 0.]],
+        [[0., 0., 0.], [1., 0., 0.], [0., 0., 1.]],
+        [[0., 0., 0.], [0., 0., 1.], [0., 1., 0.]],
+        [[1., 0., 0.], [0., 1., 0.], [0., 0., 1.]],
+    ];
+
+    #[test]
+    fn binary_and_ascii_stl_give_the_same_mesh() {
+        let bin = read_stl(&binary_stl(&TET), "tet.stl").unwrap();
+        let mut ascii = String::from("solid tet\n");
+        for t in TET {
+            ascii.push_str(" facet normal 0 0 0\n  outer loop\n");
+            for v in t {
+                ascii.push_str(&format!("   vertex {} {} {}\n", v[0], v[1], v[2]));
+            }
+            ascii.push_str("  endloop\n endfacet\n");
+        }
+        ascii.push_str("endsolid tet\n");
+        let asc = read_stl(ascii.as_bytes(), "tet.stl").unwrap();
+        assert_eq!(bin.triangles.len(), 4);
+        assert_eq!(asc.triangles.len(), 4);
+        assert!((bin.volume() - 1.0 / 6.0).abs() < 1e-12);
+        assert!((asc.volume() - 1.0 / 6.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn truncated_binary_stl_is_refused_with_its_sizes() {
+        let mut b = binary_stl(&TET);
+        b.truncate(b.len() - 10);
+        let e = read_stl(&b, "cut.stl").unwrap_err().to_string();
+        assert!(e.contains("cut.stl") && e.contains("declares 4 triangles"), "{e}");
+    }
+
+    #[test]
+    fn package_urls_resolve_against_named_packages_then_roots() {
+        let p = PackagePaths {
+            base_dir: Some("/u".into()),
+            packages: vec![("a".into(), "/pa".into())],
+            roots: vec!["/r".into()],
+        };
+        assert_eq!(
+            p.candidates("package://a/m/x.stl"),
+            vec![PathBuf::from("/pa/m/x.stl"), PathBuf::from("/r/a/m/x.stl")]
+        );
+        assert_eq!(p.candidates("m.stl"), vec![PathBuf::from("/u/m.stl")]);
+        assert_eq!(p.candidates("file:///abs/m.stl"), vec![PathBuf::from("/abs/m.stl")]);
+    }
+}
