@@ -8,8 +8,8 @@
 //! capsule for a point set: for each candidate axis direction (the principal axes of the piece's
 //! hull, and the link frame's axes), the axis passes through the centre of the smallest circle
 //! enclosing the points projected across it (Welzl), and the radius is chosen (a 1-D search) to
-//! minimise the capsule's volume, the axis endpoints following from the radius. A box (in the
-//! piece's principal frame) replaces the capsules where it is much smaller. k grows from 1 to
+//! minimise the capsule's volume, the axis endpoints following from the radius. A box can
+//! replace a capsule where it is much smaller ([`BOX_PREFERENCE`], off by default). k grows from 1 to
 //! [`MAX_PIECES`] while each step saves at least [`PIECE_GAIN`] of the volume.
 //!
 //! Deterministic: the same mesh gives the same proxies.
@@ -22,8 +22,11 @@ use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, SymmetricEigen, Translatio
 pub const MAX_PIECES: usize = 4;
 /// A further piece is taken only when it lowers the proxies' volume by at least this fraction.
 pub const PIECE_GAIN: f64 = 0.15;
-/// A box replaces a piece's capsule when its volume is below this fraction of the capsule's.
-pub const BOX_PREFERENCE: f64 = 0.7;
+/// A box replaces a piece's capsule when its volume is below this fraction of the capsule's. 0:
+/// capsules only. Boxes fit the hands' flat links more tightly (fingers x0.85 of the capsule's
+/// volume), but two boxes have no closed-form distance (parry, slower) and a run with box fingers
+/// left the two hands touching in the mirrored circle where capsules did not, so they are off.
+pub const BOX_PREFERENCE: f64 = 0.0;
 /// Added to every fitted radius and half extent (m): the meshes' f32 coordinates and rounding.
 pub const FIT_SLACK: f64 = 1e-6;
 
