@@ -1,26 +1,14 @@
 //! Retarget the shared sample inputs and judge each result twice: by the run's own verdict (the
 //! built-in robot's meshes) and on the reference robot of `shared/reference` (the authors' URDF,
-//! YuMi's detailed meshes where present, the Inspire hands' own meshes, the authors' SRDF pairs).
+//! YuMi's collision meshes as that URDF names them, the Inspire hands' own meshes, the authors' SRDF pairs).
 //!
 //!     cargo run --release -p signmotion-core --example mesh_report -- ../shared [method]
 
 use signmotion_core::demo::mocap::{import_csv, MocapOptions};
 use signmotion_core::pose::{import_pose, PoseImportOptions};
 use signmotion_core::retarget::{retarget, Method, NoObserver, Options};
-use signmotion_core::robot::{MeshSource, PackagePaths, Robot};
-use std::borrow::Cow;
+use signmotion_core::robot::{PackagePaths, Robot};
 use std::path::{Path, PathBuf};
-
-/// YuMi's detailed meshes where the reference has them (links 1, 3-7), coarse otherwise.
-struct Detailed(PackagePaths);
-impl MeshSource for Detailed {
-    fn read(&self, f: &str) -> Result<Cow<'_, [u8]>, String> {
-        let g = [1, 3, 4, 5, 6, 7].iter().fold(f.to_string(), |g, i| {
-            g.replace(&format!("meshes/coarse/link_{i}."), &format!("meshes/link_{i}."))
-        });
-        self.0.read(&g)
-    }
-}
 
 fn reference_robot(shared: &Path) -> Robot {
     let r = shared.join("reference");
@@ -33,7 +21,7 @@ fn reference_robot(shared: &Path) -> Robot {
         let i = cfg.find(&key).unwrap() + key.len();
         cfg.insert_str(i, &c);
     }
-    let src = Detailed(PackagePaths { roots: vec![r.join("meshes")], ..Default::default() });
+    let src = PackagePaths { roots: vec![r.join("meshes")], ..Default::default() };
     Robot::load("reference", &urdf, &cfg, Some(&srdf), &src).unwrap()
 }
 

@@ -111,3 +111,22 @@ mod tests {
         assert!((r.determinant() - 1.0).abs() < 1e-12);
     }
 }
+
+/// A small deterministic generator (xorshift64), for sampling that must reproduce: the
+/// allowed-collision matrix's random configurations, the proxy fit's point order.
+#[derive(Debug, Clone)]
+pub struct XorShift(pub u64);
+
+impl XorShift {
+    /// The next raw value.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+    /// Uniform in [0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}

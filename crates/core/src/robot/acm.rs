@@ -143,18 +143,6 @@ pub struct AcmReport {
     pub by_reason: BTreeMap<String, usize>,
 }
 
-/// A small xorshift generator (deterministic, no dependency).
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// Generate the matrix of `robot`, which must have been loaded without one (every non-adjacent
 /// pair checked). Runs the samples on `threads` threads (at least 1).
 pub fn generate(robot: &Robot, opts: &AcmOptions, threads: usize) -> AcmReport {
@@ -196,7 +184,7 @@ pub fn generate(robot: &Robot, opts: &AcmOptions, threads: usize) -> AcmReport {
                 let index = &index;
                 scope.spawn(move || {
                     let mut counts = vec![0u32; index.len()];
-                    let mut rng = Rng(opts.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (t as u64 + 1) | 1);
+                    let mut rng = crate::math::XorShift(opts.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (t as u64 + 1) | 1);
                     let mut st = robot.new_state();
                     let (mut pds, mut hits) = (Vec::new(), Vec::new());
                     let mut q = vec![0.0; dof];

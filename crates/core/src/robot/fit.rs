@@ -455,12 +455,9 @@ fn min_enclosing_circle(p: &[Vector2<f64>]) -> (Vector2<f64>, f64) {
     }
     // A fixed pseudo-random order (expected linear time without a random source).
     let mut pts = p.to_vec();
-    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut rng = crate::math::XorShift(0x9E37_79B9_7F4A_7C15);
     for i in (1..pts.len()).rev() {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        pts.swap(i, (state % (i as u64 + 1)) as usize);
+        pts.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
     }
     let inside = |c: &Vector2<f64>, r: f64, q: &Vector2<f64>| (q - c).norm() <= r * (1.0 + 1e-12) + 1e-15;
     let (mut c, mut r) = (pts[0], 0.0);

@@ -171,33 +171,18 @@ impl Robot {
     /// together and are left out.
     fn pair_motion_bound(&self, p: usize, a: LinkId, b: LinkId, q0: &[f64], q: &[f64]) -> f64 {
         let k = self.geom.pair_common[p];
-        [a, b]
-            .iter()
-            .map(|&l| {
-                let (s, e) = self.chain_range[l];
-                self.chain[(s + k).min(e)..e]
-                    .iter()
-                    .map(|j| {
-                        (j.mult * (q[j.var] - q0[j.var])).abs() * if j.prismatic { 1.0 } else { j.reach }
-                    })
-                    .sum::<f64>()
-            })
-            .sum()
+        self.link_motion_bound(a, k, q0, q) + self.link_motion_bound(b, k, q0, q)
     }
 
-    /// Distance of links `a` and `b`'s exact shapes (0 when they intersect).
-    pub fn links_distance_exact(&self, st: &KinState, a: LinkId, b: LinkId) -> f64 {
-        let (pa, pb) = (&st.poses[a], &st.poses[b]);
-        let mut best = f64::INFINITY;
-        for (ia, sa) in &self.geom.exact[a] {
-            for (ib, sb) in &self.geom.exact[b] {
-                let (wa, wb): (Isometry3<f64>, Isometry3<f64>) = (pa * ia, pb * ib);
-                if let Ok(d) = query::distance(&wa, sa.as_ref(), &wb, sb.as_ref()) {
-                    best = best.min(d);
-                }
-            }
-        }
-        best
+    /// Bound on how far any point of link `l` moves between configurations `q0` and `q` (m),
+    /// leaving out the first `skip` joints of its chain: sum over its chain's joints of the
+    /// joint's motion times its reach.
+    fn link_motion_bound(&self, l: LinkId, skip: usize, q0: &[f64], q: &[f64]) -> f64 {
+        let (s, e) = self.chain_range[l];
+        self.chain[(s + skip).min(e)..e]
+            .iter()
+            .map(|j| (j.mult * (q[j.var] - q0[j.var])).abs() * if j.prismatic { 1.0 } else { j.reach })
+            .sum()
     }
 
     /// The checked pairs whose exact shapes intersect at this configuration (after
@@ -260,21 +245,10 @@ impl Robot {
 
     /// Bound on how far any point of any link moves along the straight segment `qa`-`qb` (m).
     pub fn segment_motion_bound(&self, qa: &[f64], qb: &[f64]) -> f64 {
-        let mut worst = 0.0f64;
-        for l in 0..self.kin.len() {
-            if self.geom.link_reach[l] == 0.0 {
-                continue;
-            }
-            let (s, e) = self.chain_range[l];
-            let b: f64 = self.chain[s..e]
-                .iter()
-                .map(|j| {
-                    (j.mult * (qb[j.var] - qa[j.var])).abs() * if j.prismatic { 1.0 } else { j.reach }
-                })
-                .sum();
-            worst = worst.max(b);
-        }
-        worst
+        (0..self.kin.len())
+            .filter(|&l| self.geom.link_reach[l] > 0.0)
+            .map(|l| self.link_motion_bound(l, 0, qa, qb))
+            .fold(0.0, f64::max)
     }
 
     /// The verdict of a joint path (`positions` point-major, `dof()` per point): every path
