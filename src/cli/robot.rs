@@ -4,8 +4,8 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand, ValueEnum};
-use signmotion_core::robot::view::{RobotView, ShapeView};
 use signmotion_core::robot::acm::{self, AcmOptions, NeverScope};
+use signmotion_core::robot::view::{RobotView, ShapeView};
 use signmotion_core::robot::{PackagePaths, Robot};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -124,7 +124,8 @@ fn load(args: &RobotArgs, with_acm: bool) -> Result<Robot> {
                 std::fs::read_to_string(c).with_context(|| format!("reading {}", c.display()))?;
             let srdf = match (&args.srdf, with_acm) {
                 (Some(p), true) => Some(
-                    std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
+                    std::fs::read_to_string(p)
+                        .with_context(|| format!("reading {}", p.display()))?,
                 ),
                 _ => None,
             };
@@ -165,7 +166,11 @@ pub fn acm(args: &AcmArgs) -> Result<String> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let t = std::time::Instant::now();
     let report = acm::generate(&robot, &opts, threads);
-    let counts: Vec<String> = report.by_reason.iter().map(|(r, n)| format!("{r} {n}")).collect();
+    let counts: Vec<String> = report
+        .by_reason
+        .iter()
+        .map(|(r, n)| format!("{r} {n}"))
+        .collect();
     let comment = format!(
         "Allowed-collision matrix of '{}', generated on its collision meshes by signmotion robot acm\n(samples {}, seed {}, never {}): {} pairs disabled ({}), {} checked.",
         robot.id(),
@@ -370,7 +375,10 @@ mod tests {
         assert!(out.contains("DOF 26: 2 arms x 7 + 2 hands x 6"));
         assert!(out.contains("yumi_joint_3_l") && out.contains("-2.1555"));
         assert!(out.contains("link11   = +1.060 x link1"));
-        assert!(out.contains("yumi_body (mesh of 2000 triangles; proxies"), "{out}");
+        assert!(
+            out.contains("yumi_body (mesh of 2000 triangles; proxies"),
+            "{out}"
+        );
         assert!(out.contains("Checked collision pairs:"));
     }
 

@@ -18,7 +18,9 @@ use std::path::PathBuf;
 fn main() {
     let mut args = std::env::args().skip(1);
     let shared = PathBuf::from(args.next().unwrap_or_else(|| "../shared".into()));
-    let cell: f64 = args.next().map_or(0.005, |c| c.parse().expect("cell size in metres"));
+    let cell: f64 = args
+        .next()
+        .map_or(0.005, |c| c.parse().expect("cell size in metres"));
     let src = shared.join("reference/meshes/inspire_hand_description/meshes");
     let dst = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../assets/robots/yumi-inspire/meshes/inspire_hand_hulls");

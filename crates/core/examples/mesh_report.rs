@@ -21,12 +21,19 @@ fn reference_robot(shared: &Path) -> Robot {
         let i = cfg.find(&key).unwrap() + key.len();
         cfg.insert_str(i, &c);
     }
-    let src = PackagePaths { roots: vec![r.join("meshes")], ..Default::default() };
+    let src = PackagePaths {
+        roots: vec![r.join("meshes")],
+        ..Default::default()
+    };
     Robot::load("reference", &urdf, &cfg, Some(&srdf), &src).unwrap()
 }
 
 fn main() {
-    let shared = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "../shared".into()));
+    let shared = PathBuf::from(
+        std::env::args()
+            .nth(1)
+            .unwrap_or_else(|| "../shared".into()),
+    );
     let method: Method = std::env::args()
         .nth(2)
         .map(|m| serde_json::from_value(serde_json::Value::String(m)).unwrap())
@@ -37,16 +44,30 @@ fn main() {
     for m in ["circle", "pull", "push", "sweep"] {
         let p = shared.join(format!("data/mocap/left_arm_{m}_motion.csv"));
         let text = std::fs::read_to_string(&p).unwrap();
-        let d = import_csv(&text, &MocapOptions { mirror: true, ..Default::default() }).unwrap().demo;
+        let d = import_csv(
+            &text,
+            &MocapOptions {
+                mirror: true,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+        .demo;
         inputs.push((format!("{m} (mirrored)"), d));
     }
     for p in ["sign_example_97f.pose", "sign_7bd6dd_91f.pose"] {
         let bytes = std::fs::read(shared.join("data/pose").join(p)).unwrap();
-        inputs.push((p.to_string(), import_pose(&bytes, &PoseImportOptions::default()).unwrap()));
+        inputs.push((
+            p.to_string(),
+            import_pose(&bytes, &PoseImportOptions::default()).unwrap(),
+        ));
     }
     let names = reference.link_names();
     for (label, demo) in inputs {
-        let opts = Options { method, ..Options::default() };
+        let opts = Options {
+            method,
+            ..Options::default()
+        };
         let t = std::time::Instant::now();
         let o = retarget(&robot, &demo, &opts, &mut NoObserver).unwrap();
         let ms = t.elapsed().as_secs_f64() * 1e3;

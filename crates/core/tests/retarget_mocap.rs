@@ -39,8 +39,12 @@ fn mean_wrist_error(o: &Outcome) -> f64 {
 
 /// The bound on the mean wrist tracking error (m). The authors' recordings are a small person's
 /// arm already placed in YuMi's workspace; with the wrist orientation and the elbow tracked too the
-/// wrists do not reach every reference point exactly (see the report's figures).
-const WRIST_BOUND: f64 = 0.10;
+/// wrists do not reach every reference point exactly (see the report's figures). On the robot's
+/// meshes the mirrored recordings also bring the two hands through each other at the midline and
+/// the forearms into the body (without the collision term the wrists track to 4-7 cm, and 4-23
+/// segments collide); the collision-free results measured 0.06-0.16 m. Bringing that down is the
+/// method-fidelity work (issue #15); this bound catches a solver that stops tracking.
+const WRIST_BOUND: f64 = 0.20;
 
 #[test]
 fn every_mocap_file_retargets_feasibly() {

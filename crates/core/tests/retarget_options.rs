@@ -122,11 +122,16 @@ fn smoothing_does_not_depend_on_the_number_of_path_points() {
     let Some(shared) = shared() else { return };
     let robot = Robot::builtin("yumi-inspire").unwrap();
     let demo = common::mirrored_mocap(&shared.join("data/mocap/left_arm_push_motion.csv"));
+    // One round, the collision term all but off: what is compared is smoothing against tracking
+    // (on the robot's meshes the mirrored push has the forearm in the body, and how far the
+    // collision term bends the path there differs with the sampling).
     let run = |points: usize| {
-        let opts = Options {
+        let mut opts = Options {
             points,
+            max_rounds: 1,
             ..Options::default()
         };
+        opts.joint.collision = 1e-6;
         retarget(&robot, &demo, &opts, &mut NoObserver).unwrap()
     };
     let (coarse, fine) = (run(50), run(200));

@@ -6,8 +6,14 @@ use signmotion_core::robot::{Robot, RobotError};
 const URDF: &str = include_str!("../../../assets/robots/yumi-inspire/yumi_inspire.urdf");
 const TOML: &str = include_str!("../../../assets/robots/yumi-inspire/robot.toml");
 
+/// Loads a variant of the built-in robot's URDF and configuration, with its meshes.
+fn load(id: &str, urdf: &str, toml: &str) -> Result<Robot, RobotError> {
+    let meshes = Robot::builtin_meshes("yumi-inspire").unwrap();
+    Robot::load(id, urdf, toml, None, &meshes)
+}
+
 fn err(urdf: &str, toml: &str) -> String {
-    match Robot::from_strs("test", urdf, toml) {
+    match load("test", urdf, toml) {
         Ok(_) => panic!("loading should fail"),
         Err(e) => e.to_string(),
     }
@@ -147,7 +153,10 @@ fn meshes_and_package_paths_are_not_resolved() {
         "<geometry><mesh filename=\"package://yumi_description/meshes/body.stl\"/></geometry>",
         1,
     );
-    let e = err(&urdf, TOML);
+    let e = match Robot::from_strs("test", &urdf, TOML) {
+        Ok(_) => panic!("loading without mesh files should fail"),
+        Err(e) => e.to_string(),
+    };
     assert!(e.contains("yumi_body") && e.contains("mesh"), "{e}");
 }
 
@@ -181,8 +190,8 @@ fn malformed_config_is_reported() {
     let e = err(
         URDF,
         &TOML.replacen(
-            "[\"yumi_body\", \"yumi_link_2_l\"]",
-            "[\"yumi_body\", \"nowhere\"]",
+            "[placement]",
+            "never_collide = [[\"yumi_body\", \"nowhere\"]]\n[placement]",
             1,
         ),
     );
@@ -212,7 +221,7 @@ fn an_unconfigured_movable_joint_is_an_error() {
         "closed = [-1.6, -1.6, -1.6, -1.6, 0.4, -1.0]\ncouplings = [{ joint = \"link11\", follows = \"link1\", multiplier = 1.06 }]\n",
         1,
     );
-    let r = Robot::from_strs("t", &urdf, &toml).unwrap();
+    let r = load("t", &urdf, &toml).unwrap();
     let vals = r.urdf_joint_values(
         &r.home()
             .iter()

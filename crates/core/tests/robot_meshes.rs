@@ -52,7 +52,11 @@ fn read_points(path: &Path) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
         .iter()
         .map(|p| Point3::new(p[0] as f64, p[1] as f64, p[2] as f64))
         .collect();
-    let t = m.faces.iter().map(|f| f.vertices.map(|i| i as u32)).collect();
+    let t = m
+        .faces
+        .iter()
+        .map(|f| f.vertices.map(|i| i as u32))
+        .collect();
     (v, t)
 }
 
@@ -69,7 +73,11 @@ fn reference_meshes(reference: &Path, robot: &Robot) -> BTreeMap<usize, TriMesh>
 }
 
 /// The pairs the authors' SRDF leaves checked (every pair of links with a mesh not listed).
-fn srdf_checked_pairs(reference: &Path, robot: &Robot, meshes: &BTreeMap<usize, TriMesh>) -> Vec<(usize, usize)> {
+fn srdf_checked_pairs(
+    reference: &Path,
+    robot: &Robot,
+    meshes: &BTreeMap<usize, TriMesh>,
+) -> Vec<(usize, usize)> {
     let srdf = std::fs::read_to_string(reference.join("yumi_with_inspire_hands.srdf")).unwrap();
     let disabled: HashSet<(String, String)> = acm::parse_srdf(&srdf)
         .unwrap()
@@ -119,9 +127,16 @@ fn the_built_in_robot_checks_every_pair_the_authors_srdf_checks() {
         .filter(|p| !ours.contains(p))
         .map(|&(a, b)| format!("{} - {}", names[a], names[b]))
         .collect();
-    assert!(missing.is_empty(), "pairs the authors check and we do not: {missing:?}");
+    assert!(
+        missing.is_empty(),
+        "pairs the authors check and we do not: {missing:?}"
+    );
     // Same-arm and same-hand pairs are among them (the old model had none).
-    for (a, b) in [("yumi_link_1_l", "yumi_link_5_l"), ("yumi_link_2_r", "yumi_link_6_r"), ("link11", "link53")] {
+    for (a, b) in [
+        ("yumi_link_1_l", "yumi_link_5_l"),
+        ("yumi_link_2_r", "yumi_link_6_r"),
+        ("link11", "link53"),
+    ] {
         let p = (robot.link_id(a).unwrap(), robot.link_id(b).unwrap());
         assert!(ours.contains(&(p.0.min(p.1), p.0.max(p.1))), "{a} - {b}");
     }
@@ -133,14 +148,22 @@ fn fitted_proxies_enclose_every_vertex_of_the_reference_meshes() {
     let robot = Robot::builtin("yumi-inspire").unwrap();
     let mut worst: Vec<(String, f64)> = Vec::new();
     for (l, name) in robot.link_names().iter().enumerate() {
-        let Some(fit) = robot.proxy_fit(l) else { continue };
+        let Some(fit) = robot.proxy_fit(l) else {
+            continue;
+        };
         // The proxies are fitted to the built-in meshes; they must enclose the reference URDF's
         // collision mesh of the link (YuMi's coarse meshes, the real hand links). YuMi's detailed
         // meshes are not inside the coarse ones (links 1, 3, 5, 7 reach 31-48 mm below their
         // frame's origin, link 6 carries a stray 0.58 m rod), so they are not asserted on.
         let files = if name.starts_with("yumi_") {
-            let coarse = if name == "yumi_body" { "body".to_string() } else { format!("link_{}", &name[10..11]) };
-            vec![reference.join(format!("meshes/yumi_description/meshes/coarse/{coarse}.stl"))]
+            let coarse = if name == "yumi_body" {
+                "body".to_string()
+            } else {
+                format!("link_{}", &name[10..11])
+            };
+            vec![reference.join(format!(
+                "meshes/yumi_description/meshes/coarse/{coarse}.stl"
+            ))]
         } else {
             vec![reference_mesh_file(&reference, name).unwrap()]
         };
@@ -164,17 +187,26 @@ fn fitted_proxies_enclose_every_vertex_of_the_reference_meshes() {
             fit.proxy_volume / fit.hull_volume,
             -max_out * 1e3
         );
-        assert!(fit.primitives.iter().all(|p| matches!(p, Primitive::Capsule { .. } | Primitive::Cuboid { .. })));
+        assert!(fit
+            .primitives
+            .iter()
+            .all(|p| matches!(p, Primitive::Capsule { .. } | Primitive::Cuboid { .. })));
     }
     assert_eq!(worst.len(), 41);
     let outside: Vec<_> = worst.iter().filter(|(_, d)| *d > 0.0).collect();
-    assert!(outside.is_empty(), "vertices outside their link's proxies (m): {outside:?}");
+    assert!(
+        outside.is_empty(),
+        "vertices outside their link's proxies (m): {outside:?}"
+    );
 }
 
 /// A left-arm configuration whose forearm (link 5) is folded into link 1, found by a search over
 /// the shoulder and elbow joints on the reference meshes.
 fn forearm_into_link_1(robot: &Robot, meshes: &BTreeMap<usize, TriMesh>) -> Option<Vec<f64>> {
-    let (l1, l5) = (robot.link_id("yumi_link_1_l").unwrap(), robot.link_id("yumi_link_5_l").unwrap());
+    let (l1, l5) = (
+        robot.link_id("yumi_link_1_l").unwrap(),
+        robot.link_id("yumi_link_5_l").unwrap(),
+    );
     let mut st = robot.new_state();
     let arm = robot.arm_joints(signmotion_core::demo::Side::Left);
     let mut q = robot.home();
@@ -184,9 +216,12 @@ fn forearm_into_link_1(robot: &Robot, meshes: &BTreeMap<usize, TriMesh>) -> Opti
         for k in 0..=steps {
             for m in 0..=steps {
                 // joint 2 (second), joint 7 (third), joint 3 (fourth, the elbow) in chain order.
-                q[arm.start + 1] = lo[arm.start + 1] + (hi[arm.start + 1] - lo[arm.start + 1]) * i as f64 / steps as f64;
-                q[arm.start + 2] = lo[arm.start + 2] + (hi[arm.start + 2] - lo[arm.start + 2]) * k as f64 / steps as f64;
-                q[arm.start + 3] = lo[arm.start + 3] + (hi[arm.start + 3] - lo[arm.start + 3]) * m as f64 / steps as f64;
+                q[arm.start + 1] = lo[arm.start + 1]
+                    + (hi[arm.start + 1] - lo[arm.start + 1]) * i as f64 / steps as f64;
+                q[arm.start + 2] = lo[arm.start + 2]
+                    + (hi[arm.start + 2] - lo[arm.start + 2]) * k as f64 / steps as f64;
+                q[arm.start + 3] = lo[arm.start + 3]
+                    + (hi[arm.start + 3] - lo[arm.start + 3]) * m as f64 / steps as f64;
                 if intersecting(robot, &mut st, &q, meshes, &[(l1.min(l5), l1.max(l5))]).is_some() {
                     return Some(q);
                 }
@@ -205,7 +240,10 @@ fn a_forearm_folded_into_link_1_is_reported_colliding_on_the_meshes() {
     let c = robot.check_path(&q, 0.005);
     assert_eq!(c.colliding_segments, 1, "{c:?}");
     // The check names the first pair it meets; link 1 - link 5 is among the intersecting ones.
-    let (l1, l5) = (robot.link_id("yumi_link_1_l").unwrap(), robot.link_id("yumi_link_5_l").unwrap());
+    let (l1, l5) = (
+        robot.link_id("yumi_link_1_l").unwrap(),
+        robot.link_id("yumi_link_5_l").unwrap(),
+    );
     let mut st = robot.new_state();
     robot.fk(&q, &mut st);
     let (mut pds, mut hits) = (Vec::new(), Vec::new());
@@ -242,7 +280,9 @@ pub fn reference_collisions(
             }
             if let Some((a, b)) = intersecting(robot, &mut st, &q, meshes, pairs) {
                 hit = true;
-                first.get_or_insert_with(|| format!("{} - {} at segment {k}, s = {s:.2}", names[a], names[b]));
+                first.get_or_insert_with(|| {
+                    format!("{} - {} at segment {k}, s = {s:.2}", names[a], names[b])
+                });
                 break;
             }
         }
@@ -256,17 +296,25 @@ fn every_shared_input_retargets_collision_free_on_the_reference_meshes() {
     use signmotion_core::pose::{import_pose, PoseImportOptions};
     use signmotion_core::retarget::{retarget, NoObserver, Options};
     let Some(reference) = reference() else { return };
-    let Some(shared) = common::shared_with("data") else { return };
+    let Some(shared) = common::shared_with("data") else {
+        return;
+    };
     let robot = Robot::builtin("yumi-inspire").unwrap();
     let meshes = reference_meshes(&reference, &robot);
     let pairs = srdf_checked_pairs(&reference, &robot, &meshes);
     let mut inputs = Vec::new();
     for m in ["circle", "pull", "push", "sweep"] {
-        inputs.push((m.to_string(), common::mirrored_mocap(&shared.join(format!("data/mocap/left_arm_{m}_motion.csv")))));
+        inputs.push((
+            m.to_string(),
+            common::mirrored_mocap(&shared.join(format!("data/mocap/left_arm_{m}_motion.csv"))),
+        ));
     }
     for p in ["sign_example_97f.pose", "sign_7bd6dd_91f.pose"] {
         let bytes = std::fs::read(shared.join("data/pose").join(p)).unwrap();
-        inputs.push((p.to_string(), import_pose(&bytes, &PoseImportOptions::default()).unwrap()));
+        inputs.push((
+            p.to_string(),
+            import_pose(&bytes, &PoseImportOptions::default()).unwrap(),
+        ));
     }
     let mut failures = Vec::new();
     for (name, demo) in inputs {
@@ -277,7 +325,10 @@ fn every_shared_input_retargets_collision_free_on_the_reference_meshes() {
             o.status, o.rounds_used, o.feasibility.colliding_segments, o.feasibility.min_distance * 1e3
         );
         if !o.feasibility.feasible || colliding > 0 {
-            failures.push(format!("{name}: feasible {} / reference collisions {colliding} ({first:?})", o.feasibility.feasible));
+            failures.push(format!(
+                "{name}: feasible {} / reference collisions {colliding} ({first:?})",
+                o.feasibility.feasible
+            ));
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");
@@ -286,15 +337,27 @@ fn every_shared_input_retargets_collision_free_on_the_reference_meshes() {
 #[test]
 fn the_generated_matrix_disables_adjacent_and_home_colliding_pairs_and_is_the_shipped_one() {
     let robot = Robot::builtin_without_acm("yumi-inspire").unwrap();
-    let opts = acm::AcmOptions { never: acm::NeverScope::None, samples: 200, ..Default::default() };
+    let opts = acm::AcmOptions {
+        never: acm::NeverScope::None,
+        samples: 200,
+        ..Default::default()
+    };
     let report = acm::generate(&robot, &opts, 2);
-    assert_eq!(report.by_reason.get("Adjacent"), Some(&40), "{:?}", report.by_reason);
+    assert_eq!(
+        report.by_reason.get("Adjacent"),
+        Some(&40),
+        "{:?}",
+        report.by_reason
+    );
     assert!(!report.by_reason.contains_key("Never"));
     // Every disabled pair is adjacent, or intersects at the home pose on the meshes.
     let mut st = robot.new_state();
     robot.fk(&robot.home(), &mut st);
     for p in report.pairs.iter().filter(|p| p.reason == "Default") {
-        let (a, b) = (robot.link_id(&p.link1).unwrap(), robot.link_id(&p.link2).unwrap());
+        let (a, b) = (
+            robot.link_id(&p.link1).unwrap(),
+            robot.link_id(&p.link2).unwrap(),
+        );
         assert!(robot.links_intersect_exact(&st, a, b), "{p:?}");
     }
     // The shipped SRDF disables the same pairs (it was generated with 2000 samples; the

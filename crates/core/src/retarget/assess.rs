@@ -4,8 +4,8 @@
 use std::collections::BTreeMap;
 
 use super::{
-    ArmTrajectories, CollisionReport, DmpRecord, Feasibility, Method, Outcome, RoundReport,
-    Status, OUTCOME_FORMAT,
+    ArmTrajectories, CollisionReport, DmpRecord, Feasibility, Method, Outcome, RoundReport, Status,
+    OUTCOME_FORMAT,
 };
 use crate::demo::Side;
 use crate::math::quat_to_wxyz;

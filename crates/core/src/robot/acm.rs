@@ -55,7 +55,10 @@ pub fn parse_srdf(xml: &str) -> Result<Vec<DisabledPair>, RobotError> {
         )));
     }
     let mut out = Vec::new();
-    for n in root.children().filter(|n| n.has_tag_name("disable_collisions")) {
+    for n in root
+        .children()
+        .filter(|n| n.has_tag_name("disable_collisions"))
+    {
         let line = doc.text_pos_at(n.range().start).row;
         let get = |a: &str| {
             n.attribute(a).map(str::to_string).ok_or_else(|| {
@@ -184,14 +187,19 @@ pub fn generate(robot: &Robot, opts: &AcmOptions, threads: usize) -> AcmReport {
                 let index = &index;
                 scope.spawn(move || {
                     let mut counts = vec![0u32; index.len()];
-                    let mut rng = crate::math::XorShift(opts.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (t as u64 + 1) | 1);
+                    let mut rng = crate::math::XorShift(
+                        opts.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (t as u64 + 1) | 1,
+                    );
                     let mut st = robot.new_state();
                     let (mut pds, mut hits) = (Vec::new(), Vec::new());
                     let mut q = vec![0.0; dof];
                     let share = opts.samples / threads + usize::from(t < opts.samples % threads);
                     for _ in 0..share {
                         for j in 0..dof {
-                            let (l, h) = (lo[j].max(-std::f64::consts::PI), hi[j].min(std::f64::consts::PI));
+                            let (l, h) = (
+                                lo[j].max(-std::f64::consts::PI),
+                                hi[j].min(std::f64::consts::PI),
+                            );
                             q[j] = l + (h - l) * rng.uniform();
                         }
                         robot.fk(&q, &mut st);

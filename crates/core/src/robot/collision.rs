@@ -97,10 +97,14 @@ pub(crate) struct Geometry {
     pub pair_others: Vec<(u32, u32)>,
     /// Per checked pair: how much the optimiser's proxy queries ([`Robot::check_segment`],
     /// [`Robot::pair_allowance`]) add to the proxies' distance (m): for a pair whose proxies
-    /// overlap at the home pose although its meshes are apart (the thumb in its notch of the palm,
-    /// neighbouring fingers, the shoulder link against the body), the overlap there plus
-    /// [`ALLOWANCE_MARGIN`], so that the optimiser holds it to its home overlap instead of pushing
-    /// proxies apart that the meshes do not need apart; 0 for every other pair. The verdict never
+    /// are closer than [`ALLOWANCE_MARGIN`] at the home pose (or overlap) although its meshes are
+    /// apart (the thumb in its notch of the palm, neighbouring fingers, the shoulder link against
+    /// the body, the forearm against the flange), the proxies' shortfall against the meshes'
+    /// distance there (measured up to [`ALLOWANCE_REACH`]), plus what that distance lacks of the
+    /// margin: at home such a pair is seen at its meshes' distance, at least the margin. So the
+    /// optimiser neither pushes apart proxies that the meshes do not need apart (it had swung the
+    /// thumb into the palm to part their capsules) nor holds a wrist still because two capsules
+    /// of one arm start out touching; 0 for every other pair. The verdict never
     /// uses it (it tests such pairs on the meshes).
     pub pair_allowance: Vec<f64>,
     /// Per link: the exact shape that decides the verdict (the collision meshes, or the
@@ -874,15 +878,19 @@ impl ParryShape {
 pub(crate) fn exact_shape(p: &Primitive) -> (Isometry3<f64>, parry3d_f64::shape::SharedShape) {
     use parry3d_f64::shape::SharedShape;
     match p {
-        Primitive::Capsule { a, b, radius } => {
-            (Isometry3::identity(), SharedShape::new(Capsule::new(*a, *b, *radius)))
-        }
+        Primitive::Capsule { a, b, radius } => (
+            Isometry3::identity(),
+            SharedShape::new(Capsule::new(*a, *b, *radius)),
+        ),
         Primitive::Cuboid { pose, half } => (*pose, SharedShape::new(Cuboid::new(*half))),
         Primitive::Cylinder {
             pose,
             half_height,
             radius,
-        } => (*pose, SharedShape::new(Cylinder::new(*half_height, *radius))),
+        } => (
+            *pose,
+            SharedShape::new(Cylinder::new(*half_height, *radius)),
+        ),
     }
 }
 
@@ -923,9 +931,11 @@ fn contact(
     ))
 }
 
-/// Added to a pair's home overlap in [`Geometry::pair_allowance`] (m): the optimisers' default
-/// collision margin, so that the home pose itself is not pushed.
+/// The least distance [`Geometry::pair_allowance`] gives a near pair at the home pose (m): the
+/// optimisers' default collision margin, so that the home pose itself is not pushed.
 pub const ALLOWANCE_MARGIN: f64 = 0.01;
+/// How far the meshes' distance at home is measured for [`Geometry::pair_allowance`] (m).
+pub const ALLOWANCE_REACH: f64 = 0.04;
 
 impl Robot {
     /// Fill [`Geometry::pair_allowance`] at the home pose (after the rest of the model is built).
@@ -933,12 +943,18 @@ impl Robot {
         let mut st = self.new_state();
         self.fk(&self.home(), &mut st);
         let mut pds = Vec::new();
-        self.distances(&st, 0.0, &mut pds);
+        self.distances(&st, ALLOWANCE_MARGIN, &mut pds);
         let mut allowance = vec![0.0; self.geom.pairs.len()];
         for pd in &pds {
             let fitted = self.geom.fitted[pd.a] || self.geom.fitted[pd.b];
-            if pd.distance < 0.0 && fitted && !self.links_intersect_exact(&st, pd.a, pd.b) {
-                allowance[pd.pair] = -pd.distance + ALLOWANCE_MARGIN;
+            if !fitted || pd.distance >= ALLOWANCE_MARGIN {
+                continue;
+            }
+            // The meshes' distance at home (at most ALLOWANCE_REACH): the proxies' shortfall there
+            // is given back, and what the meshes lack of the margin on top.
+            let exact = self.links_distance_below(&st, pd.a, pd.b, ALLOWANCE_REACH);
+            if exact > 0.0 {
+                allowance[pd.pair] = exact - pd.distance + (ALLOWANCE_MARGIN - exact).max(0.0);
             }
         }
         self.geom.pair_allowance = allowance;
@@ -1285,17 +1301,21 @@ impl Robot {
         }
     }
 
-    /// The closest checked pair (after [`Robot::fk`]). `pair == usize::MAX` and an infinite distance
-    /// when the robot has no checked pairs.
+    /// The closest checked pair (after [`Robot::fk`]) as the optimisers see it, like
+    /// [`Robot::check_segment`]: the proxies' distance plus the pair's
+    /// [`Robot::pair_allowance`] (so the home pose is at least [`ALLOWANCE_MARGIN`] clear).
+    /// `pair == usize::MAX` and an infinite distance when the robot has no checked pairs.
     pub fn min_distance(&self, st: &super::KinState) -> PairDistance {
         self.ensure_world(st);
         let w = st.world.borrow();
         let mut best = NO_PAIR;
         for (p, &(a, b)) in self.geom.pairs.iter().enumerate() {
-            if self.pair_lower_bound(&w, a, b) >= best.distance {
+            let allow = self.geom.pair_allowance[p];
+            if self.pair_lower_bound(&w, a, b) + allow >= best.distance {
                 continue;
             }
-            if let Some(pd) = self.pair_exact(&w, p, best.distance) {
+            if let Some(mut pd) = self.pair_exact(&w, p, best.distance - allow) {
+                pd.distance += allow;
                 if pd.distance < best.distance {
                     best = pd;
                 }

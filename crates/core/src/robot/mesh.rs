@@ -58,8 +58,16 @@ impl LinkMesh {
         b.extend_from_slice(&(self.triangles.len() as u32).to_le_bytes());
         for t in &self.triangles {
             let [a, p, c] = t.map(|i| self.vertices[i as usize]);
-            let n = (p - a).cross(&(c - a)).try_normalize(1e-30).unwrap_or_default();
-            for x in n.iter().chain(a.coords.iter()).chain(p.coords.iter()).chain(c.coords.iter()) {
+            let n = (p - a)
+                .cross(&(c - a))
+                .try_normalize(1e-30)
+                .unwrap_or_default();
+            for x in n
+                .iter()
+                .chain(a.coords.iter())
+                .chain(p.coords.iter())
+                .chain(c.coords.iter())
+            {
                 b.extend_from_slice(&(*x as f32).to_le_bytes());
             }
             b.extend_from_slice(&[0, 0]);
@@ -324,7 +332,10 @@ mod tests {
         let mut b = binary_stl(&TET);
         b.truncate(b.len() - 10);
         let e = read_stl(&b, "cut.stl").unwrap_err().to_string();
-        assert!(e.contains("cut.stl") && e.contains("declares 4 triangles"), "{e}");
+        assert!(
+            e.contains("cut.stl") && e.contains("declares 4 triangles"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -339,6 +350,9 @@ mod tests {
             vec![PathBuf::from("/pa/m/x.stl"), PathBuf::from("/r/a/m/x.stl")]
         );
         assert_eq!(p.candidates("m.stl"), vec![PathBuf::from("/u/m.stl")]);
-        assert_eq!(p.candidates("file:///abs/m.stl"), vec![PathBuf::from("/abs/m.stl")]);
+        assert_eq!(
+            p.candidates("file:///abs/m.stl"),
+            vec![PathBuf::from("/abs/m.stl")]
+        );
     }
 }

@@ -21,6 +21,7 @@ pub mod error;
 pub mod fit;
 pub mod kinematics;
 pub mod mesh;
+pub mod triangle;
 pub mod urdf;
 pub mod verdict;
 pub mod view;
@@ -305,6 +306,12 @@ impl Robot {
         Robot::load(b.id, b.urdf, b.config, None, &EmbeddedMeshes(b.meshes))
     }
 
+    /// The mesh files a built-in robot's URDF names (for loading a variant of its URDF or
+    /// configuration with [`Robot::load`]).
+    pub fn builtin_meshes(id: &str) -> Result<EmbeddedMeshes, RobotError> {
+        Ok(EmbeddedMeshes(Self::builtin_entry(id)?.meshes))
+    }
+
     /// The SRDF of a built-in robot.
     pub fn builtin_srdf(id: &str) -> Result<&'static str, RobotError> {
         Ok(Self::builtin_entry(id)?.srdf)
@@ -370,7 +377,10 @@ impl Robot {
             } else {
                 let m = mesh::load_link_mesh(&l.name, &l.meshes, mesh_source)?;
                 let f = fit::fit_proxies(&m).ok_or_else(|| {
-                    RobotError::model(format!("link '{}'", l.name), "its collision meshes have no triangles")
+                    RobotError::model(
+                        format!("link '{}'", l.name),
+                        "its collision meshes have no triangles",
+                    )
                 })?;
                 l.shapes.extend(f.primitives.iter().cloned());
                 let tri = parry3d_f64::shape::TriMesh::new(m.vertices.clone(), m.triangles.clone())
@@ -378,7 +388,10 @@ impl Robot {
                         file: l.meshes[0].filename.clone(),
                         message: format!("link '{}': not a usable triangle mesh: {e:?}", l.name),
                     })?;
-                shapes.push((Isometry3::identity(), parry3d_f64::shape::SharedShape::new(tri)));
+                shapes.push((
+                    Isometry3::identity(),
+                    parry3d_f64::shape::SharedShape::new(tri),
+                ));
                 fits.push(Some(f));
                 meshes.push(Some(std::sync::Arc::new(m)));
                 fitted.push(true);

@@ -428,12 +428,18 @@ pub fn parse(xml: &str) -> Result<UrdfTree, RobotError> {
             let shape = match &c.geometry {
                 urdf_rs::Geometry::Box { size } => {
                     positive("<box>", &size.0)?;
-                    Primitive::Cuboid { pose, half: Vector3::from(size.0) * 0.5 }
+                    Primitive::Cuboid {
+                        pose,
+                        half: Vector3::from(size.0) * 0.5,
+                    }
                 }
                 urdf_rs::Geometry::Capsule { radius, length } => {
                     positive("<capsule>", &[*radius])?;
                     if !(length.is_finite() && *length >= 0.0) {
-                        return Err(RobotError::model(&el, "collision <capsule> length must be >= 0"));
+                        return Err(RobotError::model(
+                            &el,
+                            "collision <capsule> length must be >= 0",
+                        ));
                     }
                     let h = Vector3::new(0.0, 0.0, length * 0.5);
                     Primitive::Capsule {
@@ -445,11 +451,19 @@ pub fn parse(xml: &str) -> Result<UrdfTree, RobotError> {
                 urdf_rs::Geometry::Sphere { radius } => {
                     positive("<sphere>", &[*radius])?;
                     let c = pose * Point3::origin();
-                    Primitive::Capsule { a: c, b: c, radius: *radius }
+                    Primitive::Capsule {
+                        a: c,
+                        b: c,
+                        radius: *radius,
+                    }
                 }
                 urdf_rs::Geometry::Cylinder { radius, length } => {
                     positive("<cylinder>", &[*radius, *length])?;
-                    Primitive::Cylinder { pose, half_height: length * 0.5, radius: *radius }
+                    Primitive::Cylinder {
+                        pose,
+                        half_height: length * 0.5,
+                        radius: *radius,
+                    }
                 }
                 urdf_rs::Geometry::Mesh { filename, scale } => {
                     let scale = scale.map_or(Vector3::repeat(1.0), |s| Vector3::from(s.0));

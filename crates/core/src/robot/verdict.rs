@@ -10,6 +10,7 @@
 //! seen by it.
 
 use super::collision::PairDistance;
+use super::triangle::triangle_distance_sq;
 use super::{KinState, LinkId, Robot};
 use nalgebra::Isometry3;
 use parry3d_f64::bounding_volume::BoundingVolume;
@@ -73,22 +74,24 @@ pub struct PathCheck {
 
 /// Whether two triangle meshes (placed at `pa`, `pb`) have intersecting triangles: a simultaneous
 /// traversal of their BVHs (mesh a's boxes carried into mesh b's frame), then triangle against
-/// triangle (GJK) for the leaf pairs whose boxes overlap.
-pub fn meshes_intersect(pa: &Isometry3<f64>, a: &TriMesh, pb: &Isometry3<f64>, b: &TriMesh) -> bool {
+/// triangle ([`super::triangle`]) for the leaf pairs whose boxes overlap.
+pub fn meshes_intersect(
+    pa: &Isometry3<f64>,
+    a: &TriMesh,
+    pb: &Isometry3<f64>,
+    b: &TriMesh,
+) -> bool {
     let ab = pb.inv_mul(pa);
-    let id = Isometry3::identity();
     a.bvh()
-        .leaf_pairs(b.bvh(), |na, nb| na.aabb().transform_by(&ab).intersects(&nb.aabb()))
-        .any(|(i, j)| {
-            let ta = a.triangle(i).transformed(&ab);
-            let tb = b.triangle(j);
-            query::intersection_test(&id, &ta, &id, &tb).unwrap_or(true)
+        .leaf_pairs(b.bvh(), |na, nb| {
+            na.aabb().transform_by(&ab).intersects(&nb.aabb())
         })
+        .any(|(i, j)| triangle_distance_sq(&placed(a, i, &ab), &corners(b, j)) <= 0.0)
 }
 
 /// The distance of two triangle meshes if it is below `tau`, else `tau` (0 when they
 /// intersect): a simultaneous traversal of their BVHs over the box pairs closer than `tau`, then
-/// triangle against triangle (GJK).
+/// triangle against triangle ([`super::triangle`]).
 pub fn meshes_distance_below(
     pa: &Isometry3<f64>,
     a: &TriMesh,
@@ -97,14 +100,12 @@ pub fn meshes_distance_below(
     tau: f64,
 ) -> f64 {
     let ab = pb.inv_mul(pa);
-    let id = Isometry3::identity();
     let best = std::cell::Cell::new(tau);
     let pairs = a.bvh().leaf_pairs(b.bvh(), |na, nb| {
         aabb_distance(&na.aabb().transform_by(&ab), &nb.aabb()) < best.get()
     });
     for (i, j) in pairs {
-        let ta = a.triangle(i).transformed(&ab);
-        let d = query::distance(&id, &ta, &id, &b.triangle(j)).unwrap_or(0.0);
+        let d = triangle_distance_sq(&placed(a, i, &ab), &corners(b, j)).sqrt();
         if d < best.get() {
             best.set(d);
             if d <= 0.0 {
@@ -115,8 +116,23 @@ pub fn meshes_distance_below(
     best.get()
 }
 
-fn aabb_distance(a: &parry3d_f64::bounding_volume::Aabb, b: &parry3d_f64::bounding_volume::Aabb) -> f64 {
-    let gap = (a.mins - b.maxs).sup(&(b.mins - a.maxs)).sup(&nalgebra::Vector3::zeros());
+/// Triangle `i` of mesh `m`, its corners carried by `pose`.
+fn placed(m: &TriMesh, i: u32, pose: &Isometry3<f64>) -> [nalgebra::Point3<f64>; 3] {
+    corners(m, i).map(|p| pose * p)
+}
+
+fn corners(m: &TriMesh, i: u32) -> [nalgebra::Point3<f64>; 3] {
+    let t = m.triangle(i);
+    [t.a, t.b, t.c]
+}
+
+fn aabb_distance(
+    a: &parry3d_f64::bounding_volume::Aabb,
+    b: &parry3d_f64::bounding_volume::Aabb,
+) -> f64 {
+    let gap = (a.mins - b.maxs)
+        .sup(&(b.mins - a.maxs))
+        .sup(&nalgebra::Vector3::zeros());
     gap.norm()
 }
 
@@ -138,7 +154,9 @@ impl Robot {
                 let (wa, wb): (Isometry3<f64>, Isometry3<f64>) = (pa * ia, pb * ib);
                 let hit = match (sa.as_trimesh(), sb.as_trimesh()) {
                     (Some(ma), Some(mb)) => meshes_intersect(&wa, ma, &wb, mb),
-                    _ => query::intersection_test(&wa, sa.as_ref(), &wb, sb.as_ref()).unwrap_or(true),
+                    _ => {
+                        query::intersection_test(&wa, sa.as_ref(), &wb, sb.as_ref()).unwrap_or(true)
+                    }
                 };
                 if hit {
                     return true;
@@ -181,7 +199,9 @@ impl Robot {
         let (s, e) = self.chain_range[l];
         self.chain[(s + skip).min(e)..e]
             .iter()
-            .map(|j| (j.mult * (q[j.var] - q0[j.var])).abs() * if j.prismatic { 1.0 } else { j.reach })
+            .map(|j| {
+                (j.mult * (q[j.var] - q0[j.var])).abs() * if j.prismatic { 1.0 } else { j.reach }
+            })
             .sum()
     }
 
@@ -197,7 +217,9 @@ impl Robot {
         out.clear();
         self.distances(st, cutoff.max(1e-12), pds);
         for pd in pds.iter() {
-            if pd.distance < 0.0 && (!self.pair_fitted(pd.a, pd.b) || self.links_intersect_exact(st, pd.a, pd.b)) {
+            if pd.distance < 0.0
+                && (!self.pair_fitted(pd.a, pd.b) || self.links_intersect_exact(st, pd.a, pd.b))
+            {
                 out.push((pd.a, pd.b));
             }
         }
@@ -208,7 +230,13 @@ impl Robot {
     /// `q` while [`Robot::pair_motion_bound`] from `q0` to `q` stays below `d` (a point's position
     /// depends on the configuration only, so the straight-line bound holds whatever the path), so
     /// the meshes are measured again only once that budget is spent.
-    fn pair_intersects_remembered(&self, st: &KinState, q: &[f64], pd: &PairDistance, memory: &mut PairMemory) -> bool {
+    fn pair_intersects_remembered(
+        &self,
+        st: &KinState,
+        q: &[f64],
+        pd: &PairDistance,
+        memory: &mut PairMemory,
+    ) -> bool {
         if let Some((d, q0)) = memory.get(&pd.pair) {
             if self.pair_motion_bound(pd.pair, pd.a, pd.b, q0, q) < *d {
                 return false;
@@ -233,7 +261,13 @@ impl Robot {
     /// apart (a lower bound of the meshes') or are the exact shapes; else 0 when the meshes
     /// intersect, and infinity when they do not (the meshes' own distance is not computed: a
     /// BVH-against-BVH distance costs milliseconds).
-    fn clearance(&self, st: &KinState, q: &[f64], pd: &PairDistance, memory: &mut PairMemory) -> f64 {
+    fn clearance(
+        &self,
+        st: &KinState,
+        q: &[f64],
+        pd: &PairDistance,
+        memory: &mut PairMemory,
+    ) -> f64 {
         if pd.distance >= 0.0 || !self.pair_fitted(pd.a, pd.b) {
             pd.distance
         } else if self.pair_intersects_remembered(st, q, pd, memory) {
@@ -258,9 +292,17 @@ impl Robot {
     /// positions are reported colliding at their segment.
     pub fn check_path(&self, positions: &[f64], max_step: f64) -> PathCheck {
         let dof = self.dof();
-        assert_eq!(positions.len() % dof.max(1), 0, "check_path: positions length");
+        assert_eq!(
+            positions.len() % dof.max(1),
+            0,
+            "check_path: positions length"
+        );
         let n = positions.len() / dof;
-        let max_step = if max_step.is_finite() && max_step > 0.0 { max_step } else { DEFAULT_MAX_STEP };
+        let max_step = if max_step.is_finite() && max_step > 0.0 {
+            max_step
+        } else {
+            DEFAULT_MAX_STEP
+        };
         let mut res = PathCheck {
             geometry: self.verdict_geometry(),
             colliding_segments: 0,
@@ -278,14 +320,23 @@ impl Robot {
         let segments = n.saturating_sub(1).max(usize::from(n == 1));
         for k in 0..segments {
             let qa = &positions[k * dof..(k + 1) * dof];
-            let qb = if n == 1 { qa } else { &positions[(k + 1) * dof..(k + 2) * dof] };
+            let qb = if n == 1 {
+                qa
+            } else {
+                &positions[(k + 1) * dof..(k + 2) * dof]
+            };
             if !qa.iter().chain(qb).all(|x| x.is_finite()) {
                 res.colliding_segments += 1;
-                res.first_collision.get_or_insert(PathCollision { pair: (0, 0), segment: k, at: 0.0 });
+                res.first_collision.get_or_insert(PathCollision {
+                    pair: (0, 0),
+                    segment: k,
+                    at: 0.0,
+                });
                 continue;
             }
             let bound = self.segment_motion_bound(qa, qb);
-            let steps = ((bound / max_step).ceil() as usize).clamp(1, MAX_CONFIGURATIONS_PER_SEGMENT);
+            let steps =
+                ((bound / max_step).ceil() as usize).clamp(1, MAX_CONFIGURATIONS_PER_SEGMENT);
             res.max_link_step = res.max_link_step.max(bound / steps as f64);
             // The segment's first configuration is the previous segment's last: checked once.
             let first = if k == 0 { 0 } else { 1 };
@@ -301,8 +352,8 @@ impl Robot {
                 self.distances(&st, res.min_distance.max(1e-9), &mut pds);
                 for pd in &pds {
                     let c = self.clearance(&st, &q, pd, &mut memory);
-                    let colliding = pd.distance < 0.0
-                        && (!self.pair_fitted(pd.a, pd.b) || c <= 0.0);
+                    let colliding =
+                        pd.distance < 0.0 && (!self.pair_fitted(pd.a, pd.b) || c <= 0.0);
                     if c < res.min_distance {
                         res.min_distance = c;
                         res.min_pair = Some((pd.a, pd.b));
@@ -311,7 +362,11 @@ impl Robot {
                     if colliding {
                         // The segment collides: nothing more to learn from it (its clearance is 0).
                         hit = true;
-                        res.first_collision.get_or_insert(PathCollision { pair: (pd.a, pd.b), segment: k, at: s });
+                        res.first_collision.get_or_insert(PathCollision {
+                            pair: (pd.a, pd.b),
+                            segment: k,
+                            at: s,
+                        });
                         break;
                     }
                 }

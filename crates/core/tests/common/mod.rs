@@ -40,6 +40,19 @@ impl Rng {
             .map(|i| r.lower()[i] + (r.upper()[i] - r.lower()[i]) * self.next())
             .collect()
     }
+
+    /// A random configuration of the arms within their limits, the hands at home (random finger
+    /// angles put neighbouring fingers' proxies into each other almost always).
+    pub fn arm_config(&mut self, r: &signmotion_core::robot::Robot) -> Vec<f64> {
+        let mut q = self.config(r);
+        let home = r.home();
+        for side in signmotion_core::demo::Side::BOTH {
+            for j in r.hand_joints(side) {
+                q[j] = home[j];
+            }
+        }
+        q
+    }
 }
 
 /// A one-armed mocap recording made two-armed by mirroring the left arm through the sagittal plane
