@@ -385,6 +385,32 @@ paths:
               schema: { $ref: '#/components/schemas/Robot' }
         '404': { $ref: '#/components/responses/NotFound' }
 
+  /v1/robots/{id}/meshes:
+    get:
+      tags: [robots]
+      summary: The robot's link meshes, simplified for a 3D view
+      description: >
+        Per link with a collision mesh, in the order of the robot's links: the mesh simplified for
+        display by vertex clustering (one vertex, the mean, per occupied cube of side `cell` of a grid
+        anchored at the link frame's origin; degenerate and repeated triangles dropped), in the link
+        frame (the frame of the link poses), metres, vertices rounded to 0.1 mm. For drawing only:
+        collisions are decided on the full meshes. Links without a mesh are absent (draw their
+        primitives from `GET /v1/robots/{id}`). Computed on the first request, then served from
+        memory; about 1.3 MB for the built-in robot (gzip when the client accepts it).
+      operationId: getRobotMeshes
+      parameters:
+        - name: id
+          in: path
+          required: true
+          schema: { type: string }
+      responses:
+        '200':
+          description: The display meshes.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/RobotMeshes' }
+        '404': { $ref: '#/components/responses/NotFound' }
+
   /healthz:
     get:
       tags: [operations]
@@ -864,6 +890,28 @@ components:
             geometry:
               type: object
               description: The robot model's view (links as primitives, joints, limits) for a 3D page.
+    RobotMeshes:
+      type: object
+      required: [robot, cell, links]
+      properties:
+        robot: { type: string, description: The robot's id. }
+        cell: { type: number, description: 'Side (m) of the clustering grid''s cubes; no vertex moved further than its diagonal.' }
+        links:
+          type: array
+          items:
+            type: object
+            required: [link, source_triangles, vertices, triangles]
+            properties:
+              link: { type: string, description: The link's name, as in the robot's geometry. }
+              source_triangles: { type: integer, description: Triangles of the collision mesh it was simplified from. }
+              vertices:
+                type: array
+                description: '[x0, y0, z0, x1, ...] in the link frame (m).'
+                items: { type: number }
+              triangles:
+                type: array
+                description: '[i0, j0, k0, i1, ...]: vertex indices, three per triangle, in the source mesh''s winding (STL: counter-clockwise seen from outside).'
+                items: { type: integer, minimum: 0 }
     RobotList:
       type: object
       required: [items, total]

@@ -1,25 +1,56 @@
 //! The seam between the service and `signmotion-core`: the only module that calls the engine.
 //!
-//! Robots are built once, on first use, and shared (`Arc<Robot>` is immutable and `Send + Sync`).
+//! Robots are built once, on first use, and shared (`Arc<Robot>` is immutable and `Send + Sync`);
+//! so are their meshes simplified for display (serialised once).
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
+use axum::body::Bytes;
+use serde::Serialize;
 use serde_json::{json, Value};
 use signmotion_core::demo::mocap::{self, MocapOptions};
 use signmotion_core::demo::validate::{self, DemoError};
 use signmotion_core::demo::Demonstration;
 use signmotion_core::pose::{self, PoseError, PoseImportOptions};
 use signmotion_core::retarget::{self, Observer, Options, Outcome, RetargetError};
+use signmotion_core::robot::simplify::cluster_vertices;
 use signmotion_core::robot::Robot;
 
 /// The robot used when a request names none.
 pub const DEFAULT_ROBOT: &str = "yumi-inspire";
 
+/// Cell size (m) of the vertex clustering that simplifies the link meshes for display: 4 mm keeps
+/// the built-in robot's 379k triangles to about 65k, 1.3 MB of JSON (before gzip).
+pub const DISPLAY_CELL: f64 = 0.004;
+
+/// Vertex coordinates of the display meshes are rounded to 1 / this (m): 0.1 mm.
+const DISPLAY_STEPS_PER_M: f64 = 1e4;
+
 /// Access to the numerical core.
 #[derive(Default)]
 pub struct Engine {
     robots: Mutex<HashMap<String, Arc<Robot>>>,
+    /// Per robot id, its display meshes' JSON document (see [`Engine::robot_meshes`]).
+    display_meshes: Mutex<HashMap<String, Bytes>>,
+}
+
+/// `GET /v1/robots/{id}/meshes`.
+#[derive(Serialize)]
+struct DisplayMeshes<'a> {
+    robot: &'a str,
+    cell: f64,
+    links: Vec<DisplayMesh<'a>>,
+}
+
+/// One link's simplified mesh in its frame: flat `[x, y, z, ...]` and `[i, j, k, ...]`.
+#[derive(Serialize)]
+struct DisplayMesh<'a> {
+    link: &'a str,
+    /// Triangles of the collision mesh it was simplified from.
+    source_triangles: usize,
+    vertices: Vec<f64>,
+    triangles: Vec<u32>,
 }
 
 impl Engine {
@@ -84,6 +115,62 @@ impl Engine {
             doc["geometry"] = serde_json::to_value(&view).unwrap_or(Value::Null);
         }
         Some(doc)
+    }
+
+    /// The JSON document of `GET /v1/robots/{id}/meshes`: per link with a collision mesh (in link
+    /// order), the mesh simplified for display by vertex clustering on a [`DISPLAY_CELL`] grid,
+    /// vertices rounded to 0.1 mm. Computed on first use per robot, then served from memory.
+    pub fn robot_meshes(&self, id: &str) -> Option<Bytes> {
+        if !self.has_robot(id) {
+            return None;
+        }
+        if let Some(b) = self
+            .display_meshes
+            .lock()
+            .ok()
+            .and_then(|m| m.get(id).cloned())
+        {
+            return Some(b);
+        }
+        let robot = match self.robot(id) {
+            Ok(r) => r,
+            Err(e) => {
+                tracing::error!(robot = id, error = %e, "built-in robot does not build");
+                return None;
+            }
+        };
+        // Dividing the rounded integer gives the double nearest to it, which prints short
+        // ("0.1234"); `+ 0.0` turns a rounded -0 into 0.
+        let round = |x: f64| (x * DISPLAY_STEPS_PER_M).round() / DISPLAY_STEPS_PER_M + 0.0;
+        let links = robot
+            .link_names()
+            .iter()
+            .enumerate()
+            .filter_map(|(l, name)| {
+                let mesh = robot.link_mesh(l)?;
+                let s = cluster_vertices(mesh, DISPLAY_CELL);
+                Some(DisplayMesh {
+                    link: name,
+                    source_triangles: mesh.triangles.len(),
+                    vertices: s
+                        .vertices
+                        .iter()
+                        .flat_map(|v| [round(v.x), round(v.y), round(v.z)])
+                        .collect(),
+                    triangles: s.triangles.iter().flatten().copied().collect(),
+                })
+            })
+            .collect();
+        let doc = DisplayMeshes {
+            robot: robot.id(),
+            cell: DISPLAY_CELL,
+            links,
+        };
+        let bytes = Bytes::from(serde_json::to_vec(&doc).ok()?);
+        if let Ok(mut m) = self.display_meshes.lock() {
+            m.insert(id.to_string(), bytes.clone());
+        }
+        Some(bytes)
     }
 
     /// Checks a parsed demonstration beyond its JSON shape; returns the normalised copy to store

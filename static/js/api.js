@@ -87,6 +87,8 @@ export const api = {
   },
   robots: () => getJson('/v1/robots'),
   robot: (id) => getJson(`/v1/robots/${encodeURIComponent(id)}`),
+  /** The robot's link meshes simplified for display: `{cell, links: [{link, vertices, triangles}]}`. */
+  robotMeshes: (id) => getJson(`/v1/robots/${encodeURIComponent(id)}/meshes`),
   postDemonstration: (body, contentType, query = '') =>
     request(`/v1/demonstrations${query ? `?${query}` : ''}`, {
       method: 'POST',

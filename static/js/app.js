@@ -122,6 +122,19 @@ async function loadRobotDoc() {
   state.robotDoc = await api.robot(id);
   state.fk = makeFk(robotModel(state.robotDoc));
   if (view) view.setRobot(robotModel(state.robotDoc) || state.robotDoc);
+  // The meshes (about a megabyte) arrive after the document: until then, and for links without a
+  // mesh, the view draws the primitives.
+  loadRobotMeshes(id);
+}
+
+async function loadRobotMeshes(id) {
+  if (!view || !view.ok) return;
+  try {
+    const doc = await api.robotMeshes(id);
+    if ($('robot').value === id) view.setMeshes(doc);
+  } catch (e) {
+    showProblem(e, 'Loading the robot meshes for the 3D view (its primitives are drawn instead)');
+  }
 }
 
 // ---------- dictionary ----------
@@ -379,7 +392,7 @@ const FK_TOLERANCE = 1e-4;
 function linkPosesOf(outcome) {
   const lp = outcome.link_poses;
   if (Array.isArray(lp) && lp.length === outcome.times.length && Array.isArray(lp[0])) {
-    return { poses: lp, how: "collision primitives at the result's link poses" };
+    return { poses: lp, how: "link meshes (simplified for display) at the result's link poses" };
   }
   if (!state.fk) return { poses: null, how: 'the robot document has no kinematic model and the result no link poses, so the links are not drawn' };
   const poses = outcome.positions.map((row) => state.fk(row, outcome.joint_names));
@@ -390,7 +403,7 @@ function linkPosesOf(outcome) {
   }
   return {
     poses,
-    how: `collision primitives posed by forward kinematics of the served model; it meets the server's achieved wrists and elbows to ${dev.toExponential(1)} m`,
+    how: `link meshes (simplified for display) posed by forward kinematics of the served model; it meets the server's achieved wrists and elbows to ${dev.toExponential(1)} m`,
   };
 }
 
@@ -420,7 +433,8 @@ function showResults() {
     $('play').setAttribute('aria-pressed', 'false');
     view.setResult(o, poses, margin);
     $('scrub').max = String(o.times.length - 1);
-    $('view-note').textContent = `Robot (${a.label}): ${how}. Blue dots: the robot's elbows and wrists; orange: the demonstrator's arms and wrist paths.`;
+    const prims = poses ? ' Links without a mesh (all of them with "proxies" ticked) are drawn from their collision primitives.' : '';
+    $('view-note').textContent = `Robot (${a.label}): ${how}.${prims} Blue dots: the robot's elbows and wrists; orange: the demonstrator's arms and wrist paths.`;
     $('view-note').dataset.links = poses ? 'drawn' : 'absent';
   }
 }
@@ -554,6 +568,8 @@ function setupPlayer() {
     view.setFrame(Number(e.target.value));
   });
   $('speed').addEventListener('change', (e) => (view.speed = Number(e.target.value)));
+  $('show-proxies').addEventListener('change', (e) => view.setShowProxies(e.target.checked));
+  view.setShowProxies($('show-proxies').checked); // a browser may restore the box on reload
   view.renderer?.domElement.addEventListener('keydown', (e) => {
     if (e.key === ' ') {
       e.preventDefault();

@@ -1,7 +1,9 @@
-// The 3D view (three.js): the robot's collision primitives posed by the server's per-frame link poses,
-// the robot's achieved elbows and wrists, and the demonstrator's arms as lines, moving together.
-// Everything drawn comes from the server; nothing is computed here but display interpolation between
-// consecutive path points.
+// The 3D view (three.js): the robot's links posed by the server's per-frame link poses, the robot's
+// achieved elbows and wrists, and the demonstrator's arms as lines, moving together. A link is drawn
+// from its collision mesh as the server simplified it for display (`GET /v1/robots/{id}/meshes`),
+// or from its collision primitives when it has no mesh (or the meshes have not arrived, or the
+// "proxies" box asks for the optimiser's capsules instead). Everything drawn comes from the server;
+// nothing is computed here but display interpolation between consecutive path points.
 
 import * as THREE from 'three';
 import { OrbitControls } from '../vendor/three/addons/OrbitControls.js';
@@ -58,10 +60,31 @@ function primitiveMesh(shape, material) {
   return holder;
 }
 
+/**
+ * A mesh from a display mesh of `GET /v1/robots/{id}/meshes` (`vertices` [x, y, z, ...] and
+ * `triangles` [i, j, k, ...] flat, link frame), with normals computed here; null when empty.
+ */
+export function displayMesh(m, material) {
+  const v = m?.vertices;
+  const t = m?.triangles;
+  if (!Array.isArray(v) || !Array.isArray(t) || v.length < 9 || t.length < 3) return null;
+  const geom = new THREE.BufferGeometry();
+  geom.setAttribute('position', new THREE.BufferAttribute(new Float32Array(v), 3));
+  geom.setIndex(new THREE.BufferAttribute(v.length / 3 > 65535 ? new Uint32Array(t) : new Uint16Array(t), 1));
+  geom.computeVertexNormals();
+  geom.computeBoundingSphere();
+  return new THREE.Mesh(geom, material);
+}
+
 /** The links of a robot document: `view.links`, `geometry.links` or `links`. */
 export function robotLinks(robot) {
   const v = robot?.view || robot?.geometry || robot;
   return (v && Array.isArray(v.links) && v.links) || [];
+}
+
+/** Frees the GPU buffers of the geometries under `obj`. */
+function disposeTree(obj) {
+  obj.traverse((o) => o.geometry?.dispose());
 }
 
 export class View3D {
@@ -129,8 +152,10 @@ export class View3D {
   /** Builds the robot's links from its document (once per robot). */
   setRobot(robot) {
     if (!this.ok) return;
+    for (const g of this.robotGroup.children) disposeTree(g);
     this.robotGroup.clear();
     this.linkObjects = new Map();
+    this.linkParts = new Map(); // name -> {proxies, mesh}: the link's two drawings
     this.materials = new Map();
     for (const link of robotLinks(robot)) {
       const name = link.name;
@@ -143,17 +168,73 @@ export class View3D {
       });
       const group = new THREE.Group();
       group.name = name;
+      const proxies = new THREE.Group();
       const shapes = link.shapes || link.collision || link.primitives || link.geometry || [];
       for (const s of Array.isArray(shapes) ? shapes : [shapes]) {
         const m = primitiveMesh(s, mat);
-        if (m) group.add(m);
+        if (m) proxies.add(m);
       }
+      const mesh = new THREE.Group(); // filled by setMeshes
+      group.add(proxies, mesh);
+      // The meshes' facets are shaded flat: smooth normals over a clustered mesh show blotches.
+      const meshMat = mat.clone();
+      meshMat.flatShading = true;
       group.visible = false; // until the result says where it is
       this.robotGroup.add(group);
       this.linkObjects.set(name, group);
-      this.materials.set(name, mat);
+      this.linkParts.set(name, { proxies, mesh });
+      this.materials.set(name, [mat, meshMat]);
     }
     this.linkNames = robotLinks(robot).map((l) => l.name);
+    this.meshCount = 0;
+    this.meshTriangles = 0;
+    this.container.dataset.meshes = '0';
+    this.container.dataset.meshTriangles = '0';
+    this.showParts();
+  }
+
+  /**
+   * Adds the links' display meshes (the document of `GET /v1/robots/{id}/meshes`) to the links of
+   * the robot set by setRobot; they are drawn instead of those links' primitives. The number of
+   * links drawn from a mesh, and their triangles, are kept on the container's `data-meshes` and
+   * `data-mesh-triangles`.
+   */
+  setMeshes(doc) {
+    if (!this.ok || !this.linkParts) return;
+    let count = 0;
+    let triangles = 0;
+    for (const m of doc?.links || []) {
+      const parts = this.linkParts.get(m.link);
+      if (!parts) continue;
+      const mesh = displayMesh(m, this.materials.get(m.link)[1]);
+      if (!mesh) continue;
+      disposeTree(parts.mesh);
+      parts.mesh.clear();
+      parts.mesh.add(mesh);
+      count++;
+      triangles += m.triangles.length / 3;
+    }
+    this.meshCount = count;
+    this.meshTriangles = triangles;
+    this.container.dataset.meshes = String(count);
+    this.container.dataset.meshTriangles = String(triangles);
+    this.showParts();
+  }
+
+  /** Draws the collision primitives (the optimiser's proxies) instead of the meshes, or not. */
+  setShowProxies(on) {
+    this.showProxies = !!on;
+    this.showParts();
+  }
+
+  /** Per link: its mesh when it has one (and proxies are not asked for), else its primitives. */
+  showParts() {
+    if (!this.ok) return;
+    for (const { proxies, mesh } of this.linkParts?.values() || []) {
+      const hasMesh = mesh.children.length > 0;
+      mesh.visible = hasMesh && !this.showProxies;
+      proxies.visible = !mesh.visible;
+    }
     this.render();
   }
 
@@ -333,10 +414,12 @@ export class View3D {
   highlight() {
     const hit = this.closestNow();
     this.current = hit;
-    for (const [name, mat] of this.materials || []) {
+    for (const [name, mats] of this.materials || []) {
       const on = hit && hit.pair && hit.pair.includes(name);
-      mat.color.setHex(on ? HIGHLIGHT_COLOUR : ROBOT_COLOUR);
-      mat.opacity = on ? 0.9 : 0.55;
+      for (const mat of mats) {
+        mat.color.setHex(on ? HIGHLIGHT_COLOUR : ROBOT_COLOUR);
+        mat.opacity = on ? 0.9 : 0.55;
+      }
     }
   }
 

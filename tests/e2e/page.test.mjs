@@ -240,7 +240,35 @@ describe('signmotion web page against the real server', { concurrency: false }, 
     const note = await page.$eval('#view-note', (e) => ({ links: e.dataset.links, text: e.textContent }));
     assert.equal(note.links, 'drawn', `the robot's links are posed and drawn: ${note.text}`);
     const meshes = await page.evaluate(() => window.__signmotion.view.robotGroup.children.filter((g) => g.visible && g.children.length).length);
-    assert.ok(meshes >= 10, `links with collision primitives are visible (${meshes})`);
+    assert.ok(meshes >= 10, `links are visible (${meshes})`);
+    // The links are drawn from the display meshes of GET /v1/robots/{id}/meshes (they arrive after
+    // the robot's document; wait for them), each a three.js mesh with an index and normals.
+    await page.waitForFunction(() => Number(document.getElementById('view3d').dataset.meshes) > 0, null, { timeout: 30_000 });
+    const drawn = await page.evaluate(() => {
+      const v = window.__signmotion.view;
+      let shown = 0;
+      let bad = 0;
+      for (const { mesh } of v.linkParts.values()) {
+        if (!mesh.visible) continue;
+        shown++;
+        const g = mesh.children[0].geometry;
+        if (!g.index || !g.getAttribute('normal') || g.index.count % 3 || g.index.count === 0) bad++;
+      }
+      const c = document.getElementById('view3d').dataset;
+      return { count: Number(c.meshes), triangles: Number(c.meshTriangles), shown, bad };
+    });
+    console.log(`3D view: ${drawn.count} links drawn from meshes, ${drawn.triangles} triangles`);
+    assert.ok(drawn.count >= 20, `links drawn from their meshes: ${drawn.count}`);
+    assert.equal(drawn.shown, drawn.count, 'every link with a mesh shows it (not its primitives)');
+    assert.equal(drawn.bad, 0, 'every display mesh has an index and normals');
+    assert.ok(drawn.triangles > 1000, `the meshes have triangles (${drawn.triangles})`);
+    // "proxies" swaps the meshes for the collision primitives, and back.
+    const parts = () =>
+      page.evaluate(() => [...window.__signmotion.view.linkParts.values()].filter((p) => p.mesh.children.length).map((p) => [p.mesh.visible, p.proxies.visible]));
+    await page.check('#show-proxies');
+    assert.ok((await parts()).every(([m, p]) => !m && p), 'with "proxies" ticked the primitives are drawn');
+    await page.uncheck('#show-proxies');
+    assert.ok((await parts()).every(([m, p]) => m && !p), 'unticked, the meshes again');
     const before = await page.evaluate(() => window.__signmotion.view.frame);
     const png1 = await canvasPng('#view3d canvas');
     await page.click('#play');

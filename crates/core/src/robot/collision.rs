@@ -112,7 +112,15 @@ pub(crate) struct Geometry {
     pub exact: Vec<Vec<(Isometry3<f64>, parry3d_f64::shape::SharedShape)>>,
     /// Per link: its primitives are fitted proxies of meshes (`exact` differs from them).
     pub fitted: Vec<bool>,
+    /// Per link with a mesh: convex pieces enclosing its surface (at most about
+    /// [`VERDICT_PIECES`]; [`super::verdict::mesh_pieces`]), each with its box, link frame. The
+    /// verdict's cheap first test: pieces apart prove the surfaces at least that far apart; only
+    /// where pieces touch are the triangles tested.
+    pub pieces: Vec<Vec<super::verdict::Piece>>,
 }
+
+/// How many convex pieces [`Geometry::pieces`] cuts a link's mesh into, at most (about).
+pub const VERDICT_PIECES: usize = 128;
 
 /// A capsule in the base frame, in the form the segment-segment distance wants.
 ///
@@ -543,6 +551,7 @@ impl Geometry {
             caps_model,
             exact,
             fitted,
+            pieces: Vec::new(),
         })
     }
 }
@@ -950,9 +959,10 @@ impl Robot {
             if !fitted || pd.distance >= ALLOWANCE_MARGIN {
                 continue;
             }
-            // The meshes' distance at home (at most ALLOWANCE_REACH): the proxies' shortfall there
-            // is given back, and what the meshes lack of the margin on top.
-            let exact = self.links_distance_below(&st, pd.a, pd.b, ALLOWANCE_REACH);
+            // The meshes' distance at home (at most ALLOWANCE_REACH; a lower bound where their
+            // convex pieces are apart): the proxies' shortfall there is given back, and what the
+            // meshes lack of the margin on top.
+            let exact = self.links_distance_lower_bound(&st, pd.a, pd.b, ALLOWANCE_REACH);
             if exact > 0.0 {
                 allowance[pd.pair] = exact - pd.distance + (ALLOWANCE_MARGIN - exact).max(0.0);
             }

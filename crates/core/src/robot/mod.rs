@@ -21,6 +21,7 @@ pub mod error;
 pub mod fit;
 pub mod kinematics;
 pub mod mesh;
+pub mod simplify;
 pub mod triangle;
 pub mod urdf;
 pub mod verdict;
@@ -367,10 +368,12 @@ impl Robot {
         let mut meshes = Vec::with_capacity(tree.links.len());
         let mut exact = Vec::with_capacity(tree.links.len());
         let mut fitted = Vec::with_capacity(tree.links.len());
+        let mut pieces = Vec::with_capacity(tree.links.len());
         for l in &mut tree.links {
             let mut shapes: Vec<(Isometry3<f64>, parry3d_f64::shape::SharedShape)> =
                 l.shapes.iter().map(collision::exact_shape).collect();
             if l.meshes.is_empty() {
+                pieces.push(Vec::new());
                 fits.push(None);
                 meshes.push(None);
                 fitted.push(false);
@@ -393,6 +396,7 @@ impl Robot {
                     parry3d_f64::shape::SharedShape::new(tri),
                 ));
                 fits.push(Some(f));
+                pieces.push(verdict::mesh_pieces(&m, collision::VERDICT_PIECES));
                 meshes.push(Some(std::sync::Arc::new(m)));
                 fitted.push(true);
             }
@@ -742,7 +746,7 @@ impl Robot {
         );
         let arm_root = [&cfg.arms.left, &cfg.arms.right]
             .map(|a| joints[joint_index[a.joints[0].as_str()]].child);
-        let geom = collision::Geometry::build(
+        let mut geom = collision::Geometry::build(
             &tree,
             &kin,
             arm_root,
@@ -753,6 +757,7 @@ impl Robot {
             exact,
             fitted,
         )?;
+        geom.pieces = pieces;
 
         let mut robot = Robot {
             id: id.to_string(),

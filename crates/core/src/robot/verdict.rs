@@ -15,13 +15,17 @@ use super::{KinState, LinkId, Robot};
 use nalgebra::Isometry3;
 use parry3d_f64::bounding_volume::BoundingVolume;
 use parry3d_f64::query;
-use parry3d_f64::shape::TriMesh;
+use parry3d_f64::shape::{ConvexPolyhedron, TriMesh};
 use serde::Serialize;
 
 /// How far (m) the meshes of a pair whose proxies overlap are measured, at most, for the path
 /// check's memory: the pair is not measured again until the joints between the two links have
 /// moved them this much (or the smaller distance found) relative to each other.
 pub const MEMORY_DISTANCE: f64 = 0.002;
+
+/// How far (m) the convex pieces of a pair whose proxies overlap are measured, at most, for the
+/// path check's memory (a piece query is cheap, so farther than [`MEMORY_DISTANCE`]).
+pub const PIECES_REACH: f64 = 0.05;
 
 /// Per checked pair: its exact distance (capped) and the configuration it was measured at.
 type PairMemory = std::collections::HashMap<usize, (f64, Vec<f64>)>;
@@ -116,6 +120,129 @@ pub fn meshes_distance_below(
     best.get()
 }
 
+/// Convex pieces enclosing a mesh's surface, with their boxes (for
+/// [`super::collision::Geometry::pieces`]): the triangles split at the median of their centroids
+/// along the longest axis until a group has at most `max(MIN_PIECE_TRIANGLES, n / max_pieces)`
+/// triangles, each group's piece the convex hull of its corners (a flat group thickened by
+/// [`super::fit::FLAT_PATCH_OFFSET`]). None at all if any hull cannot be built, so that no part of
+/// the surface is left uncovered (the verdict then tests that link's triangles directly).
+pub(crate) fn mesh_pieces(m: &super::mesh::LinkMesh, max_pieces: usize) -> Vec<Piece> {
+    let leaf = MIN_PIECE_TRIANGLES.max(m.triangles.len().div_ceil(max_pieces.max(1)));
+    let centroids: Vec<nalgebra::Vector3<f64>> = m
+        .triangles
+        .iter()
+        .map(|t| {
+            t.iter().fold(nalgebra::Vector3::zeros(), |a, &i| {
+                a + m.vertices[i as usize].coords
+            }) / 3.0
+        })
+        .collect();
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut stack = vec![(0..m.triangles.len()).collect::<Vec<usize>>()];
+    while let Some(mut g) = stack.pop() {
+        if g.len() <= leaf {
+            groups.push(g);
+            continue;
+        }
+        let lo = g
+            .iter()
+            .fold(nalgebra::Vector3::repeat(f64::INFINITY), |a, &t| {
+                a.inf(&centroids[t])
+            });
+        let hi = g
+            .iter()
+            .fold(nalgebra::Vector3::repeat(f64::NEG_INFINITY), |a, &t| {
+                a.sup(&centroids[t])
+            });
+        let axis = (hi - lo).imax();
+        let mid = g.len() / 2;
+        g.select_nth_unstable_by(mid, |&x, &y| {
+            centroids[x][axis].total_cmp(&centroids[y][axis])
+        });
+        let right = g.split_off(mid);
+        stack.push(g);
+        stack.push(right);
+    }
+    let pieces: Option<Vec<_>> = groups
+        .iter()
+        .map(|g| {
+            let mut ids: Vec<u32> = g.iter().flat_map(|&t| m.triangles[t]).collect();
+            ids.sort_unstable();
+            ids.dedup();
+            let pts: Vec<_> = ids.iter().map(|&i| m.vertices[i as usize]).collect();
+            let hull = ConvexPolyhedron::from_convex_hull(&super::fit::thicken(&pts))?;
+            let id = Isometry3::identity();
+            let slack = pts
+                .iter()
+                .map(|p| parry3d_f64::query::PointQuery::distance_to_point(&hull, &id, p, true))
+                .fold(0.0, f64::max);
+            Some(Piece {
+                aabb: hull.local_aabb(),
+                hull,
+                slack,
+            })
+        })
+        .collect();
+    pieces.unwrap_or_default()
+}
+
+/// A convex piece of a link's surface (link frame).
+#[derive(Debug, Clone)]
+pub(crate) struct Piece {
+    /// The hull's box, for pruning piece pairs.
+    pub aabb: parry3d_f64::bounding_volume::Aabb,
+    pub hull: ConvexPolyhedron,
+    /// How far its own points lie outside the hull at most (m): parry's hull drops points all but
+    /// on a face (tens of micrometres on the built-in meshes); taken off its distances.
+    pub slack: f64,
+}
+
+/// The fewest triangles a piece of [`mesh_pieces`] is made of (fewer pieces per link are not
+/// worth their boxes).
+pub const MIN_PIECE_TRIANGLES: usize = 32;
+
+/// A lower bound of the distance of two links' surfaces from their convex pieces (placed at
+/// `pa`, `pb`), if below `tau`, else `tau`; 0 when two pieces touch.
+fn pieces_distance_below(
+    pa: &Isometry3<f64>,
+    a: &[Piece],
+    pb: &Isometry3<f64>,
+    b: &[Piece],
+    tau: f64,
+) -> f64 {
+    let ab = pb.inv_mul(pa);
+    let boxes: Vec<_> = a.iter().map(|p| p.aabb.transform_by(&ab)).collect();
+    let id = Isometry3::identity();
+    let mut best = tau;
+    // Piece pairs in order of their boxes' distance, so the first GJK queries lower `best` and
+    // the rest are pruned by their boxes.
+    let mut cand: Vec<(f64, usize, usize)> = Vec::new();
+    for (j, pj) in b.iter().enumerate() {
+        for (i, ba) in boxes.iter().enumerate() {
+            let d = aabb_distance(ba, &pj.aabb);
+            if d < best {
+                cand.push((d, i, j));
+            }
+        }
+    }
+    cand.sort_by(|x, y| x.0.total_cmp(&y.0));
+    for (d, i, j) in cand {
+        if d >= best {
+            break;
+        }
+        let e = query::distance(&ab, &a[i].hull, &id, &b[j].hull).unwrap_or(0.0)
+            - a[i].slack
+            - b[j].slack;
+        if e < best {
+            best = e;
+            if e <= 0.0 {
+                return 0.0;
+            }
+        }
+    }
+    best
+}
+
 /// Triangle `i` of mesh `m`, its corners carried by `pose`.
 fn placed(m: &TriMesh, i: u32, pose: &Isometry3<f64>) -> [nalgebra::Point3<f64>; 3] {
     corners(m, i).map(|p| pose * p)
@@ -184,6 +311,20 @@ impl Robot {
         best
     }
 
+    /// A lower bound of the distance of links `a` and `b`'s exact shapes if below `tau`, else
+    /// `tau` (0 when they intersect): their convex pieces' distance where the pieces are apart,
+    /// else [`Robot::links_distance_below`].
+    pub fn links_distance_lower_bound(&self, st: &KinState, a: LinkId, b: LinkId, tau: f64) -> f64 {
+        let (ga, gb) = (&self.geom.pieces[a], &self.geom.pieces[b]);
+        if !ga.is_empty() && !gb.is_empty() {
+            let d = pieces_distance_below(&st.poses[a], ga, &st.poses[b], gb, tau);
+            if d > 0.0 {
+                return d;
+            }
+        }
+        self.links_distance_below(st, a, b, tau)
+    }
+
     /// Bound on how much the distance between links `a` and `b` (checked pair `p`) can change
     /// between configurations `q0` and `q` (m): the joints both chains share move them rigidly
     /// together and are left out.
@@ -242,7 +383,15 @@ impl Robot {
                 return false;
             }
         }
-        let d = self.links_distance_below(st, pd.a, pd.b, MEMORY_DISTANCE);
+        // The pieces first (a lower bound, cheap); the triangles only where pieces touch.
+        let (ga, gb) = (&self.geom.pieces[pd.a], &self.geom.pieces[pd.b]);
+        let mut d = 0.0;
+        if !ga.is_empty() && !gb.is_empty() {
+            d = pieces_distance_below(&st.poses[pd.a], ga, &st.poses[pd.b], gb, PIECES_REACH);
+        }
+        if d <= 0.0 {
+            d = self.links_distance_below(st, pd.a, pd.b, MEMORY_DISTANCE);
+        }
         if d > 0.0 {
             memory.insert(pd.pair, (d, q.to_vec()));
             false
@@ -379,5 +528,96 @@ impl Robot {
             }
         }
         res
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::XorShift;
+    use parry3d_f64::query::PointQuery;
+
+    /// Guards the pieces' enclosure: every corner and centroid of every triangle of every built-in
+    /// link mesh lies in one of the link's convex pieces (a point outside would be a part of the
+    /// surface the verdict's first test does not see).
+    #[test]
+    fn every_links_pieces_enclose_its_mesh() {
+        // Corners suffice: the points within a distance of a convex piece form a convex set, so a
+        // triangle whose corners are within a piece's slack of it lies within that slack of it.
+        let robot = Robot::builtin("yumi-inspire").unwrap();
+        let (mut with_pieces, mut worst) = (0, 0.0f64);
+        let id = Isometry3::identity();
+        for l in 0..robot.link_names().len() {
+            let (Some(m), pieces) = (robot.link_mesh(l), &robot.geom.pieces[l]) else {
+                continue;
+            };
+            if pieces.is_empty() {
+                continue;
+            }
+            with_pieces += 1;
+            for t in &m.triangles {
+                let within = |i: u32| {
+                    pieces.iter().any(|p| {
+                        p.hull.distance_to_point(&id, &m.vertices[i as usize], true) <= p.slack
+                    })
+                };
+                assert!(
+                    t.iter().all(|&i| within(i)),
+                    "{}: a corner outside every piece",
+                    robot.link_names()[l]
+                );
+            }
+            worst = pieces.iter().map(|p| p.slack).fold(worst, f64::max);
+        }
+        eprintln!("{with_pieces} links with pieces; largest slack {worst:e} m");
+        assert!(worst < 1e-3, "a piece's slack is {worst} m");
+        assert!(with_pieces >= 30, "only {with_pieces} links have pieces");
+    }
+
+    /// Guards the verdict's first test: with or without the pieces, the same paths collide at
+    /// the same place (the pieces only spare triangle tests).
+    #[test]
+    fn pieces_do_not_change_the_verdict() {
+        let robot = Robot::builtin("yumi-inspire").unwrap();
+        let mut bare = robot.clone();
+        bare.geom.pieces = vec![Vec::new(); robot.link_names().len()];
+        let mut rng = XorShift(7);
+        let home = robot.home();
+        let (mut colliding, mut free) = (0, 0);
+        for k in 0..12 {
+            // Five points wandering from home: the arms by up to 0.3 rad a step, and every other
+            // path the fingers too.
+            let mut path = Vec::new();
+            let mut q = home.clone();
+            for _ in 0..5 {
+                for (j, x) in q.iter_mut().enumerate() {
+                    let step = if j < 14 {
+                        0.6
+                    } else if k % 2 == 1 {
+                        0.4
+                    } else {
+                        0.0
+                    };
+                    *x = (*x + step * (rng.uniform() - 0.5))
+                        .clamp(robot.lower()[j], robot.upper()[j]);
+                }
+                path.extend_from_slice(&q);
+            }
+            let (a, b) = (
+                robot.check_path(&path, DEFAULT_MAX_STEP),
+                bare.check_path(&path, DEFAULT_MAX_STEP),
+            );
+            assert_eq!(a.colliding_segments, b.colliding_segments);
+            assert_eq!(a.first_collision, b.first_collision);
+            if a.colliding_segments > 0 {
+                colliding += 1;
+            } else {
+                free += 1;
+            }
+        }
+        assert!(
+            colliding > 0 && free > 0,
+            "{colliding} colliding, {free} free paths"
+        );
     }
 }
