@@ -25,7 +25,7 @@ pub const MEMORY_DISTANCE: f64 = 0.002;
 
 /// How far (m) the convex pieces of a pair whose proxies overlap are measured, at most, for the
 /// path check's memory (a piece query is cheap, so farther than [`MEMORY_DISTANCE`]).
-pub const PIECES_REACH: f64 = 0.05;
+pub const PIECES_REACH: f64 = 0.02;
 
 /// Per checked pair: its exact distance (capped) and the configuration it was measured at.
 type PairMemory = std::collections::HashMap<usize, (f64, Vec<f64>)>;
@@ -63,9 +63,9 @@ pub struct PathCheck {
     /// Segments (or the single point of a one-point path) with an intersection.
     pub colliding_segments: usize,
     pub first_collision: Option<PathCollision>,
-    /// Smallest clearance seen (m): over the pairs whose proxies are apart, their distance (a lower
-    /// bound of the meshes'); 0 at a collision. Pairs whose proxies overlap but whose meshes do not
-    /// intersect count as free without a distance.
+    /// Smallest clearance seen (m), a lower bound of the meshes' distance: per near pair the
+    /// larger of its proxies' distance and its convex pieces' (or, where pieces touch, its
+    /// triangles' distance up to [`MEMORY_DISTANCE`]); 0 at a collision.
     pub min_distance: f64,
     pub min_pair: Option<(LinkId, LinkId)>,
     /// Where, as segment index plus interpolation parameter.
@@ -216,10 +216,27 @@ fn pieces_distance_below(
     let mut best = tau;
     // Piece pairs in order of their boxes' distance, so the first GJK queries lower `best` and
     // the rest are pruned by their boxes.
+    // Only pieces near the other link's box as a whole take part.
+    let union = |bs: &mut dyn Iterator<Item = parry3d_f64::bounding_volume::Aabb>| {
+        let first = bs.next()?;
+        Some(bs.fold(first, |u, bx| u.merged(&bx)))
+    };
+    let (Some(ua), Some(ub)) = (
+        union(&mut boxes.iter().copied()),
+        union(&mut b.iter().map(|p| p.aabb)),
+    ) else {
+        return best;
+    };
+    let near_a: Vec<usize> = (0..a.len())
+        .filter(|&i| aabb_distance(&boxes[i], &ub) < best)
+        .collect();
+    let near_b: Vec<usize> = (0..b.len())
+        .filter(|&j| aabb_distance(&b[j].aabb, &ua) < best)
+        .collect();
     let mut cand: Vec<(f64, usize, usize)> = Vec::new();
-    for (j, pj) in b.iter().enumerate() {
-        for (i, ba) in boxes.iter().enumerate() {
-            let d = aabb_distance(ba, &pj.aabb);
+    for &j in &near_b {
+        for &i in &near_a {
+            let d = aabb_distance(&boxes[i], &b[j].aabb);
             if d < best {
                 cand.push((d, i, j));
             }
@@ -366,24 +383,26 @@ impl Robot {
         }
     }
 
-    /// Whether the exact shapes of checked pair `pd` intersect at configuration `q`, through a
-    /// per-pair memory of the last exact distance: a pair found `d` apart at `q0` cannot touch at
-    /// `q` while [`Robot::pair_motion_bound`] from `q0` to `q` stays below `d` (a point's position
-    /// depends on the configuration only, so the straight-line bound holds whatever the path), so
-    /// the meshes are measured again only once that budget is spent.
-    fn pair_intersects_remembered(
+    /// A lower bound of the exact shapes' distance of checked pair `pd` at configuration `q`, 0
+    /// exactly when they intersect, through a per-pair memory: a pair found `d` apart at `q0` is
+    /// at least `d - b` apart at `q` while [`Robot::pair_motion_bound`] `b` from `q0` to `q` stays
+    /// below `d` (a point's position depends on the configuration only, so the straight-line
+    /// bound holds whatever the path); once that budget is spent the pair is measured again: its
+    /// convex pieces first (cheap, up to [`PIECES_REACH`]), its triangles only where pieces
+    /// touch (up to [`MEMORY_DISTANCE`]).
+    fn pair_distance_remembered(
         &self,
         st: &KinState,
         q: &[f64],
         pd: &PairDistance,
         memory: &mut PairMemory,
-    ) -> bool {
+    ) -> f64 {
         if let Some((d, q0)) = memory.get(&pd.pair) {
-            if self.pair_motion_bound(pd.pair, pd.a, pd.b, q0, q) < *d {
-                return false;
+            let b = self.pair_motion_bound(pd.pair, pd.a, pd.b, q0, q);
+            if b < *d {
+                return *d - b;
             }
         }
-        // The pieces first (a lower bound, cheap); the triangles only where pieces touch.
         let (ga, gb) = (&self.geom.pieces[pd.a], &self.geom.pieces[pd.b]);
         let mut d = 0.0;
         if !ga.is_empty() && !gb.is_empty() {
@@ -394,11 +413,10 @@ impl Robot {
         }
         if d > 0.0 {
             memory.insert(pd.pair, (d, q.to_vec()));
-            false
         } else {
             memory.remove(&pd.pair);
-            true
         }
+        d
     }
 
     /// Whether either link's proxies are fitted to meshes (so its exact shape is the mesh).
@@ -406,10 +424,9 @@ impl Robot {
         self.geom.fitted[a] || self.geom.fitted[b]
     }
 
-    /// Clearance of one pair from its proxies' result: the proxies' distance when they are
-    /// apart (a lower bound of the meshes') or are the exact shapes; else 0 when the meshes
-    /// intersect, and infinity when they do not (the meshes' own distance is not computed: a
-    /// BVH-against-BVH distance costs milliseconds).
+    /// Clearance of one pair (a lower bound of its exact shapes' distance, 0 when they
+    /// intersect): the proxies' distance where the proxies are the exact shapes; else the larger
+    /// of the proxies' distance and [`Robot::pair_distance_remembered`].
     fn clearance(
         &self,
         st: &KinState,
@@ -417,12 +434,11 @@ impl Robot {
         pd: &PairDistance,
         memory: &mut PairMemory,
     ) -> f64 {
-        if pd.distance >= 0.0 || !self.pair_fitted(pd.a, pd.b) {
+        if !self.pair_fitted(pd.a, pd.b) {
             pd.distance
-        } else if self.pair_intersects_remembered(st, q, pd, memory) {
-            0.0
         } else {
-            f64::INFINITY
+            pd.distance
+                .max(self.pair_distance_remembered(st, q, pd, memory))
         }
     }
 
