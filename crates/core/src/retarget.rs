@@ -136,9 +136,10 @@ pub struct Feasibility {
     /// Largest motion of any link point between two checked configurations (m, a bound; 0 when
     /// only the path points were checked).
     pub max_link_step: f64,
-    /// Smallest clearance between checked link pairs over the dense check (m), a lower bound of
-    /// the meshes' distance (from the fitted proxies and the meshes' convex pieces; at most 2 mm
-    /// where the pieces touch but the triangles do not), 0 at a collision.
+    /// Smallest clearance measured between checked link pairs over the dense check (m), a lower
+    /// bound of the meshes' distance where measured (from the fitted proxies and the meshes'
+    /// convex pieces, up to 2 cm; at most 2 mm where the pieces touch but the triangles do not),
+    /// 0 at a collision.
     pub min_distance: f64,
     /// The pair of links where it occurs.
     pub min_distance_pair: [String; 2],

@@ -63,9 +63,10 @@ pub struct PathCheck {
     /// Segments (or the single point of a one-point path) with an intersection.
     pub colliding_segments: usize,
     pub first_collision: Option<PathCollision>,
-    /// Smallest clearance seen (m), a lower bound of the meshes' distance: per near pair the
-    /// larger of its proxies' distance and its convex pieces' (or, where pieces touch, its
-    /// triangles' distance up to [`MEMORY_DISTANCE`]); 0 at a collision.
+    /// Smallest clearance measured (m), a lower bound of the meshes' distance where it was
+    /// measured: per near pair, at the configurations where it was measured, the larger of its
+    /// proxies' distance and its convex pieces' (or, where pieces touch, its triangles' distance,
+    /// up to [`MEMORY_DISTANCE`]); 0 at a collision.
     pub min_distance: f64,
     pub min_pair: Option<(LinkId, LinkId)>,
     /// Where, as segment index plus interpolation parameter.
@@ -389,18 +390,18 @@ impl Robot {
     /// below `d` (a point's position depends on the configuration only, so the straight-line
     /// bound holds whatever the path); once that budget is spent the pair is measured again: its
     /// convex pieces first (cheap, up to [`PIECES_REACH`]), its triangles only where pieces
-    /// touch (up to [`MEMORY_DISTANCE`]).
+    /// touch (up to [`MEMORY_DISTANCE`]). Says whether it measured.
     fn pair_distance_remembered(
         &self,
         st: &KinState,
         q: &[f64],
         pd: &PairDistance,
         memory: &mut PairMemory,
-    ) -> f64 {
+    ) -> (f64, bool) {
         if let Some((d, q0)) = memory.get(&pd.pair) {
             let b = self.pair_motion_bound(pd.pair, pd.a, pd.b, q0, q);
             if b < *d {
-                return *d - b;
+                return (*d - b, false);
             }
         }
         let (ga, gb) = (&self.geom.pieces[pd.a], &self.geom.pieces[pd.b]);
@@ -416,7 +417,7 @@ impl Robot {
         } else {
             memory.remove(&pd.pair);
         }
-        d
+        (d, true)
     }
 
     /// Whether either link's proxies are fitted to meshes (so its exact shape is the mesh).
@@ -425,8 +426,9 @@ impl Robot {
     }
 
     /// Clearance of one pair (a lower bound of its exact shapes' distance, 0 when they
-    /// intersect): the proxies' distance where the proxies are the exact shapes; else the larger
-    /// of the proxies' distance and [`Robot::pair_distance_remembered`].
+    /// intersect): the proxies' distance where the proxies are the exact shapes; else, where
+    /// [`Robot::pair_distance_remembered`] measured the pair here, the larger of the proxies'
+    /// distance and that measure; infinity where the memory proves it apart without a measure.
     fn clearance(
         &self,
         st: &KinState,
@@ -435,10 +437,14 @@ impl Robot {
         memory: &mut PairMemory,
     ) -> f64 {
         if !self.pair_fitted(pd.a, pd.b) {
-            pd.distance
-        } else {
-            pd.distance
-                .max(self.pair_distance_remembered(st, q, pd, memory))
+            return pd.distance;
+        }
+        match self.pair_distance_remembered(st, q, pd, memory) {
+            (d, true) => pd.distance.max(d),
+            // Proven apart by the memory (by at least the remembered distance less the motion
+            // since, a bound that shrinks to 0 before the next measure: not a clearance).
+            (d, false) if d > 0.0 => f64::INFINITY,
+            _ => 0.0,
         }
     }
 
