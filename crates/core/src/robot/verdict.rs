@@ -243,14 +243,25 @@ fn pieces_distance_below(
             }
         }
     }
-    cand.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let piece_distance = |i: usize, j: usize| {
+        query::distance(&ab, &a[i].hull, &id, &b[j].hull).unwrap_or(0.0) - a[i].slack - b[j].slack
+    };
+    // The closest boxes first: where pieces touch (the near pairs this is asked about most), that
+    // settles it without sorting.
+    let Some(&(_, i0, j0)) = cand.iter().min_by(|x, y| x.0.total_cmp(&y.0)) else {
+        return best;
+    };
+    best = best.min(piece_distance(i0, j0));
+    if best <= 0.0 {
+        return 0.0;
+    }
+    cand.retain(|c| c.0 < best);
+    cand.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
     for (d, i, j) in cand {
         if d >= best {
             break;
         }
-        let e = query::distance(&ab, &a[i].hull, &id, &b[j].hull).unwrap_or(0.0)
-            - a[i].slack
-            - b[j].slack;
+        let e = piece_distance(i, j);
         if e < best {
             best = e;
             if e <= 0.0 {
