@@ -955,8 +955,7 @@ impl Robot {
         self.distances(&st, ALLOWANCE_MARGIN, &mut pds);
         let mut allowance = vec![0.0; self.geom.pairs.len()];
         for pd in &pds {
-            let fitted = self.geom.fitted[pd.a] || self.geom.fitted[pd.b];
-            if !fitted || pd.distance >= ALLOWANCE_MARGIN {
+            if !self.pair_fitted(pd.a, pd.b) || pd.distance >= ALLOWANCE_MARGIN {
                 continue;
             }
             // The meshes' distance at home (at most ALLOWANCE_REACH; a lower bound where their

@@ -118,23 +118,6 @@ pub fn fit_proxies(mesh: &LinkMesh) -> Option<Fit> {
 /// Every point of every triangle lies in the hull of its cell, so the union of the cells' hulls
 /// encloses the surface; each hull deviates from it by at most the cell's size.
 pub fn surface_cells(mesh: &LinkMesh, cell: f64) -> LinkMesh {
-    let mut out = LinkMesh::default();
-    for pts in surface_pieces(mesh, cell) {
-        if let Ok((vertices, triangles)) = parry3d_f64::transformation::try_convex_hull(&pts) {
-            if vertices.len() >= 4 {
-                out.append(&LinkMesh {
-                    vertices,
-                    triangles,
-                });
-            }
-        }
-    }
-    out
-}
-
-/// The pieces of [`surface_cells`] before they are joined into one mesh: per piece, points whose
-/// convex hull is the piece (every point of the surface lies in one of these hulls).
-pub fn surface_pieces(mesh: &LinkMesh, cell: f64) -> Vec<Vec<Point3<f64>>> {
     use std::collections::BTreeMap;
     let mut cells: BTreeMap<[i64; 3], Vec<Point3<f64>>> = BTreeMap::new();
     for t in &mesh.triangles {
@@ -199,12 +182,21 @@ pub fn surface_pieces(mesh: &LinkMesh, cell: f64) -> Vec<Vec<Point3<f64>>> {
             }
         }
     }
-    pieces
-        .into_iter()
-        .enumerate()
-        .filter(|(i, (pts, _))| owner[*i] == *i && !pts.is_empty())
-        .map(|(_, (pts, _))| pts)
-        .collect()
+    let mut out = LinkMesh::default();
+    for (i, (pts, _)) in pieces.iter().enumerate() {
+        if owner[i] != i || pts.is_empty() {
+            continue;
+        }
+        if let Ok((vertices, triangles)) = parry3d_f64::transformation::try_convex_hull(pts) {
+            if vertices.len() >= 4 {
+                out.append(&LinkMesh {
+                    vertices,
+                    triangles,
+                });
+            }
+        }
+    }
+    out
 }
 
 /// A merge of two pieces of [`surface_cells`] is taken when the merged hull's volume is at most

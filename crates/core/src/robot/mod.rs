@@ -402,21 +402,14 @@ impl Robot {
             }
             exact.push(shapes);
         }
-        let disabled: std::collections::HashSet<(usize, usize)> = {
-            let names: HashMap<&str, usize> = tree
-                .links
-                .iter()
-                .enumerate()
-                .map(|(i, l)| (l.name.as_str(), i))
-                .collect();
-            acm::resolve(disabled, &names)?.into_iter().collect()
-        };
         let link_index: HashMap<&str, usize> = tree
             .links
             .iter()
             .enumerate()
             .map(|(i, l)| (l.name.as_str(), i))
             .collect();
+        let disabled: std::collections::HashSet<(usize, usize)> =
+            acm::resolve(disabled, &link_index)?.into_iter().collect();
         let joint_index: HashMap<&str, usize> = tree
             .joints
             .iter()

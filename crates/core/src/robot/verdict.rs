@@ -215,16 +215,10 @@ fn pieces_distance_below(
     let boxes: Vec<_> = a.iter().map(|p| p.aabb.transform_by(&ab)).collect();
     let id = Isometry3::identity();
     let mut best = tau;
-    // Piece pairs in order of their boxes' distance, so the first GJK queries lower `best` and
-    // the rest are pruned by their boxes.
     // Only pieces near the other link's box as a whole take part.
-    let union = |bs: &mut dyn Iterator<Item = parry3d_f64::bounding_volume::Aabb>| {
-        let first = bs.next()?;
-        Some(bs.fold(first, |u, bx| u.merged(&bx)))
-    };
     let (Some(ua), Some(ub)) = (
-        union(&mut boxes.iter().copied()),
-        union(&mut b.iter().map(|p| p.aabb)),
+        union_box(boxes.iter().copied()),
+        union_box(b.iter().map(|p| p.aabb)),
     ) else {
         return best;
     };
@@ -243,6 +237,8 @@ fn pieces_distance_below(
             }
         }
     }
+    // Piece pairs in order of their boxes' distance, so the first GJK queries lower `best` and
+    // the rest are pruned by their boxes.
     let piece_distance = |i: usize, j: usize| {
         query::distance(&ab, &a[i].hull, &id, &b[j].hull).unwrap_or(0.0) - a[i].slack - b[j].slack
     };
@@ -280,6 +276,14 @@ fn placed(m: &TriMesh, i: u32, pose: &Isometry3<f64>) -> [nalgebra::Point3<f64>;
 fn corners(m: &TriMesh, i: u32) -> [nalgebra::Point3<f64>; 3] {
     let t = m.triangle(i);
     [t.a, t.b, t.c]
+}
+
+/// The box enclosing `boxes` (None if there are none).
+fn union_box(
+    mut boxes: impl Iterator<Item = parry3d_f64::bounding_volume::Aabb>,
+) -> Option<parry3d_f64::bounding_volume::Aabb> {
+    let first = boxes.next()?;
+    Some(boxes.fold(first, |u, bx| u.merged(&bx)))
 }
 
 fn aabb_distance(
@@ -432,7 +436,7 @@ impl Robot {
     }
 
     /// Whether either link's proxies are fitted to meshes (so its exact shape is the mesh).
-    fn pair_fitted(&self, a: LinkId, b: LinkId) -> bool {
+    pub(crate) fn pair_fitted(&self, a: LinkId, b: LinkId) -> bool {
         self.geom.fitted[a] || self.geom.fitted[b]
     }
 
