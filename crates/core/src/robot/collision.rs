@@ -112,11 +112,11 @@ pub(crate) struct Geometry {
     pub exact: Vec<Vec<(Isometry3<f64>, parry3d_f64::shape::SharedShape)>>,
     /// Per link: its primitives are fitted proxies of meshes (`exact` differs from them).
     pub fitted: Vec<bool>,
-    /// Per link with a mesh: convex pieces enclosing its surface (at most about
-    /// [`VERDICT_PIECES`]; [`super::verdict::mesh_pieces`]), each with its box, link frame. The
-    /// verdict's cheap first test: pieces apart prove the surfaces at least that far apart; only
-    /// where pieces touch are the triangles tested.
-    pub pieces: Vec<Vec<super::verdict::Piece>>,
+    /// Per link with a mesh: its convex pieces ([`super::verdict::mesh_pieces`]: the mesh's
+    /// convex parts, or at most about [`VERDICT_PIECES`] pieces enclosing its surface), link
+    /// frame. The verdict's cheap first test: pieces apart prove the links at least that far
+    /// apart; only where pieces touch that are not the links' shape are the triangles tested.
+    pub pieces: Vec<super::verdict::LinkPieces>,
 }
 
 /// How many convex pieces [`Geometry::pieces`] cuts a link's mesh into, at most (about).
@@ -1053,7 +1053,7 @@ impl Robot {
 
     /// Lower bound of the distance of a pair from the bounding spheres.
     #[inline]
-    fn pair_lower_bound(&self, w: &WorldCache, a: LinkId, b: LinkId) -> f64 {
+    pub(crate) fn pair_lower_bound(&self, w: &WorldCache, a: LinkId, b: LinkId) -> f64 {
         (w.centers[a] - w.centers[b]).norm() - self.geom.sphere[a].1 - self.geom.sphere[b].1
     }
 
@@ -1262,11 +1262,24 @@ impl Robot {
             }
             return;
         }
+        self.distances_of(st, 0..self.geom.pairs.len(), cutoff, out);
+    }
+
+    /// Like [`Robot::distances`] with a finite `cutoff`, over the checked pairs `pairs` (indices)
+    /// only.
+    pub(crate) fn distances_of(
+        &self,
+        st: &super::KinState,
+        pairs: impl IntoIterator<Item = usize>,
+        cutoff: f64,
+        out: &mut Vec<PairDistance>,
+    ) {
         out.clear();
         self.ensure_world(st);
         let w = st.world.borrow();
         let caps = &w.caps[..];
-        for (p, (&(a, b), plan)) in self.geom.pairs.iter().zip(&self.geom.pair_plan).enumerate() {
+        for p in pairs {
+            let ((a, b), plan) = (self.geom.pairs[p], &self.geom.pair_plan[p]);
             if self.pair_beyond(&w, p, a, b, cutoff) {
                 continue;
             }

@@ -75,6 +75,83 @@ impl LinkMesh {
         b
     }
 
+    /// The mesh as a sequence of closed convex parts, if it is one (as convex decompositions
+    /// such as the built-in hands' cell hulls, or V-HACD's output, are written): its triangles
+    /// cut into consecutive runs, each closed (every edge used by exactly two of its triangles)
+    /// and convex (its convex hull's volume exceeds its own by at most `rel_tol` of it). Each part
+    /// is given as its range of triangles. None if any run fails either test, or the mesh is a
+    /// single part.
+    pub fn convex_parts(&self, rel_tol: f64) -> Option<Vec<std::ops::Range<usize>>> {
+        use std::collections::HashMap;
+        let mut parts = Vec::new();
+        let mut open: HashMap<(u32, u32), i32> = HashMap::new();
+        let mut start = 0;
+        for (k, t) in self.triangles.iter().enumerate() {
+            for e in 0..3 {
+                let (a, b) = (t[e], t[(e + 1) % 3]);
+                let key = (a.min(b), a.max(b));
+                let c = open.entry(key).or_insert(0);
+                *c += 1;
+                match *c {
+                    2 => {
+                        open.remove(&key);
+                    }
+                    1 => {}
+                    _ => return None,
+                }
+            }
+            if open.is_empty() {
+                parts.push(start..k + 1);
+                start = k + 1;
+            }
+        }
+        if !open.is_empty() || parts.len() < 2 {
+            return None;
+        }
+        for r in &parts {
+            let part = self.part(r.clone());
+            let Ok((vertices, triangles)) =
+                parry3d_f64::transformation::try_convex_hull(&part.vertices)
+            else {
+                // A flat part is convex only as one triangle (or a collapsed one), both sides.
+                if part.vertices.len() <= 3 {
+                    continue;
+                }
+                return None;
+            };
+            let hull = LinkMesh {
+                vertices,
+                triangles,
+            }
+            .volume();
+            if hull - part.volume() > rel_tol * hull {
+                return None;
+            }
+        }
+        Some(parts)
+    }
+
+    /// The triangles in `range`, with just the vertices they use.
+    pub fn part(&self, range: std::ops::Range<usize>) -> LinkMesh {
+        let mut map = std::collections::HashMap::new();
+        let mut vertices = Vec::new();
+        let triangles = self.triangles[range]
+            .iter()
+            .map(|t| {
+                t.map(|i| {
+                    *map.entry(i).or_insert_with(|| {
+                        vertices.push(self.vertices[i as usize]);
+                        vertices.len() as u32 - 1
+                    })
+                })
+            })
+            .collect();
+        LinkMesh {
+            vertices,
+            triangles,
+        }
+    }
+
     /// Volume enclosed by a closed, consistently oriented mesh (divergence theorem); the absolute
     /// value, so either orientation gives the same figure.
     pub fn volume(&self) -> f64 {
@@ -325,6 +402,45 @@ mod tests {
         assert_eq!(asc.triangles.len(), 4);
         assert!((bin.volume() - 1.0 / 6.0).abs() < 1e-12);
         assert!((asc.volume() - 1.0 / 6.0).abs() < 1e-12);
+    }
+
+    /// Guards the reading of convex decompositions: consecutive closed convex parts are found as
+    /// such; a closed part that is not convex, an open run, or a single part is not one.
+    #[test]
+    fn convex_parts_are_found_only_in_unions_of_closed_convex_parts() {
+        let tet = |dx: f32, apex: f32| -> Vec<[[f32; 3]; 3]> {
+            TET.iter()
+                .map(|t| {
+                    t.map(|v| {
+                        // The apex (0, 0, 1) moved to height `apex`.
+                        let z = if v[2] > 0.0 { apex } else { 0.0 };
+                        [v[0] + dx, v[1], z]
+                    })
+                })
+                .collect()
+        };
+        let two = [tet(0.0, 1.0), tet(3.0, 1.0)].concat();
+        let m = read_stl(&binary_stl(&two), "two.stl").unwrap();
+        assert_eq!(m.convex_parts(1e-3), Some(vec![0..4, 4..8]));
+        // One tetrahedron alone is a single part: nothing to split.
+        let one = read_stl(&binary_stl(&TET), "one.stl").unwrap();
+        assert_eq!(one.convex_parts(1e-3), None);
+        // A closed but concave part: two tetrahedra glued along a face, the second's apex
+        // pushed in (a dent).
+        let mut dented = tet(0.0, 1.0);
+        dented.pop();
+        let far = [[1.0f32, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let dent = [0.2f32, 0.2, 0.2];
+        for e in 0..3 {
+            dented.push([far[(e + 1) % 3], far[e], dent]);
+        }
+        let concave = [dented, tet(3.0, 1.0)].concat();
+        let m = read_stl(&binary_stl(&concave), "dent.stl").unwrap();
+        assert_eq!(m.convex_parts(1e-3), None);
+        // An open run (a triangle missing) is no part.
+        let open = [tet(0.0, 1.0), tet(3.0, 1.0)[..3].to_vec()].concat();
+        let m = read_stl(&binary_stl(&open), "open.stl").unwrap();
+        assert_eq!(m.convex_parts(1e-3), None);
     }
 
     #[test]

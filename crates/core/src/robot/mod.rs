@@ -373,7 +373,7 @@ impl Robot {
             let mut shapes: Vec<(Isometry3<f64>, parry3d_f64::shape::SharedShape)> =
                 l.shapes.iter().map(collision::exact_shape).collect();
             if l.meshes.is_empty() {
-                pieces.push(Vec::new());
+                pieces.push(verdict::LinkPieces::default());
                 fits.push(None);
                 meshes.push(None);
                 fitted.push(false);

@@ -4,18 +4,26 @@
 //! link moves more than a given distance between two checked ones.
 //!
 //! The fitted proxies enclose the meshes, so a pair whose proxies are apart cannot touch: only
-//! pairs whose proxies overlap are tested on the meshes (parry's `TriMesh` BVH, triangle
-//! against triangle). Like FCL's mesh-mesh test (what MoveIt validates with), the mesh test
-//! looks at the surfaces: a link entirely inside another without crossing its surface is not
-//! seen by it.
+//! pairs whose proxies overlap are tested on the meshes, first on their convex pieces
+//! ([`mesh_pieces`]; GJK, through a tree of the pieces' boxes). A mesh made of closed convex
+//! parts (the built-in hands' cell hulls, YuMi's coarse links 1 to 5) is those parts, tested as
+//! solids: a part entirely inside another link's part collides. Any other mesh is tested like
+//! FCL's mesh-mesh test (what MoveIt validates with), on its surface: where its enclosing pieces
+//! touch, triangle against triangle (parry's `TriMesh` BVH), and a link entirely inside it
+//! without crossing its surface is not seen.
+//!
+//! Along a path, each segment first keeps the pairs whose bounding spheres could come closer
+//! than the clearance so far ([`Robot::pair_motion_bound`]); each of those is measured again
+//! only once the joints between its links have moved enough to use up its last distance.
 
 use super::collision::PairDistance;
 use super::triangle::triangle_distance_sq;
 use super::{KinState, LinkId, Robot};
 use nalgebra::Isometry3;
 use parry3d_f64::bounding_volume::BoundingVolume;
+use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d_f64::query;
-use parry3d_f64::shape::{ConvexPolyhedron, TriMesh};
+use parry3d_f64::shape::{SupportMap, TriMesh};
 use serde::Serialize;
 
 /// How far (m) the meshes of a pair whose proxies overlap are measured, at most, for the path
@@ -27,8 +35,9 @@ pub const MEMORY_DISTANCE: f64 = 0.002;
 /// path check's memory (a piece query is cheap, so farther than [`MEMORY_DISTANCE`]).
 pub const PIECES_REACH: f64 = 0.02;
 
-/// Per checked pair: its exact distance (capped) and the configuration it was measured at.
-type PairMemory = std::collections::HashMap<usize, (f64, Vec<f64>)>;
+/// Per checked pair: its exact distance (capped), the configuration it was measured at, and the
+/// pair of convex pieces found closest there (measured first next time).
+type PairMemory = std::collections::HashMap<usize, (f64, Vec<f64>, Option<(u32, u32)>)>;
 
 /// Default for the largest motion of any link point between two checked configurations (m).
 pub const DEFAULT_MAX_STEP: f64 = 0.005;
@@ -121,13 +130,55 @@ pub fn meshes_distance_below(
     best.get()
 }
 
-/// Convex pieces enclosing a mesh's surface, with their boxes (for
-/// [`super::collision::Geometry::pieces`]): the triangles split at the median of their centroids
-/// along the longest axis until a group has at most `max(MIN_PIECE_TRIANGLES, n / max_pieces)`
-/// triangles, each group's piece the convex hull of its corners (a flat group thickened by
-/// [`super::fit::FLAT_PATCH_OFFSET`]). None at all if any hull cannot be built, so that no part of
-/// the surface is left uncovered (the verdict then tests that link's triangles directly).
-pub(crate) fn mesh_pieces(m: &super::mesh::LinkMesh, max_pieces: usize) -> Vec<Piece> {
+/// A link's convex pieces, for the verdict's first test (for
+/// [`super::collision::Geometry::pieces`]). Where the mesh is a union of closed convex parts
+/// ([`super::mesh::LinkMesh::convex_parts`]: the built-in hands' cell hulls, YuMi's coarse links 1
+/// to 5), the pieces are those parts' hulls and are the link's shape ([`LinkPieces::solid`]).
+/// Otherwise they enclose its surface: the triangles split at the median of their centroids along
+/// the longest axis until a group has at most `max(MIN_PIECE_TRIANGLES, n / max_pieces)`
+/// triangles, each group's piece the convex hull of its corners. A flat group is thickened by
+/// [`super::fit::FLAT_PATCH_OFFSET`]. No pieces at all if any hull cannot be built, so that no
+/// part of the surface is left uncovered (the verdict then tests that link's triangles directly).
+pub(crate) fn mesh_pieces(m: &super::mesh::LinkMesh, max_pieces: usize) -> LinkPieces {
+    let (groups, solid) = match m.convex_parts(CONVEX_PART_TOLERANCE) {
+        Some(parts) => (
+            parts
+                .into_iter()
+                .map(|r| r.collect::<Vec<usize>>())
+                .collect(),
+            true,
+        ),
+        None => (median_groups(m, max_pieces), false),
+    };
+    let pieces: Option<Vec<_>> = groups
+        .iter()
+        .map(|g| {
+            let mut ids: Vec<u32> = g.iter().flat_map(|&t| m.triangles[t]).collect();
+            ids.sort_unstable();
+            ids.dedup();
+            let pts: Vec<_> = ids.iter().map(|&i| m.vertices[i as usize]).collect();
+            Piece::enclosing(&pts)
+        })
+        .collect();
+    let list = pieces.unwrap_or_default();
+    let boxes: Vec<_> = list.iter().map(|p| p.aabb).collect();
+    LinkPieces {
+        bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &boxes),
+        solid: solid && !list.is_empty(),
+        list,
+    }
+}
+
+/// See [`Piece::large`].
+pub const LARGE_PIECE_CORNERS: usize = 64;
+
+/// How much larger than a closed part of a mesh its convex hull may be (relative volume) for the
+/// part to count as convex.
+pub const CONVEX_PART_TOLERANCE: f64 = 1e-3;
+
+/// The triangles of `m` split at the median of their centroids along the longest axis until a
+/// group has at most `max(MIN_PIECE_TRIANGLES, n / max_pieces)` triangles.
+fn median_groups(m: &super::mesh::LinkMesh, max_pieces: usize) -> Vec<Vec<usize>> {
     let leaf = MIN_PIECE_TRIANGLES.max(m.triangles.len().div_ceil(max_pieces.max(1)));
     let centroids: Vec<nalgebra::Vector3<f64>> = m
         .triangles
@@ -164,108 +215,264 @@ pub(crate) fn mesh_pieces(m: &super::mesh::LinkMesh, max_pieces: usize) -> Vec<P
         stack.push(g);
         stack.push(right);
     }
-    let pieces: Option<Vec<_>> = groups
-        .iter()
-        .map(|g| {
-            let mut ids: Vec<u32> = g.iter().flat_map(|&t| m.triangles[t]).collect();
-            ids.sort_unstable();
-            ids.dedup();
-            let pts: Vec<_> = ids.iter().map(|&i| m.vertices[i as usize]).collect();
-            let hull = ConvexPolyhedron::from_convex_hull(&super::fit::thicken(&pts))?;
-            let id = Isometry3::identity();
-            let slack = pts
-                .iter()
-                .map(|p| parry3d_f64::query::PointQuery::distance_to_point(&hull, &id, p, true))
-                .fold(0.0, f64::max);
-            Some(Piece {
-                aabb: hull.local_aabb(),
-                hull,
-                slack,
-            })
-        })
-        .collect();
-    pieces.unwrap_or_default()
+    groups
 }
 
-/// A convex piece of a link's surface (link frame).
+/// A link's convex pieces (link frame; [`mesh_pieces`]).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct LinkPieces {
+    pub list: Vec<Piece>,
+    /// The pieces are the link's shape (its mesh is the union of their surfaces): a distance of
+    /// pieces is then the shapes' distance, and touching pieces are a collision. Otherwise they
+    /// only enclose the mesh's surface, and where they touch its triangles decide.
+    pub solid: bool,
+    /// The pieces' boxes in a tree (leaf `i` is piece `i`), so a pair of links with hundreds of
+    /// pieces (the palm has a thousand) visits only the piece pairs near each other.
+    pub bvh: Bvh,
+}
+
+impl LinkPieces {
+    pub fn is_empty(&self) -> bool {
+        self.list.is_empty()
+    }
+}
+
+/// A convex piece of a link (link frame).
 #[derive(Debug, Clone)]
 pub(crate) struct Piece {
     /// The hull's box, for pruning piece pairs.
     pub aabb: parry3d_f64::bounding_volume::Aabb,
-    pub hull: ConvexPolyhedron,
-    /// How far its own points lie outside the hull at most (m): parry's hull drops points all but
-    /// on a face (tens of micrometres on the built-in meshes); taken off its distances.
+    /// The hull's corners.
+    points: Vec<nalgebra::Point3<f64>>,
+    /// For a hull of many corners ([`Piece::large`]; YuMi's links are convex parts of thousands,
+    /// and a scan of them all made each GJK query slow): per corner `i`, its neighbours along the
+    /// hull's edges are `adjacent[first[i]..first[i + 1]]`, and the support point is found by
+    /// climbing along edges from the corner [`CUBE_MAP`] gives for the direction. Empty for a
+    /// small hull (scanned).
+    first: Vec<u32>,
+    adjacent: Vec<u32>,
+    starts: Vec<u32>,
+    /// How far its own points lie outside the hull at most (m): the hull drops points all but on
+    /// a face (tens of micrometres on the built-in meshes); taken off its distances.
     pub slack: f64,
+}
+
+impl Piece {
+    /// The convex hull of `pts` (thickened by [`super::fit::FLAT_PATCH_OFFSET`] where flat; a
+    /// small box around each point where they collapse to a segment or a point, as slivers of
+    /// f32 corners do). None if no hull can be built.
+    fn enclosing(pts: &[nalgebra::Point3<f64>]) -> Option<Piece> {
+        use parry3d_f64::transformation::try_convex_hull;
+        let (points, triangles) = try_convex_hull(&super::fit::thicken(pts))
+            .ok()
+            .filter(|(v, _)| v.len() >= 4)
+            .or_else(|| {
+                let e = super::fit::FLAT_PATCH_OFFSET;
+                let corners: Vec<_> = pts
+                    .iter()
+                    .flat_map(|p| {
+                        (0..8).map(move |k| {
+                            let s = |bit: i32| if k & bit == 0 { -e } else { e };
+                            p + nalgebra::Vector3::new(s(1), s(2), s(4))
+                        })
+                    })
+                    .collect();
+                try_convex_hull(&corners).ok().filter(|(v, _)| v.len() >= 4)
+            })?;
+        let (mut first, mut adjacent, mut starts) = (Vec::new(), Vec::new(), Vec::new());
+        if points.len() >= LARGE_PIECE_CORNERS {
+            let mut edges: Vec<(u32, u32)> = triangles
+                .iter()
+                .flat_map(|t| {
+                    (0..3).flat_map(move |e| [(t[e], t[(e + 1) % 3]), (t[(e + 1) % 3], t[e])])
+                })
+                .collect();
+            edges.sort_unstable();
+            edges.dedup();
+            first = vec![0u32; points.len() + 1];
+            for &(a, _) in &edges {
+                first[a as usize + 1] += 1;
+            }
+            for i in 0..points.len() {
+                first[i + 1] += first[i];
+            }
+            adjacent = edges.iter().map(|&(_, b)| b).collect();
+            starts = (0..6 * CUBE_MAP * CUBE_MAP)
+                .map(|cell| {
+                    let d = cube_map_direction(cell);
+                    (0..points.len())
+                        .max_by(|&x, &y| {
+                            points[x]
+                                .coords
+                                .dot(&d)
+                                .total_cmp(&points[y].coords.dot(&d))
+                        })
+                        .unwrap_or(0) as u32
+                })
+                .collect();
+        }
+        let mut piece = Piece {
+            aabb: parry3d_f64::bounding_volume::Aabb::from_points(points.iter().copied()),
+            points,
+            first,
+            adjacent,
+            starts,
+            slack: 0.0,
+        };
+        piece.slack = pts
+            .iter()
+            .map(|p| piece.distance_to_point(p))
+            .fold(0.0, f64::max);
+        Some(piece)
+    }
+
+    /// Whether the hull has so many corners ([`LARGE_PIECE_CORNERS`]) that a query against a
+    /// group of pieces is worth a test of the hull against the group's box.
+    fn large(&self) -> bool {
+        self.points.len() >= LARGE_PIECE_CORNERS
+    }
+
+    /// Distance of point `p` to the hull (0 inside).
+    pub fn distance_to_point(&self, p: &nalgebra::Point3<f64>) -> f64 {
+        // The hull placed in the frame of a ball of radius 0 at `p`.
+        let ball = parry3d_f64::shape::Ball::new(0.0);
+        query::details::distance_support_map_support_map(
+            &Isometry3::translation(-p.x, -p.y, -p.z),
+            &ball,
+            self,
+        )
+    }
+}
+
+impl SupportMap for Piece {
+    fn local_support_point(&self, dir: &nalgebra::Vector3<f64>) -> nalgebra::Point3<f64> {
+        let dot = |i: u32| self.points[i as usize].coords.dot(dir);
+        if self.starts.is_empty() {
+            return parry3d_f64::utils::point_cloud_support_point(dir, &self.points);
+        }
+        let mut at = self.starts[cube_map_cell(dir)];
+        let mut best = dot(at);
+        // A corner no neighbour of which is farther along `dir` is the farthest of all (the
+        // hull is convex).
+        loop {
+            let here = at;
+            let range = self.first[here as usize] as usize..self.first[here as usize + 1] as usize;
+            for &n in &self.adjacent[range] {
+                let d = dot(n);
+                if d > best {
+                    (at, best) = (n, d);
+                }
+            }
+            if at == here {
+                return self.points[at as usize];
+            }
+        }
+    }
+}
+
+/// Cells per side of each face of the cube map of directions of [`Piece`]'s climb.
+const CUBE_MAP: usize = 8;
+
+/// The cube-map cell of direction `d`: the face of its largest component, then a grid on it.
+fn cube_map_cell(d: &nalgebra::Vector3<f64>) -> usize {
+    let axis = d.iamax();
+    let m = d[axis];
+    if m == 0.0 {
+        return 0;
+    }
+    let face = 2 * axis + usize::from(m < 0.0);
+    let (u, v) = (d[(axis + 1) % 3] / m.abs(), d[(axis + 2) % 3] / m.abs());
+    let cell = |x: f64| (((x + 1.0) * 0.5 * CUBE_MAP as f64) as usize).min(CUBE_MAP - 1);
+    (face * CUBE_MAP + cell(u)) * CUBE_MAP + cell(v)
+}
+
+/// The direction through the centre of cube-map cell `cell` ([`cube_map_cell`]'s inverse).
+fn cube_map_direction(cell: usize) -> nalgebra::Vector3<f64> {
+    let (face, rest) = (cell / (CUBE_MAP * CUBE_MAP), cell % (CUBE_MAP * CUBE_MAP));
+    let centre = |i: usize| (i as f64 + 0.5) / CUBE_MAP as f64 * 2.0 - 1.0;
+    let (axis, sign) = (face / 2, if face % 2 == 0 { 1.0 } else { -1.0 });
+    let mut d = nalgebra::Vector3::zeros();
+    d[axis] = sign;
+    d[(axis + 1) % 3] = centre(rest / CUBE_MAP);
+    d[(axis + 2) % 3] = centre(rest % CUBE_MAP);
+    d
 }
 
 /// The fewest triangles a piece of [`mesh_pieces`] is made of (fewer pieces per link are not
 /// worth their boxes).
 pub const MIN_PIECE_TRIANGLES: usize = 32;
 
-/// A lower bound of the distance of two links' surfaces from their convex pieces (placed at
-/// `pa`, `pb`), if below `tau`, else `tau`; 0 when two pieces touch.
+/// A lower bound of the distance of two links from their convex pieces (placed at `pa`, `pb`),
+/// if below `tau`, else `tau`; 0 when two pieces touch. The distance itself where both links are
+/// [`LinkPieces::solid`]. With the pair of pieces found closest (a seed for the next query: it is
+/// measured first, so the traversal of the two trees prunes by its distance from the start).
 fn pieces_distance_below(
     pa: &Isometry3<f64>,
-    a: &[Piece],
+    a: &LinkPieces,
     pb: &Isometry3<f64>,
-    b: &[Piece],
+    b: &LinkPieces,
     tau: f64,
-) -> f64 {
+    seed: Option<(u32, u32)>,
+) -> (f64, Option<(u32, u32)>) {
+    // Link a's frame in link b's (for a's boxes), and b's in a's (for GJK).
     let ab = pb.inv_mul(pa);
-    let boxes: Vec<_> = a.iter().map(|p| p.aabb.transform_by(&ab)).collect();
-    let id = Isometry3::identity();
-    let mut best = tau;
-    // Only pieces near the other link's box as a whole take part.
-    let (Some(ua), Some(ub)) = (
-        union_box(boxes.iter().copied()),
-        union_box(b.iter().map(|p| p.aabb)),
-    ) else {
-        return best;
-    };
-    let near_a: Vec<usize> = (0..a.len())
-        .filter(|&i| aabb_distance(&boxes[i], &ub) < best)
-        .collect();
-    let near_b: Vec<usize> = (0..b.len())
-        .filter(|&j| aabb_distance(&b[j].aabb, &ua) < best)
-        .collect();
-    let mut cand: Vec<(f64, usize, usize)> = Vec::new();
-    for &j in &near_b {
-        for &i in &near_a {
-            let d = aabb_distance(&boxes[i], &b[j].aabb);
-            if d < best {
-                cand.push((d, i, j));
-            }
-        }
-    }
-    // Piece pairs in order of their boxes' distance, so the first GJK queries lower `best` and
-    // the rest are pruned by their boxes.
+    let ba = pa.inv_mul(pb);
     let piece_distance = |i: usize, j: usize| {
-        query::distance(&ab, &a[i].hull, &id, &b[j].hull).unwrap_or(0.0) - a[i].slack - b[j].slack
+        let (p, q) = (&a.list[i], &b.list[j]);
+        query::details::distance_support_map_support_map(&ba, p, q) - p.slack - q.slack
     };
-    // The closest boxes first: where pieces touch (the near pairs this is asked about most), that
-    // settles it without sorting.
-    let Some(&(_, i0, j0)) = cand.iter().min_by(|x, y| x.0.total_cmp(&y.0)) else {
-        return best;
-    };
-    best = best.min(piece_distance(i0, j0));
-    if best <= 0.0 {
-        return 0.0;
-    }
-    cand.retain(|c| c.0 < best);
-    cand.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
-    for (d, i, j) in cand {
-        if d >= best {
-            break;
+    let best = std::cell::Cell::new(tau);
+    let mut closest = None;
+    if let Some((i, j)) =
+        seed.filter(|&(i, j)| (i as usize) < a.list.len() && (j as usize) < b.list.len())
+    {
+        let d = piece_distance(i as usize, j as usize);
+        if d < best.get() {
+            best.set(d);
+            closest = seed;
         }
-        let e = piece_distance(i, j);
-        if e < best {
-            best = e;
-            if e <= 0.0 {
-                return 0.0;
+    }
+    if best.get() <= 0.0 {
+        return (0.0, closest);
+    }
+    // A large piece against a group of the other link's pieces: the piece's hull against the
+    // group's box, tighter than two boxes (a forearm's box holds much of the palm's).
+    let hull_box = |p: &Piece, bx: &parry3d_f64::bounding_volume::Aabb, to_p: &Isometry3<f64>| {
+        let cuboid = parry3d_f64::shape::Cuboid::new(bx.half_extents());
+        let at = to_p * Isometry3::translation(bx.center().x, bx.center().y, bx.center().z);
+        query::details::distance_support_map_support_map(&at, p, &cuboid) - p.slack
+    };
+    let pairs = a.bvh.leaf_pairs(&b.bvh, |na, nb| {
+        let limit = best.get();
+        if aabb_distance(&na.aabb().transform_by(&ab), &nb.aabb()) >= limit {
+            return false;
+        }
+        match (na.leaf_data(), nb.leaf_data()) {
+            (Some(i), None) if a.list[i as usize].large() => {
+                hull_box(&a.list[i as usize], &nb.aabb(), &ba) < limit
+            }
+            (None, Some(j)) if b.list[j as usize].large() => {
+                hull_box(&b.list[j as usize], &na.aabb(), &ab) < limit
+            }
+            _ => true,
+        }
+    });
+    for (i, j) in pairs {
+        let (i, j) = (i as usize, j as usize);
+        // The traversal does not test the roots' children: leaves are tested here again.
+        if aabb_distance(&a.list[i].aabb.transform_by(&ab), &b.list[j].aabb) >= best.get() {
+            continue;
+        }
+        let d = piece_distance(i, j);
+        if d < best.get() {
+            best.set(d);
+            closest = Some((i as u32, j as u32));
+            if d <= 0.0 {
+                return (0.0, closest);
             }
         }
     }
-    best
+    (best.get(), closest)
 }
 
 /// Triangle `i` of mesh `m`, its corners carried by `pose`.
@@ -276,14 +483,6 @@ fn placed(m: &TriMesh, i: u32, pose: &Isometry3<f64>) -> [nalgebra::Point3<f64>;
 fn corners(m: &TriMesh, i: u32) -> [nalgebra::Point3<f64>; 3] {
     let t = m.triangle(i);
     [t.a, t.b, t.c]
-}
-
-/// The box enclosing `boxes` (None if there are none).
-fn union_box(
-    mut boxes: impl Iterator<Item = parry3d_f64::bounding_volume::Aabb>,
-) -> Option<parry3d_f64::bounding_volume::Aabb> {
-    let first = boxes.next()?;
-    Some(boxes.fold(first, |u, bx| u.merged(&bx)))
 }
 
 fn aabb_distance(
@@ -304,6 +503,13 @@ impl Robot {
         } else {
             VerdictGeometry::Primitives
         }
+    }
+
+    /// How many convex pieces link `link` has for the verdict's first test, and whether they are
+    /// its shape ([`mesh_pieces`]).
+    pub fn verdict_pieces(&self, link: LinkId) -> (usize, bool) {
+        let p = &self.geom.pieces[link];
+        (p.list.len(), p.solid)
     }
 
     /// Whether links `a` and `b`'s exact shapes intersect (after [`Robot::fk`]).
@@ -345,17 +551,32 @@ impl Robot {
     }
 
     /// A lower bound of the distance of links `a` and `b`'s exact shapes if below `tau`, else
-    /// `tau` (0 when they intersect): their convex pieces' distance where the pieces are apart,
-    /// else [`Robot::links_distance_below`].
+    /// `tau` (0 when they intersect): their convex pieces' distance where the pieces are apart
+    /// or both links are solid pieces, else [`Robot::links_distance_below`].
     pub fn links_distance_lower_bound(&self, st: &KinState, a: LinkId, b: LinkId, tau: f64) -> f64 {
+        self.measure_pair(st, a, b, tau, tau, None).0
+    }
+
+    /// The measure behind [`Robot::links_distance_lower_bound`]: the pieces up to `tau`, the
+    /// triangles (up to `tau_triangles`) only where pieces that are not the links' shape touch;
+    /// with the closest pair of pieces (`seed`: the one to measure first).
+    fn measure_pair(
+        &self,
+        st: &KinState,
+        a: LinkId,
+        b: LinkId,
+        tau: f64,
+        tau_triangles: f64,
+        seed: Option<(u32, u32)>,
+    ) -> (f64, Option<(u32, u32)>) {
         let (ga, gb) = (&self.geom.pieces[a], &self.geom.pieces[b]);
         if !ga.is_empty() && !gb.is_empty() {
-            let d = pieces_distance_below(&st.poses[a], ga, &st.poses[b], gb, tau);
-            if d > 0.0 {
-                return d;
+            let (d, closest) = pieces_distance_below(&st.poses[a], ga, &st.poses[b], gb, tau, seed);
+            if d > 0.0 || (ga.solid && gb.solid) {
+                return (d, closest);
             }
         }
-        self.links_distance_below(st, a, b, tau)
+        (self.links_distance_below(st, a, b, tau_triangles), None)
     }
 
     /// Bound on how much the distance between links `a` and `b` (checked pair `p`) can change
@@ -405,7 +626,8 @@ impl Robot {
     /// below `d` (a point's position depends on the configuration only, so the straight-line
     /// bound holds whatever the path); once that budget is spent the pair is measured again: its
     /// convex pieces first (cheap, up to [`PIECES_REACH`]), its triangles only where pieces
-    /// touch (up to [`MEMORY_DISTANCE`]). Says whether it measured.
+    /// touch (up to [`MEMORY_DISTANCE`]) and are not the links' shape ([`LinkPieces::solid`]).
+    /// Says whether it measured.
     fn pair_distance_remembered(
         &self,
         st: &KinState,
@@ -413,22 +635,17 @@ impl Robot {
         pd: &PairDistance,
         memory: &mut PairMemory,
     ) -> (f64, bool) {
-        if let Some((d, q0)) = memory.get(&pd.pair) {
+        let mut seed = None;
+        if let Some((d, q0, closest)) = memory.get(&pd.pair) {
             let b = self.pair_motion_bound(pd.pair, pd.a, pd.b, q0, q);
             if b < *d {
                 return (*d - b, false);
             }
+            seed = *closest;
         }
-        let (ga, gb) = (&self.geom.pieces[pd.a], &self.geom.pieces[pd.b]);
-        let mut d = 0.0;
-        if !ga.is_empty() && !gb.is_empty() {
-            d = pieces_distance_below(&st.poses[pd.a], ga, &st.poses[pd.b], gb, PIECES_REACH);
-        }
-        if d <= 0.0 {
-            d = self.links_distance_below(st, pd.a, pd.b, MEMORY_DISTANCE);
-        }
+        let (d, closest) = self.measure_pair(st, pd.a, pd.b, PIECES_REACH, MEMORY_DISTANCE, seed);
         if d > 0.0 {
-            memory.insert(pd.pair, (d, q.to_vec()));
+            memory.insert(pd.pair, (d, q.to_vec(), closest));
         } else {
             memory.remove(&pd.pair);
         }
@@ -503,6 +720,10 @@ impl Robot {
         let mut q = vec![0.0; dof];
         let mut pds = Vec::new();
         let mut memory = PairMemory::new();
+        // The pairs that can come closer than the clearance so far within the segment.
+        let mut near = Vec::new();
+        // Whether `st` holds the segment's first configuration (the previous one's last).
+        let mut at_start = false;
         let segments = n.saturating_sub(1).max(usize::from(n == 1));
         for k in 0..segments {
             let qa = &positions[k * dof..(k + 1) * dof];
@@ -518,6 +739,7 @@ impl Robot {
                     segment: k,
                     at: 0.0,
                 });
+                at_start = false;
                 continue;
             }
             let bound = self.segment_motion_bound(qa, qb);
@@ -525,17 +747,43 @@ impl Robot {
                 ((bound / max_step).ceil() as usize).clamp(1, MAX_CONFIGURATIONS_PER_SEGMENT);
             res.max_link_step = res.max_link_step.max(bound / steps as f64);
             // The segment's first configuration is the previous segment's last: checked once.
-            let first = if k == 0 { 0 } else { 1 };
+            let first = if at_start { 1 } else { 0 };
+            if !at_start {
+                self.fk(qa, &mut st);
+            }
+            // A pair whose bounding spheres are farther apart at the start than its links can
+            // move towards each other over the whole segment, plus the clearance so far, neither
+            // touches nor lowers the clearance in it.
+            let cutoff = res.min_distance.max(1e-9);
+            self.ensure_world(&st);
+            {
+                let w = st.world.borrow();
+                near.clear();
+                near.extend((0..self.geom.pairs.len()).filter(|&p| {
+                    let (a, b) = self.geom.pairs[p];
+                    self.pair_lower_bound(&w, a, b) - self.pair_motion_bound(p, a, b, qa, qb)
+                        < cutoff
+                }));
+            }
             let mut hit = false;
             for i in first..=steps {
                 let s = i as f64 / steps as f64;
-                for j in 0..dof {
-                    q[j] = qa[j] + s * (qb[j] - qa[j]);
+                if i > 0 {
+                    for j in 0..dof {
+                        q[j] = qa[j] + s * (qb[j] - qa[j]);
+                    }
+                    self.fk(&q, &mut st);
+                } else {
+                    q.copy_from_slice(qa);
                 }
-                self.fk(&q, &mut st);
                 res.configurations += 1;
                 // Pairs closer than the clearance so far matter (and every overlapping one).
-                self.distances(&st, res.min_distance.max(1e-9), &mut pds);
+                self.distances_of(
+                    &st,
+                    near.iter().copied(),
+                    res.min_distance.max(1e-9),
+                    &mut pds,
+                );
                 for pd in &pds {
                     let c = self.clearance(&st, &q, pd, &mut memory);
                     let colliding =
@@ -560,6 +808,7 @@ impl Robot {
                     break;
                 }
             }
+            at_start = !hit && n > 1;
             if hit {
                 res.colliding_segments += 1;
             }
@@ -572,18 +821,16 @@ impl Robot {
 mod tests {
     use super::*;
     use crate::math::XorShift;
-    use parry3d_f64::query::PointQuery;
 
-    /// Guards the pieces' enclosure: every corner and centroid of every triangle of every built-in
-    /// link mesh lies in one of the link's convex pieces (a point outside would be a part of the
-    /// surface the verdict's first test does not see).
+    /// Guards the pieces' enclosure: every triangle of every built-in link mesh lies in one of
+    /// the link's convex pieces (a triangle outside would be a part of the link the verdict's
+    /// first test does not see).
     #[test]
     fn every_links_pieces_enclose_its_mesh() {
         // Corners suffice: the points within a distance of a convex piece form a convex set, so a
         // triangle whose corners are within a piece's slack of it lies within that slack of it.
         let robot = Robot::builtin("yumi-inspire").unwrap();
         let (mut with_pieces, mut worst) = (0, 0.0f64);
-        let id = Isometry3::identity();
         for l in 0..robot.link_names().len() {
             let (Some(m), pieces) = (robot.link_mesh(l), &robot.geom.pieces[l]) else {
                 continue;
@@ -593,34 +840,75 @@ mod tests {
             }
             with_pieces += 1;
             for t in &m.triangles {
-                let within = |i: u32| {
-                    pieces.iter().any(|p| {
-                        p.hull.distance_to_point(&id, &m.vertices[i as usize], true) <= p.slack
-                    })
+                let corners = t.map(|i| m.vertices[i as usize]);
+                let within = |p: &Piece| {
+                    let near = p.aabb.loosened(p.slack + 1e-12);
+                    corners.iter().all(|c| near.contains_local_point(c))
+                        && corners.iter().all(|c| p.distance_to_point(c) <= p.slack)
                 };
                 assert!(
-                    t.iter().all(|&i| within(i)),
-                    "{}: a corner outside every piece",
+                    pieces.list.iter().any(within),
+                    "{}: a triangle outside every piece",
                     robot.link_names()[l]
                 );
             }
-            worst = pieces.iter().map(|p| p.slack).fold(worst, f64::max);
+            worst = pieces.list.iter().map(|p| p.slack).fold(worst, f64::max);
         }
         eprintln!("{with_pieces} links with pieces; largest slack {worst:e} m");
         assert!(worst < 1e-3, "a piece's slack is {worst} m");
         assert!(with_pieces >= 30, "only {with_pieces} links have pieces");
     }
 
-    /// Guards the verdict's first test: with or without the pieces, the same paths collide at
-    /// the same place (the pieces only spare triangle tests).
+    /// Guards the pieces' support map: climbing along the hull's edges ends at the corner a scan
+    /// of all corners finds farthest, for every piece of the built-in robot (the hands' small
+    /// cell hulls, YuMi's parts of thousands of corners) and directions all around.
     #[test]
-    fn pieces_do_not_change_the_verdict() {
+    fn climbing_finds_the_farthest_corner() {
+        let robot = Robot::builtin("yumi-inspire").unwrap();
+        let mut rng = XorShift(11);
+        let mut checked = 0;
+        for l in 0..robot.link_names().len() {
+            for p in &robot.geom.pieces[l].list {
+                for _ in 0..20 {
+                    let d = nalgebra::Vector3::new(
+                        rng.uniform() - 0.5,
+                        rng.uniform() - 0.5,
+                        rng.uniform() - 0.5,
+                    );
+                    assert_eq!(
+                        cube_map_cell(&cube_map_direction(cube_map_cell(&d))),
+                        cube_map_cell(&d)
+                    );
+                    let climbed = p.local_support_point(&d).coords.dot(&d);
+                    let scanned = p
+                        .points
+                        .iter()
+                        .map(|c| c.coords.dot(&d))
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    assert!(
+                        climbed >= scanned - 1e-12,
+                        "{}: climbed to {climbed}, the farthest corner is at {scanned}",
+                        robot.link_names()[l]
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 1000, "{checked} directions checked");
+    }
+
+    /// Guards the verdict's first test: with the pieces a path collides wherever, and no later
+    /// than, it does on the triangles alone; where the pieces (solid where they are the links'
+    /// shape) find a collision first, one link's mesh is inside the other's pieces there, or
+    /// within the pieces' slack of touching: a link inside another, which surfaces alone miss.
+    #[test]
+    fn pieces_see_every_collision_the_triangles_see() {
         let robot = Robot::builtin("yumi-inspire").unwrap();
         let mut bare = robot.clone();
-        bare.geom.pieces = vec![Vec::new(); robot.link_names().len()];
+        bare.geom.pieces = vec![LinkPieces::default(); robot.link_names().len()];
         let mut rng = XorShift(7);
         let home = robot.home();
-        let (mut colliding, mut free) = (0, 0);
+        let (mut colliding, mut free, mut earlier) = (0, 0, 0);
         for k in 0..12 {
             // Five points wandering from home: the arms by up to 0.3 rad a step, and every other
             // path the fingers too.
@@ -644,8 +932,49 @@ mod tests {
                 robot.check_path(&path, DEFAULT_MAX_STEP),
                 bare.check_path(&path, DEFAULT_MAX_STEP),
             );
-            assert_eq!(a.colliding_segments, b.colliding_segments);
-            assert_eq!(a.first_collision, b.first_collision);
+            assert!(a.colliding_segments >= b.colliding_segments);
+            let at = |c: &Option<PathCollision>| c.as_ref().map(|c| c.segment as f64 + c.at);
+            if let Some(tb) = at(&b.first_collision) {
+                assert!(at(&a.first_collision).is_some_and(|ta| ta <= tb + 1e-12));
+            }
+            if at(&a.first_collision) != at(&b.first_collision) {
+                earlier += 1;
+                let c = a.first_collision.clone().unwrap();
+                let dof = robot.dof();
+                let (qa, qb) = (
+                    &path[c.segment * dof..][..dof],
+                    &path[(c.segment + 1) * dof..][..dof],
+                );
+                let qc: Vec<f64> = qa.iter().zip(qb).map(|(x, y)| x + c.at * (y - x)).collect();
+                let mut st = robot.new_state();
+                robot.fk(&qc, &mut st);
+                let (l1, l2) = c.pair;
+                let inside = |x: usize, y: usize| {
+                    let (Some(m), pieces) = (robot.link_mesh(x), &robot.geom.pieces[y]) else {
+                        return false;
+                    };
+                    let to_y = st.poses[y].inv_mul(&st.poses[x]);
+                    m.vertices.iter().any(|v| {
+                        let p = to_y * v;
+                        pieces.list.iter().any(|pc| pc.distance_to_point(&p) <= 0.0)
+                    })
+                };
+                let slack = |l: usize| {
+                    robot.geom.pieces[l]
+                        .list
+                        .iter()
+                        .map(|p| p.slack)
+                        .fold(0.0, f64::max)
+                };
+                let touching =
+                    robot.links_distance_below(&st, l1, l2, 1.0) <= slack(l1) + slack(l2);
+                assert!(
+                    inside(l1, l2) || inside(l2, l1) || touching,
+                    "{} and {}: the pieces collide, the meshes are apart and not inside each other",
+                    robot.link_names()[l1],
+                    robot.link_names()[l2]
+                );
+            }
             if a.colliding_segments > 0 {
                 colliding += 1;
             } else {
@@ -656,5 +985,6 @@ mod tests {
             colliding > 0 && free > 0,
             "{colliding} colliding, {free} free paths"
         );
+        eprintln!("{colliding} colliding paths, {earlier} found earlier by the pieces");
     }
 }
