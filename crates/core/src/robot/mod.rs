@@ -36,9 +36,9 @@ pub use verdict::{PathCheck, PathCollision, VerdictGeometry};
 pub use view::RobotView;
 
 use crate::demo::Side;
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use std::collections::HashMap;
-use urdf::{JointKind, UrdfTree};
+use urdf::{JointKind, Primitive, UrdfTree};
 
 /// Index into the robot's link list ([`Robot::link_names`]).
 pub type LinkId = usize;
@@ -202,8 +202,9 @@ pub(crate) struct ChainJoint {
     pub var: usize,
     pub mult: f64,
     pub prismatic: bool,
-    /// Upper bound, over all configurations, of the distance from this joint's origin to any point of
-    /// the link's collision geometry (for the dense check's motion bound).
+    /// Upper bound, over all configurations, of the distance from this joint's origin (for a
+    /// revolute joint: from its axis) to any point of the link's collision geometry (for the
+    /// dense check's motion bound: a point moves at most this much per unit of the joint).
     pub reach: f64,
 }
 
@@ -812,7 +813,9 @@ impl Robot {
     }
 
     /// Fill `ChainJoint::reach`: distance from each joint's origin along the chain (sum of the link
-    /// offsets, plus prismatic travel) plus the link geometry's reach from its own origin.
+    /// offsets, plus prismatic travel) plus the link geometry's reach from its own origin; for a
+    /// revolute joint, at most the distance from its axis (see below), which is what its rotation
+    /// moves a point by per radian.
     fn fill_reach(&mut self) {
         for li in 0..self.kin.len() {
             let (a, b) = self.chain_range[li];
@@ -836,7 +839,81 @@ impl Robot {
                 }
                 self.chain[c].reach = r;
             }
+            // A revolute joint moves a point by at most the angle times the point's distance
+            // from its axis, which is at most the next joint's distance from the axis (fixed in
+            // this joint's frame) plus the point's distance from the next joint.
+            let from_origin: Vec<f64> = self.chain[a..b].iter().map(|j| j.reach).collect();
+            for c in a..b.saturating_sub(1) {
+                if self.chain[c].prismatic {
+                    continue;
+                }
+                if let Some(d) = self.axis_offset(&self.chain[c], &self.chain[c + 1]) {
+                    let r = d + from_origin[c + 1 - a];
+                    self.chain[c].reach = self.chain[c].reach.min(r);
+                }
+            }
+            // The nearest movable joint turns the link rigidly about its own axis: its points'
+            // distance from that axis is fixed.
+            if b > a && !self.chain[b - 1].prismatic {
+                if let Some(r) = self.axis_reach(li, &self.chain[b - 1]) {
+                    self.chain[b - 1].reach = self.chain[b - 1].reach.min(r);
+                }
+            }
         }
+    }
+
+    /// The distance of joint `next`'s origin from the axis of joint `j`, the movable joint before
+    /// it in a chain (None if the joints between them do not hold it fixed in `j`'s frame).
+    fn axis_offset(&self, j: &ChainJoint, next: &ChainJoint) -> Option<f64> {
+        let mut o = Point3::origin();
+        let mut l = next.link;
+        let mut own = true;
+        while l != j.link {
+            let k = &self.kin[l];
+            // The next joint's own motion turns about (or slides from) its origin; every other
+            // joint on the way must be fixed.
+            if !own && !matches!(k.motion, Motion::Fixed)
+                || own && matches!(k.motion, Motion::Prismatic { .. })
+            {
+                return None;
+            }
+            own = false;
+            o = k.origin * o;
+            l = k.parent;
+        }
+        let axis = j.axis.try_normalize(1e-12)?;
+        Some((o.coords - axis * axis.dot(&o.coords)).norm())
+    }
+
+    /// The largest distance of link `li`'s geometry (its primitives: the proxies enclose its
+    /// meshes) from the axis of joint `j`, the nearest movable joint of its chain (None if a
+    /// movable joint lies between them).
+    fn axis_reach(&self, li: usize, j: &ChainJoint) -> Option<f64> {
+        // Link li's frame in the joint's (the fixed joints between them).
+        let mut t = Isometry3::identity();
+        let mut l = li;
+        while l != j.link {
+            let k = &self.kin[l];
+            if !matches!(k.motion, Motion::Fixed) {
+                return None;
+            }
+            t = k.origin * t;
+            l = k.parent;
+        }
+        let axis = j.axis.try_normalize(1e-12)?;
+        let off_axis = |p: &Point3<f64>| {
+            let v = (t * p).coords;
+            (v - axis * axis.dot(&v)).norm()
+        };
+        let (s, e) = self.geom.link_prims[li];
+        let mut r: f64 = 0.0;
+        for i in s..e {
+            r = r.max(match &self.geom.prims[i] {
+                Primitive::Capsule { a, b, radius } => off_axis(a).max(off_axis(b)) + radius,
+                _ => off_axis(&self.geom.prim_sphere[i]) + self.geom.prim_radius[i],
+            });
+        }
+        Some(r)
     }
 
     pub fn id(&self) -> &str {

@@ -859,6 +859,55 @@ mod tests {
         assert!(with_pieces >= 30, "only {with_pieces} links have pieces");
     }
 
+    /// Guards the motion bound the path check's spacing and memory rest on: between two
+    /// configurations, no vertex of any link's mesh moves farther than
+    /// [`Robot::link_motion_bound`] says (its terms use each revolute joint's distance from its
+    /// axis, not from its origin).
+    #[test]
+    fn no_mesh_vertex_moves_farther_than_the_motion_bound() {
+        let robot = Robot::builtin("yumi-inspire").unwrap();
+        let mut rng = XorShift(5);
+        let (mut s0, mut s1) = (robot.new_state(), robot.new_state());
+        let mut tightest = f64::INFINITY;
+        for trial in 0..40 {
+            let q0: Vec<f64> = (0..robot.dof())
+                .map(|j| robot.lower()[j] + rng.uniform() * (robot.upper()[j] - robot.lower()[j]))
+                .collect();
+            // Small steps and large ones; every fourth moves one joint only.
+            let size = [0.01, 0.1, 0.5, 2.0][trial % 4];
+            let only = rng.uniform() < 0.25;
+            let pick = (rng.uniform() * robot.dof() as f64) as usize % robot.dof();
+            let q1: Vec<f64> = q0
+                .iter()
+                .enumerate()
+                .map(|(j, &x)| {
+                    let d = if only && j != pick { 0.0 } else { size * (rng.uniform() - 0.5) };
+                    (x + d).clamp(robot.lower()[j], robot.upper()[j])
+                })
+                .collect();
+            robot.fk(&q0, &mut s0);
+            robot.fk(&q1, &mut s1);
+            for l in 0..robot.link_names().len() {
+                let Some(m) = robot.link_mesh(l) else { continue };
+                let moved = m
+                    .vertices
+                    .iter()
+                    .map(|v| (s1.poses[l] * v - s0.poses[l] * v).norm())
+                    .fold(0.0, f64::max);
+                let bound = robot.link_motion_bound(l, 0, &q0, &q1);
+                assert!(
+                    moved <= bound + 1e-12,
+                    "{}: a vertex moved {moved} m, the bound is {bound} m",
+                    robot.link_names()[l]
+                );
+                if moved > 1e-4 {
+                    tightest = tightest.min(bound / moved);
+                }
+            }
+        }
+        eprintln!("bound / motion at least {tightest:.3}");
+    }
+
     /// Guards the pieces' support map: climbing along the hull's edges ends at the corner a scan
     /// of all corners finds farthest, for every piece of the built-in robot (the hands' small
     /// cell hulls, YuMi's parts of thousands of corners) and directions all around.
