@@ -751,20 +751,16 @@ impl Robot {
             if !at_start {
                 self.fk(qa, &mut st);
             }
-            // A pair whose bounding spheres are farther apart at the start than its links can
-            // move towards each other over the whole segment, plus the clearance so far, neither
+            // A pair whose proxies are farther apart at the start than its links can move
+            // towards each other over the whole segment, plus the clearance so far, neither
             // touches nor lowers the clearance in it.
             let cutoff = res.min_distance.max(1e-9);
-            self.ensure_world(&st);
-            {
-                let w = st.world.borrow();
-                near.clear();
-                near.extend((0..self.geom.pairs.len()).filter(|&p| {
-                    let (a, b) = self.geom.pairs[p];
-                    self.pair_lower_bound(&w, a, b) - self.pair_motion_bound(p, a, b, qa, qb)
-                        < cutoff
-                }));
-            }
+            self.distances(&st, f64::INFINITY, &mut pds);
+            near.clear();
+            near.extend(pds.iter().filter_map(|pd| {
+                let b = self.pair_motion_bound(pd.pair, pd.a, pd.b, qa, qb);
+                (pd.distance - b < cutoff).then_some(pd.pair)
+            }));
             let mut hit = false;
             for i in first..=steps {
                 let s = i as f64 / steps as f64;
@@ -881,14 +877,20 @@ mod tests {
                 .iter()
                 .enumerate()
                 .map(|(j, &x)| {
-                    let d = if only && j != pick { 0.0 } else { size * (rng.uniform() - 0.5) };
+                    let d = if only && j != pick {
+                        0.0
+                    } else {
+                        size * (rng.uniform() - 0.5)
+                    };
                     (x + d).clamp(robot.lower()[j], robot.upper()[j])
                 })
                 .collect();
             robot.fk(&q0, &mut s0);
             robot.fk(&q1, &mut s1);
             for l in 0..robot.link_names().len() {
-                let Some(m) = robot.link_mesh(l) else { continue };
+                let Some(m) = robot.link_mesh(l) else {
+                    continue;
+                };
                 let moved = m
                     .vertices
                     .iter()
