@@ -365,7 +365,12 @@ mod tests {
             body["mesh"]["hull_volume"].as_f64().unwrap(),
             body["mesh"]["proxy_volume"].as_f64().unwrap(),
         );
-        assert!(proxy >= hull && hull > 0.0, "proxy {proxy} hull {hull}");
+        // Its six closed bodies get a primitive each (boxes for the plates): their union is
+        // below 1.5 times the hull of the whole (one capsule around the torso was 2.2 times).
+        assert!(
+            proxy > 0.0 && proxy < 1.5 * hull && hull > 0.0,
+            "proxy {proxy} hull {hull}"
+        );
         assert_eq!(v["pairs"].as_array().unwrap().len(), 778);
     }
 

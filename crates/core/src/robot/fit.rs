@@ -23,6 +23,8 @@ use nalgebra::{
 
 /// Most primitives per link.
 pub const MAX_PIECES: usize = 4;
+/// Most closed bodies of a mesh that get one primitive each (see [`fit_proxies`]).
+pub const MAX_RUN_PIECES: usize = 8;
 /// A further piece is taken only when it lowers the proxies' volume by at least this fraction.
 pub const PIECE_GAIN: f64 = 0.15;
 /// A box replaces a piece's capsule when its volume is below this fraction of the capsule's. 0:
@@ -30,6 +32,10 @@ pub const PIECE_GAIN: f64 = 0.15;
 /// volume), but two boxes have no closed-form distance (parry, slower) and a run with box fingers
 /// left the two hands touching in the mirrored circle where capsules did not, so they are off.
 pub const BOX_PREFERENCE: f64 = 0.0;
+/// The same for the primitive of one closed body of a mesh of several ([`MAX_RUN_PIECES`]): YuMi's
+/// torso plates, which a capsule fits badly (its boxes are x0.24 to x0.52 of the capsules). Only
+/// the torso is such a mesh among the built-in links, so no two boxes are ever a checked pair.
+pub const BODY_BOX_PREFERENCE: f64 = 0.6;
 /// Added to every fitted radius and half extent (m): the meshes' f32 coordinates and rounding.
 pub const FIT_SLACK: f64 = 1e-6;
 
@@ -90,11 +96,14 @@ pub fn fit_proxies(mesh: &LinkMesh) -> Option<Fit> {
     for k in 1..=MAX_PIECES.min(mesh.triangles.len()) {
         let mut prims = Vec::with_capacity(k);
         if k == 1 {
-            prims.push(fit_piece(&hull));
+            prims.push(fit_piece(&hull, BOX_PREFERENCE));
         } else {
             for tris in kmeans(&cents, k) {
                 if !tris.is_empty() {
-                    prims.push(fit_piece(&hull_points(&used_vertices(mesh, &tris))));
+                    prims.push(fit_piece(
+                        &hull_points(&used_vertices(mesh, &tris)),
+                        BOX_PREFERENCE,
+                    ));
                 }
             }
         }
@@ -102,6 +111,27 @@ pub fn fit_proxies(mesh: &LinkMesh) -> Option<Fit> {
         match &best {
             Some((_, v)) if vol > (1.0 - PIECE_GAIN) * v => break,
             _ => best = Some((prims, vol)),
+        }
+    }
+    // A mesh of a few closed bodies (YuMi's torso is six): one primitive per body, where that
+    // saves PIECE_GAIN of the volume like a further piece must (a body's flat plate gets a box).
+    if let Some(runs) = mesh
+        .closed_runs()
+        .filter(|r| (2..=MAX_RUN_PIECES).contains(&r.len()))
+    {
+        let prims: Vec<Primitive> = runs
+            .into_iter()
+            .map(|r| {
+                let pts = hull_points(&used_vertices(mesh, &r.collect::<Vec<_>>()));
+                fit_piece(&pts, BODY_BOX_PREFERENCE)
+            })
+            .collect();
+        let vol: f64 = prims.iter().map(primitive_volume).sum();
+        if best
+            .as_ref()
+            .is_none_or(|(_, v)| vol <= (1.0 - PIECE_GAIN) * v)
+        {
+            best = Some((prims, vol));
         }
     }
     let (primitives, proxy_volume) = best?;
@@ -369,8 +399,9 @@ fn principal_axes(pts: &[Point3<f64>]) -> (Matrix3<f64>, Vector3<f64>) {
     (m, c)
 }
 
-/// The best of the capsules along the candidate axes, or a box where much smaller.
-fn fit_piece(pts: &[Point3<f64>]) -> Primitive {
+/// The best of the capsules along the candidate axes, or a box where its volume is below
+/// `box_preference` of the capsule's.
+fn fit_piece(pts: &[Point3<f64>], box_preference: f64) -> Primitive {
     let (axes, _) = principal_axes(pts);
     let mut dirs: Vec<Vector3<f64>> = (0..3).map(|i| axes.column(i).into_owned()).collect();
     dirs.extend([Vector3::x(), Vector3::y(), Vector3::z()]);
@@ -389,7 +420,7 @@ fn fit_piece(pts: &[Point3<f64>]) -> Primitive {
         .into_iter()
         .min_by(|a, b| primitive_volume(a).total_cmp(&primitive_volume(b)))
         .expect("two boxes");
-    if primitive_volume(&bx) < BOX_PREFERENCE * cap_vol {
+    if primitive_volume(&bx) < box_preference * cap_vol {
         bx
     } else {
         cap

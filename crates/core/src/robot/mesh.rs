@@ -75,13 +75,10 @@ impl LinkMesh {
         b
     }
 
-    /// The mesh as a sequence of closed convex parts, if it is one (as convex decompositions
-    /// such as the built-in hands' cell hulls, or V-HACD's output, are written): its triangles
-    /// cut into consecutive runs, each closed (every edge used by exactly two of its triangles)
-    /// and convex (its convex hull's volume exceeds its own by at most `rel_tol` of it). Each part
-    /// is given as its range of triangles. None if any run fails either test, or the mesh is a
-    /// single part.
-    pub fn convex_parts(&self, rel_tol: f64) -> Option<Vec<std::ops::Range<usize>>> {
+    /// The mesh's triangles cut into consecutive runs each closed (every edge used by exactly two
+    /// of its triangles), if they all are: the parts a convex decomposition or a mesh of several
+    /// bodies is written as. None if a run stays open or an edge is used more than twice.
+    pub fn closed_runs(&self) -> Option<Vec<std::ops::Range<usize>>> {
         use std::collections::HashMap;
         let mut parts = Vec::new();
         let mut open: HashMap<(u32, u32), i32> = HashMap::new();
@@ -105,7 +102,18 @@ impl LinkMesh {
                 start = k + 1;
             }
         }
-        if !open.is_empty() || parts.len() < 2 {
+        open.is_empty().then_some(parts)
+    }
+
+    /// The mesh as a sequence of closed convex parts, if it is one (as convex decompositions
+    /// such as the built-in hands' cell hulls, or V-HACD's output, are written): its triangles
+    /// cut into consecutive runs, each closed (every edge used by exactly two of its triangles)
+    /// and convex (its convex hull's volume exceeds its own by at most `rel_tol` of it). Each part
+    /// is given as its range of triangles. None if any run fails either test, or the mesh is a
+    /// single part.
+    pub fn convex_parts(&self, rel_tol: f64) -> Option<Vec<std::ops::Range<usize>>> {
+        let parts = self.closed_runs()?;
+        if parts.len() < 2 {
             return None;
         }
         for r in &parts {
