@@ -170,7 +170,7 @@ pub(crate) fn mesh_pieces(m: &super::mesh::LinkMesh, max_pieces: usize) -> LinkP
 }
 
 /// See [`Piece::large`].
-pub const LARGE_PIECE_CORNERS: usize = 64;
+pub const LARGE_PIECE_CORNERS: usize = 256;
 
 /// How much larger than a closed part of a mesh its convex hull may be (relative volume) for the
 /// part to count as convex.
