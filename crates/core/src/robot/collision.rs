@@ -1053,7 +1053,7 @@ impl Robot {
 
     /// Lower bound of the distance of a pair from the bounding spheres.
     #[inline]
-    pub(crate) fn pair_lower_bound(&self, w: &WorldCache, a: LinkId, b: LinkId) -> f64 {
+    fn pair_lower_bound(&self, w: &WorldCache, a: LinkId, b: LinkId) -> f64 {
         (w.centers[a] - w.centers[b]).norm() - self.geom.sphere[a].1 - self.geom.sphere[b].1
     }
 

@@ -341,7 +341,7 @@ fn kmeans(pts: &[Vector3<f64>], k: usize) -> Vec<Vec<usize>> {
 const KMEANS_ITERATIONS: usize = 12;
 
 /// The distinct vertices of the given triangles.
-fn used_vertices(mesh: &LinkMesh, tris: &[usize]) -> Vec<Point3<f64>> {
+pub(crate) fn used_vertices(mesh: &LinkMesh, tris: &[usize]) -> Vec<Point3<f64>> {
     let mut idx: Vec<u32> = tris.iter().flat_map(|&t| mesh.triangles[t]).collect();
     idx.sort_unstable();
     idx.dedup();

@@ -865,55 +865,59 @@ impl Robot {
     /// The distance of joint `next`'s origin from the axis of joint `j`, the movable joint before
     /// it in a chain (None if the joints between them do not hold it fixed in `j`'s frame).
     fn axis_offset(&self, j: &ChainJoint, next: &ChainJoint) -> Option<f64> {
-        let mut o = Point3::origin();
-        let mut l = next.link;
-        let mut own = true;
-        while l != j.link {
-            let k = &self.kin[l];
-            // The next joint's own motion turns about (or slides from) its origin; every other
-            // joint on the way must be fixed.
-            if !own && !matches!(k.motion, Motion::Fixed)
-                || own && matches!(k.motion, Motion::Prismatic { .. })
-            {
-                return None;
-            }
-            own = false;
-            o = k.origin * o;
-            l = k.parent;
-        }
-        let axis = j.axis.try_normalize(1e-12)?;
-        Some((o.coords - axis * axis.dot(&o.coords)).norm())
+        // The next joint's own rotation turns its frame about that origin, which stays put.
+        let o = self
+            .fixed_frame_in(next.link, j.link, true)?
+            .translation
+            .vector;
+        Some(off_axis(&j.axis.try_normalize(1e-12)?, &o))
     }
 
     /// The largest distance of link `li`'s geometry (its primitives: the proxies enclose its
     /// meshes) from the axis of joint `j`, the nearest movable joint of its chain (None if a
     /// movable joint lies between them).
     fn axis_reach(&self, li: usize, j: &ChainJoint) -> Option<f64> {
-        // Link li's frame in the joint's (the fixed joints between them).
-        let mut t = Isometry3::identity();
-        let mut l = li;
-        while l != j.link {
-            let k = &self.kin[l];
-            if !matches!(k.motion, Motion::Fixed) {
-                return None;
-            }
-            t = k.origin * t;
-            l = k.parent;
-        }
+        let t = self.fixed_frame_in(li, j.link, false)?;
         let axis = j.axis.try_normalize(1e-12)?;
-        let off_axis = |p: &Point3<f64>| {
-            let v = (t * p).coords;
-            (v - axis * axis.dot(&v)).norm()
-        };
+        let from_axis = |p: &Point3<f64>| off_axis(&axis, &(t * p).coords);
         let (s, e) = self.geom.link_prims[li];
         let mut r: f64 = 0.0;
         for i in s..e {
             r = r.max(match &self.geom.prims[i] {
-                Primitive::Capsule { a, b, radius } => off_axis(a).max(off_axis(b)) + radius,
-                _ => off_axis(&self.geom.prim_sphere[i]) + self.geom.prim_radius[i],
+                Primitive::Capsule { a, b, radius } => from_axis(a).max(from_axis(b)) + radius,
+                _ => from_axis(&self.geom.prim_sphere[i]) + self.geom.prim_radius[i],
             });
         }
         Some(r)
+    }
+
+    /// Link `l`'s frame in link `ancestor`'s, through the joints' fixed origins: None unless
+    /// every joint on the way is fixed, except `l`'s own where `own_may_move` (then only the
+    /// translation holds whatever that joint does, if it is not prismatic).
+    fn fixed_frame_in(
+        &self,
+        l: usize,
+        ancestor: usize,
+        own_may_move: bool,
+    ) -> Option<Isometry3<f64>> {
+        let mut t = Isometry3::identity();
+        let mut l = l;
+        let mut own = true;
+        while l != ancestor {
+            let k = &self.kin[l];
+            let allowed = match k.motion {
+                Motion::Fixed => true,
+                Motion::Revolute { .. } => own && own_may_move,
+                Motion::Prismatic { .. } => false,
+            };
+            if !allowed {
+                return None;
+            }
+            own = false;
+            t = k.origin * t;
+            l = k.parent;
+        }
+        Some(t)
     }
 
     pub fn id(&self) -> &str {
@@ -1005,6 +1009,11 @@ impl Robot {
     pub fn link_mesh(&self, link: LinkId) -> Option<&mesh::LinkMesh> {
         self.meshes[link].as_deref()
     }
+}
+
+/// The distance of point `p` from the line through the origin along unit `axis`.
+fn off_axis(axis: &Vector3<f64>, p: &Vector3<f64>) -> f64 {
+    (p - axis * axis.dot(p)).norm()
 }
 
 fn is_ancestor(kin: &[LinkKin], anc: usize, mut l: usize) -> bool {

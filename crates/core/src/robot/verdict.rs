@@ -12,8 +12,8 @@
 //! touch, triangle against triangle (parry's `TriMesh` BVH), and a link entirely inside it
 //! without crossing its surface is not seen.
 //!
-//! Along a path, each segment first keeps the pairs whose bounding spheres could come closer
-//! than the clearance so far ([`Robot::pair_motion_bound`]); each of those is measured again
+//! Along a path, each segment first keeps the pairs whose proxies could come closer than the
+//! clearance so far within it ([`Robot::pair_motion_bound`]); each of those is measured again
 //! only once the joints between its links have moved enough to use up its last distance.
 
 use super::collision::PairDistance;
@@ -152,13 +152,7 @@ pub(crate) fn mesh_pieces(m: &super::mesh::LinkMesh, max_pieces: usize) -> LinkP
     };
     let pieces: Option<Vec<_>> = groups
         .iter()
-        .map(|g| {
-            let mut ids: Vec<u32> = g.iter().flat_map(|&t| m.triangles[t]).collect();
-            ids.sort_unstable();
-            ids.dedup();
-            let pts: Vec<_> = ids.iter().map(|&i| m.vertices[i as usize]).collect();
-            Piece::enclosing(&pts)
-        })
+        .map(|g| Piece::enclosing(&super::fit::used_vertices(m, g)))
         .collect();
     let list = pieces.unwrap_or_default();
     let boxes: Vec<_> = list.iter().map(|p| p.aabb).collect();
@@ -503,13 +497,6 @@ impl Robot {
         } else {
             VerdictGeometry::Primitives
         }
-    }
-
-    /// How many convex pieces link `link` has for the verdict's first test, and whether they are
-    /// its shape ([`mesh_pieces`]).
-    pub fn verdict_pieces(&self, link: LinkId) -> (usize, bool) {
-        let p = &self.geom.pieces[link];
-        (p.list.len(), p.solid)
     }
 
     /// Whether links `a` and `b`'s exact shapes intersect (after [`Robot::fk`]).
@@ -910,9 +897,10 @@ mod tests {
         eprintln!("bound / motion at least {tightest:.3}");
     }
 
-    /// Guards the pieces' support map: climbing along the hull's edges ends at the corner a scan
-    /// of all corners finds farthest, for every piece of the built-in robot (the hands' small
-    /// cell hulls, YuMi's parts of thousands of corners) and directions all around.
+    /// Guards the pieces' support map: the corner it gives is the one a scan of all corners
+    /// finds farthest, for every piece of the built-in robot (the climb along the hull's edges of
+    /// YuMi's parts of thousands of corners, the scan of the hands' small cell hulls) and
+    /// directions all around.
     #[test]
     fn climbing_finds_the_farthest_corner() {
         let robot = Robot::builtin("yumi-inspire").unwrap();
