@@ -271,7 +271,7 @@ pub struct SegmentCheck {
     pub configurations: usize,
 }
 
-fn prim_points(p: &Primitive) -> (Vec<Point3<f64>>, f64) {
+pub(crate) fn prim_points(p: &Primitive) -> (Vec<Point3<f64>>, f64) {
     match p {
         Primitive::Capsule { a, b, radius } => (vec![*a, *b], *radius),
         Primitive::Cuboid { pose, half } => (corners(pose, half), 0.0),

@@ -204,8 +204,12 @@ pub(crate) struct ChainJoint {
     pub prismatic: bool,
     /// Upper bound, over all configurations, of the distance from this joint's origin (for a
     /// revolute joint: from its axis) to any point of the link's collision geometry (for the
-    /// dense check's motion bound: a point moves at most this much per unit of the joint).
+    /// proxies' motion bound: a point moves at most this much per unit of the joint).
     pub reach: f64,
+    /// The same bound for the link's exact shape (its convex pieces, which enclose its mesh, or
+    /// its primitives where it has no mesh): the verdict's motion bound. Tighter than `reach`
+    /// where the proxies are much larger than the mesh (the palm's).
+    pub shape_reach: f64,
 }
 
 /// One URDF joint as shown to users.
@@ -633,6 +637,7 @@ impl Robot {
                         mult,
                         prismatic: joints[ji].kind == JointKind::Prismatic,
                         reach: 0.0,
+                        shape_reach: 0.0,
                     });
                 }
                 l = joints[ji].parent;
@@ -812,19 +817,49 @@ impl Robot {
         Ok(robot)
     }
 
-    /// Fill `ChainJoint::reach`: distance from each joint's origin along the chain (sum of the link
-    /// offsets, plus prismatic travel) plus the link geometry's reach from its own origin; for a
-    /// revolute joint, at most the distance from its axis (see below), which is what its rotation
-    /// moves a point by per radian.
+    /// Fill `ChainJoint::reach` (from the proxies) and `ChainJoint::shape_reach` (from the
+    /// exact shape; [`Robot::chain_reach`]).
     fn fill_reach(&mut self) {
-        for li in 0..self.kin.len() {
+        let shapes: Vec<Vec<(Point3<f64>, f64)>> = (0..self.kin.len())
+            .map(|li| self.shape_points(li))
+            .collect();
+        let far = |pts: &[(Point3<f64>, f64)], from: &dyn Fn(&Point3<f64>) -> f64| {
+            pts.iter().map(|(p, r)| from(p) + r).fold(0.0, f64::max)
+        };
+        for (li, shape) in shapes.iter().enumerate() {
             let (a, b) = self.chain_range[li];
-            let own = self.geom.link_reach[li];
-            for c in a..b {
-                let start = self.chain[c].link;
+            let proxies =
+                self.chain_reach(li, self.geom.link_reach[li], |j| self.axis_reach(li, j));
+            let exact = self.chain_reach(li, far(shape, &|p| p.coords.norm()), |j| {
+                let t = self.fixed_frame_in(li, j.link, false)?;
+                let axis = j.axis.try_normalize(1e-12)?;
+                Some(far(shape, &|p| off_axis(&axis, &(t * p).coords)))
+            });
+            for (c, (r, e)) in (a..b).zip(proxies.into_iter().zip(exact)) {
+                self.chain[c].reach = r;
+                self.chain[c].shape_reach = e;
+            }
+        }
+    }
+
+    /// Per joint of link `li`'s chain, the distance from its origin along the chain (sum of the
+    /// link offsets, plus prismatic travel) plus `own`, the geometry's reach from the link's
+    /// origin; for a revolute joint, at most the distance from its axis (see below), which is
+    /// what its rotation moves a point by per radian (`own_axis`: the geometry's largest distance
+    /// from the axis of a joint that turns the link rigidly).
+    fn chain_reach(
+        &self,
+        li: usize,
+        own: f64,
+        own_axis: impl Fn(&ChainJoint) -> Option<f64>,
+    ) -> Vec<f64> {
+        let (a, b) = self.chain_range[li];
+        let mut reach: Vec<f64> = self.chain[a..b]
+            .iter()
+            .map(|j| {
                 let mut r = own;
                 let mut l = li;
-                while l != start {
+                while l != j.link {
                     let k = &self.kin[l];
                     r += k.origin.translation.vector.norm();
                     if let Motion::Prismatic {
@@ -837,29 +872,49 @@ impl Robot {
                     }
                     l = k.parent;
                 }
-                self.chain[c].reach = r;
+                r
+            })
+            .collect();
+        // A revolute joint moves a point by at most the angle times the point's distance
+        // from its axis, which is at most the next joint's distance from the axis (fixed in
+        // this joint's frame) plus the point's distance from the next joint.
+        let from_origin = reach.clone();
+        for c in a..b.saturating_sub(1) {
+            if self.chain[c].prismatic {
+                continue;
             }
-            // A revolute joint moves a point by at most the angle times the point's distance
-            // from its axis, which is at most the next joint's distance from the axis (fixed in
-            // this joint's frame) plus the point's distance from the next joint.
-            let from_origin: Vec<f64> = self.chain[a..b].iter().map(|j| j.reach).collect();
-            for c in a..b.saturating_sub(1) {
-                if self.chain[c].prismatic {
-                    continue;
-                }
-                if let Some(d) = self.axis_offset(&self.chain[c], &self.chain[c + 1]) {
-                    let r = d + from_origin[c + 1 - a];
-                    self.chain[c].reach = self.chain[c].reach.min(r);
-                }
-            }
-            // The nearest movable joint turns the link rigidly about its own axis: its points'
-            // distance from that axis is fixed.
-            if b > a && !self.chain[b - 1].prismatic {
-                if let Some(r) = self.axis_reach(li, &self.chain[b - 1]) {
-                    self.chain[b - 1].reach = self.chain[b - 1].reach.min(r);
-                }
+            if let Some(d) = self.axis_offset(&self.chain[c], &self.chain[c + 1]) {
+                reach[c - a] = reach[c - a].min(d + from_origin[c + 1 - a]);
             }
         }
+        // The nearest movable joint turns the link rigidly about its own axis: its points'
+        // distance from that axis is fixed.
+        if b > a && !self.chain[b - 1].prismatic {
+            if let Some(r) = own_axis(&self.chain[b - 1]) {
+                reach[b - 1 - a] = reach[b - 1 - a].min(r);
+            }
+        }
+        reach
+    }
+
+    /// Link `li`'s exact shape as points with radii (link frame): its convex pieces' corners
+    /// (they enclose its mesh), else its mesh's vertices, else its primitives' points.
+    fn shape_points(&self, li: usize) -> Vec<(Point3<f64>, f64)> {
+        let pieces = &self.geom.pieces[li];
+        if !pieces.is_empty() {
+            return pieces.corners().collect();
+        }
+        if let Some(m) = &self.meshes[li] {
+            return m.vertices.iter().map(|p| (*p, 0.0)).collect();
+        }
+        let (s, e) = self.geom.link_prims[li];
+        self.geom.prims[s..e]
+            .iter()
+            .flat_map(|p| {
+                let (ps, r) = collision::prim_points(p);
+                ps.into_iter().map(move |x| (x, r))
+            })
+            .collect()
     }
 
     /// The distance of joint `next`'s origin from the axis of joint `j`, the movable joint before

@@ -13,8 +13,11 @@
 //! without crossing its surface is not seen.
 //!
 //! Along a path, each segment first keeps the pairs whose proxies could come closer than the
-//! clearance so far within it ([`Robot::pair_motion_bound`]); each of those is measured again
-//! only once the joints between its links have moved enough to use up its last distance.
+//! clearance so far within it ([`Robot::pair_motion_bound`]); each of those is looked at again
+//! only once the joints between its links have moved enough to use up the distance last found
+//! (its pieces', or its proxies' where those were farther apart than the clearance so far), and
+//! the kinematics are computed only at configurations where some pair is looked at. Two pieces'
+//! GJK stops as soon as a direction separates them by more than the closest pieces found.
 
 use super::collision::PairDistance;
 use super::triangle::triangle_distance_sq;
@@ -35,9 +38,44 @@ pub const MEMORY_DISTANCE: f64 = 0.002;
 /// path check's memory (a piece query is cheap, so farther than [`MEMORY_DISTANCE`]).
 pub const PIECES_REACH: f64 = 0.02;
 
-/// Per checked pair: its exact distance (capped), the configuration it was measured at, and the
-/// pair of convex pieces found closest there (measured first next time).
-type PairMemory = std::collections::HashMap<usize, (f64, Vec<f64>, Option<(u32, u32)>)>;
+/// Per checked pair, what the path check last learnt of it: a lower bound of its exact shapes'
+/// distance and the configuration it holds at (from the pair's measure, or from its proxies,
+/// which enclose the shapes), and the pair of convex pieces found closest at its last measure
+/// (measured first next time).
+struct PairMemory {
+    /// Per pair: the lower bound (m); negative where nothing is known.
+    apart: Vec<f64>,
+    /// Per pair, `dof` values: the configuration `apart` holds at.
+    at: Vec<f64>,
+    closest: Vec<Option<(u32, u32)>>,
+    dof: usize,
+}
+
+impl PairMemory {
+    fn new(pairs: usize, dof: usize) -> PairMemory {
+        PairMemory {
+            apart: vec![-1.0; pairs],
+            at: vec![0.0; pairs * dof],
+            closest: vec![None; pairs],
+            dof,
+        }
+    }
+
+    fn remember(&mut self, pair: usize, apart: f64, q: &[f64]) {
+        self.apart[pair] = apart;
+        self.at[pair * self.dof..(pair + 1) * self.dof].copy_from_slice(q);
+    }
+
+    fn forget(&mut self, pair: usize) {
+        self.apart[pair] = -1.0;
+    }
+}
+
+/// How far (m) the proxies of a pair are measured, at most, for the path check's memory (a pair
+/// whose proxies are farther apart than the clearance so far is not measured, and is not looked
+/// at again until its links have moved this much, or the smaller distance found, relative to each
+/// other).
+pub const PROXIES_REACH: f64 = 0.05;
 
 /// Default for the largest motion of any link point between two checked configurations (m).
 pub const DEFAULT_MAX_STEP: f64 = 0.005;
@@ -73,7 +111,8 @@ pub struct PathCheck {
     pub colliding_segments: usize,
     pub first_collision: Option<PathCollision>,
     /// Smallest clearance measured (m), a lower bound of the meshes' distance where it was
-    /// measured: per near pair, at the configurations where it was measured, the larger of its
+    /// measured: per near pair, at the configurations where it was measured (its proxies closer
+    /// than the clearance so far, and not proven apart since its last measure), the larger of its
     /// proxies' distance and its convex pieces' (or, where pieces touch, its triangles' distance,
     /// up to [`MEMORY_DISTANCE`]); 0 at a collision.
     pub min_distance: f64,
@@ -228,6 +267,14 @@ pub(crate) struct LinkPieces {
 impl LinkPieces {
     pub fn is_empty(&self) -> bool {
         self.list.is_empty()
+    }
+
+    /// Every piece's hull corners (link frame), each with the piece's slack (its mesh points
+    /// lie within that distance of the hull).
+    pub fn corners(&self) -> impl Iterator<Item = (nalgebra::Point3<f64>, f64)> + '_ {
+        self.list
+            .iter()
+            .flat_map(|p| p.points.iter().map(move |c| (*c, p.slack)))
     }
 }
 
@@ -411,16 +458,18 @@ fn pieces_distance_below(
     // Link a's frame in link b's (for a's boxes), and b's in a's (for GJK).
     let ab = pb.inv_mul(pa);
     let ba = pa.inv_mul(pb);
-    let piece_distance = |i: usize, j: usize| {
+    // Two pieces' distance if below `limit`, else a value of at least `limit`.
+    let piece_distance_below = |i: usize, j: usize, limit: f64| {
         let (p, q) = (&a.list[i], &b.list[j]);
-        query::details::distance_support_map_support_map(&ba, p, q) - p.slack - q.slack
+        let dir = p.aabb.center() - ba * q.aabb.center();
+        gjk_distance_below(&ba, p, q, dir, limit + p.slack + q.slack) - p.slack - q.slack
     };
     let best = std::cell::Cell::new(tau);
     let mut closest = None;
     if let Some((i, j)) =
         seed.filter(|&(i, j)| (i as usize) < a.list.len() && (j as usize) < b.list.len())
     {
-        let d = piece_distance(i as usize, j as usize);
+        let d = piece_distance_below(i as usize, j as usize, tau);
         if d < best.get() {
             best.set(d);
             closest = seed;
@@ -431,11 +480,14 @@ fn pieces_distance_below(
     }
     // A large piece against a group of the other link's pieces: the piece's hull against the
     // group's box, tighter than two boxes (a forearm's box holds much of the palm's).
-    let hull_box = |p: &Piece, bx: &parry3d_f64::bounding_volume::Aabb, to_p: &Isometry3<f64>| {
-        let cuboid = parry3d_f64::shape::Cuboid::new(bx.half_extents());
-        let at = to_p * Isometry3::translation(bx.center().x, bx.center().y, bx.center().z);
-        query::details::distance_support_map_support_map(&at, p, &cuboid) - p.slack
-    };
+    // (Up to `limit`, like the pieces.)
+    let hull_box =
+        |p: &Piece, bx: &parry3d_f64::bounding_volume::Aabb, to_p: &Isometry3<f64>, limit: f64| {
+            let cuboid = parry3d_f64::shape::Cuboid::new(bx.half_extents());
+            let at = to_p * Isometry3::translation(bx.center().x, bx.center().y, bx.center().z);
+            let dir = p.aabb.center() - at.translation.vector;
+            gjk_distance_below(&at, p, &cuboid, dir.coords, limit + p.slack) - p.slack
+        };
     let pairs = a.bvh.leaf_pairs(&b.bvh, |na, nb| {
         let limit = best.get();
         if aabb_distance(&na.aabb().transform_by(&ab), &nb.aabb()) >= limit {
@@ -443,10 +495,10 @@ fn pieces_distance_below(
         }
         match (na.leaf_data(), nb.leaf_data()) {
             (Some(i), None) if a.list[i as usize].large() => {
-                hull_box(&a.list[i as usize], &nb.aabb(), &ba) < limit
+                hull_box(&a.list[i as usize], &nb.aabb(), &ba, limit) < limit
             }
             (None, Some(j)) if b.list[j as usize].large() => {
-                hull_box(&b.list[j as usize], &na.aabb(), &ab) < limit
+                hull_box(&b.list[j as usize], &na.aabb(), &ab, limit) < limit
             }
             _ => true,
         }
@@ -457,7 +509,7 @@ fn pieces_distance_below(
         if aabb_distance(&a.list[i].aabb.transform_by(&ab), &b.list[j].aabb) >= best.get() {
             continue;
         }
-        let d = piece_distance(i, j);
+        let d = piece_distance_below(i, j, best.get());
         if d < best.get() {
             best.set(d);
             closest = Some((i as u32, j as u32));
@@ -467,6 +519,38 @@ fn pieces_distance_below(
         }
     }
     (best.get(), closest)
+}
+
+/// The distance of pieces `p` and `q` (`q` placed at `pq` in `p`'s frame) if it is below
+/// `limit`, else a value of at least `limit`: GJK started along the line between the hulls' box
+/// centres, stopped as soon as a direction separates them by more than `limit`.
+fn gjk_distance_below<P: SupportMap, Q: SupportMap>(
+    pq: &Isometry3<f64>,
+    p: &P,
+    q: &Q,
+    dir: nalgebra::Vector3<f64>,
+    limit: f64,
+) -> f64 {
+    use parry3d_f64::query::gjk::{self, CSOPoint, GJKResult, VoronoiSimplex};
+    let dir = nalgebra::Unit::try_new(dir, 1e-12).unwrap_or(nalgebra::Vector3::x_axis());
+    let mut simplex = VoronoiSimplex::new();
+    simplex.reset(CSOPoint::from_shapes(pq, p, q, &dir));
+    match gjk::closest_points(pq, p, q, limit, true, &mut simplex) {
+        GJKResult::Intersection => 0.0,
+        GJKResult::ClosestPoints(a, b, _) => nalgebra::distance(&a, &b),
+        GJKResult::NoIntersection(dir) => {
+            // Also what GJK returns when it does not converge: the separation along `dir` is
+            // checked again (a lower bound of the distance along any direction), and the
+            // full distance taken where it does not prove `limit`.
+            let sep = -dir.dot(&CSOPoint::from_shapes(pq, p, q, &dir).point.coords);
+            if sep > limit {
+                sep
+            } else {
+                query::details::distance_support_map_support_map(pq, p, q)
+            }
+        }
+        GJKResult::Proximity(_) => query::details::distance_support_map_support_map(pq, p, q),
+    }
 }
 
 /// Triangle `i` of mesh `m`, its corners carried by `pose`.
@@ -582,7 +666,8 @@ impl Robot {
         self.chain[(s + skip).min(e)..e]
             .iter()
             .map(|j| {
-                (j.mult * (q[j.var] - q0[j.var])).abs() * if j.prismatic { 1.0 } else { j.reach }
+                (j.mult * (q[j.var] - q0[j.var])).abs()
+                    * if j.prismatic { 1.0 } else { j.shape_reach }
             })
             .sum()
     }
@@ -607,36 +692,47 @@ impl Robot {
         }
     }
 
+    /// How far apart the per-pair memory proves checked pair `p` (links `a`, `b`) at
+    /// configuration `q` (not apart where not positive): a pair at least `d` apart at `q0` is at
+    /// least `d - b` apart at `q`, where `b` is the [`Robot::pair_motion_bound`] from `q0` to `q`
+    /// (a point's position depends on the configuration only, so the straight-line bound holds
+    /// whatever the path).
+    fn remembered_margin(
+        &self,
+        p: usize,
+        a: LinkId,
+        b: LinkId,
+        q: &[f64],
+        memory: &PairMemory,
+    ) -> f64 {
+        let d = memory.apart[p];
+        if d <= 0.0 {
+            return d;
+        }
+        d - self.pair_motion_bound(p, a, b, &memory.at[p * memory.dof..(p + 1) * memory.dof], q)
+    }
+
     /// A lower bound of the exact shapes' distance of checked pair `pd` at configuration `q`, 0
-    /// exactly when they intersect, through a per-pair memory: a pair found `d` apart at `q0` is
-    /// at least `d - b` apart at `q` while [`Robot::pair_motion_bound`] `b` from `q0` to `q` stays
-    /// below `d` (a point's position depends on the configuration only, so the straight-line
-    /// bound holds whatever the path); once that budget is spent the pair is measured again: its
-    /// convex pieces first (cheap, up to [`PIECES_REACH`]), its triangles only where pieces
-    /// touch (up to [`MEMORY_DISTANCE`]) and are not the links' shape ([`LinkPieces::solid`]).
-    /// Says whether it measured.
-    fn pair_distance_remembered(
+    /// exactly when they intersect, remembered for the pair: its convex pieces first (cheap, up
+    /// to [`PIECES_REACH`]; the pieces found closest last time first), its triangles only where
+    /// pieces touch (up to [`MEMORY_DISTANCE`]) and are not the links' shape
+    /// ([`LinkPieces::solid`]).
+    fn measure_remembered(
         &self,
         st: &KinState,
         q: &[f64],
         pd: &PairDistance,
         memory: &mut PairMemory,
-    ) -> (f64, bool) {
-        let mut seed = None;
-        if let Some((d, q0, closest)) = memory.get(&pd.pair) {
-            let b = self.pair_motion_bound(pd.pair, pd.a, pd.b, q0, q);
-            if b < *d {
-                return (*d - b, false);
-            }
-            seed = *closest;
-        }
+    ) -> f64 {
+        let seed = memory.closest[pd.pair];
         let (d, closest) = self.measure_pair(st, pd.a, pd.b, PIECES_REACH, MEMORY_DISTANCE, seed);
+        memory.closest[pd.pair] = closest.or(seed);
         if d > 0.0 {
-            memory.insert(pd.pair, (d, q.to_vec(), closest));
+            memory.remember(pd.pair, d, q);
         } else {
-            memory.remove(&pd.pair);
+            memory.forget(pd.pair);
         }
-        (d, true)
+        d
     }
 
     /// Whether either link's proxies are fitted to meshes (so its exact shape is the mesh).
@@ -644,10 +740,10 @@ impl Robot {
         self.geom.fitted[a] || self.geom.fitted[b]
     }
 
-    /// Clearance of one pair (a lower bound of its exact shapes' distance, 0 when they
-    /// intersect): the proxies' distance where the proxies are the exact shapes; else, where
-    /// [`Robot::pair_distance_remembered`] measured the pair here, the larger of the proxies'
-    /// distance and that measure; infinity where the memory proves it apart without a measure.
+    /// Clearance of one pair whose proxies are closer than the clearance so far (a lower bound
+    /// of its exact shapes' distance, 0 when they intersect): the proxies' distance where the
+    /// proxies are the exact shapes; else the larger of the proxies' distance and the pair's
+    /// measure ([`Robot::measure_remembered`]).
     fn clearance(
         &self,
         st: &KinState,
@@ -656,15 +752,43 @@ impl Robot {
         memory: &mut PairMemory,
     ) -> f64 {
         if !self.pair_fitted(pd.a, pd.b) {
+            if pd.distance > 0.0 {
+                memory.remember(pd.pair, pd.distance, q);
+            } else {
+                memory.forget(pd.pair);
+            }
             return pd.distance;
         }
-        match self.pair_distance_remembered(st, q, pd, memory) {
-            (d, true) => pd.distance.max(d),
-            // Proven apart by the memory (by at least the remembered distance less the motion
-            // since, a bound that shrinks to 0 before the next measure: not a clearance).
-            (d, false) if d > 0.0 => f64::INFINITY,
-            _ => 0.0,
+        pd.distance.max(self.measure_remembered(st, q, pd, memory))
+    }
+
+    /// Fill `out` with the motion bounds of every link from `q0` to `q` without the first `k`
+    /// joints of its chain ([`Robot::link_motion_bound`]), for every `k`: link `l`'s chain
+    /// `s..e` ([`Robot::chain_range`]) at `out[s + l..=e + l]`, suffix sums of its joints'
+    /// motions. Then a pair's bound is two lookups ([`Robot::pair_bound_in`]).
+    fn motion_bounds(&self, q0: &[f64], q: &[f64], out: &mut Vec<f64>) {
+        out.resize(self.chain.len() + self.kin.len(), 0.0);
+        for (l, &(s, e)) in self.chain_range.iter().enumerate() {
+            let mut acc = 0.0;
+            out[e + l] = 0.0;
+            for c in (s..e).rev() {
+                let j = &self.chain[c];
+                acc += (j.mult * (q[j.var] - q0[j.var])).abs()
+                    * if j.prismatic { 1.0 } else { j.shape_reach };
+                out[c + l] = acc;
+            }
         }
+    }
+
+    /// [`Robot::pair_motion_bound`] of checked pair `p` from the table of
+    /// [`Robot::motion_bounds`].
+    fn pair_bound_in(&self, bounds: &[f64], p: usize, a: LinkId, b: LinkId) -> f64 {
+        let k = self.geom.pair_common[p];
+        let at = |l: LinkId| {
+            let (s, e) = self.chain_range[l];
+            bounds[(s + k).min(e) + l]
+        };
+        at(a) + at(b)
     }
 
     /// Bound on how far any point of any link moves along the straight segment `qa`-`qb` (m).
@@ -706,11 +830,14 @@ impl Robot {
         let mut st = self.new_state();
         let mut q = vec![0.0; dof];
         let mut pds = Vec::new();
-        let mut memory = PairMemory::new();
+        let mut memory = PairMemory::new(self.geom.pairs.len(), dof);
         // The pairs that can come closer than the clearance so far within the segment.
         let mut near = Vec::new();
-        // Whether `st` holds the segment's first configuration (the previous one's last).
-        let mut at_start = false;
+        let mut bounds = Vec::new();
+        // Whether the segment's first configuration is the previous one's last (checked), and
+        // whether `st` holds the configuration last checked (the kinematics are computed only
+        // where a pair is not proven apart by the memory).
+        let (mut at_start, mut current) = (false, false);
         let segments = n.saturating_sub(1).max(usize::from(n == 1));
         for k in 0..segments {
             let qa = &positions[k * dof..(k + 1) * dof];
@@ -735,7 +862,7 @@ impl Robot {
             res.max_link_step = res.max_link_step.max(bound / steps as f64);
             // The segment's first configuration is the previous segment's last: checked once.
             let first = if at_start { 1 } else { 0 };
-            if !at_start {
+            if !(at_start && current) {
                 self.fk(qa, &mut st);
             }
             // A pair whose proxies are farther apart at the start than its links can move
@@ -743,11 +870,20 @@ impl Robot {
             // touches nor lowers the clearance in it.
             let cutoff = res.min_distance.max(1e-9);
             self.distances(&st, f64::INFINITY, &mut pds);
+            // Per near pair, its motion bound over the segment and the segment parameter up to
+            // which the memory proves it apart (the memory's distance less the bound from its
+            // configuration to `qa`, then this segment's bound, which grows linearly along it:
+            // the bound is a weighted sum of the joints' motions).
+            self.motion_bounds(qa, qb, &mut bounds);
             near.clear();
             near.extend(pds.iter().filter_map(|pd| {
-                let b = self.pair_motion_bound(pd.pair, pd.a, pd.b, qa, qb);
-                (pd.distance - b < cutoff).then_some(pd.pair)
+                let b = self.pair_bound_in(&bounds, pd.pair, pd.a, pd.b);
+                (pd.distance - b < cutoff).then(|| {
+                    let apart = self.remembered_margin(pd.pair, pd.a, pd.b, qa, &memory);
+                    (pd.pair, b, apart / b)
+                })
             }));
+            current = true;
             let mut hit = false;
             for i in first..=steps {
                 let s = i as f64 / steps as f64;
@@ -755,20 +891,43 @@ impl Robot {
                     for j in 0..dof {
                         q[j] = qa[j] + s * (qb[j] - qa[j]);
                     }
-                    self.fk(&q, &mut st);
+                    current = false;
                 } else {
                     q.copy_from_slice(qa);
                 }
                 res.configurations += 1;
-                // Pairs closer than the clearance so far matter (and every overlapping one).
-                self.distances_of(
-                    &st,
-                    near.iter().copied(),
-                    res.min_distance.max(1e-9),
-                    &mut pds,
-                );
-                for pd in &pds {
+                for (p, seg_bound, until) in near.iter_mut() {
+                    let p = *p;
+                    if s < *until {
+                        continue;
+                    }
+                    let (a, b) = self.geom.pairs[p];
+                    let apart = self.remembered_margin(p, a, b, &q, &memory);
+                    if apart > 0.0 {
+                        *until = s + apart / *seg_bound;
+                        continue;
+                    }
+                    if !current {
+                        self.fk(&q, &mut st);
+                        current = true;
+                    }
+                    // Pairs closer than the clearance so far matter (and every overlapping one);
+                    // the others are remembered apart by their proxies' distance.
+                    let cutoff = res.min_distance.max(1e-9);
+                    let reach = cutoff.max(PROXIES_REACH);
+                    self.distances_of(&st, std::iter::once(p), reach, &mut pds);
+                    let Some(pd) = pds.first() else {
+                        memory.remember(p, reach, &q);
+                        *until = s + reach / *seg_bound;
+                        continue;
+                    };
+                    if pd.distance >= cutoff {
+                        memory.remember(p, pd.distance, &q);
+                        *until = s + pd.distance / *seg_bound;
+                        continue;
+                    }
                     let c = self.clearance(&st, &q, pd, &mut memory);
+                    *until = s + memory.apart[p] / *seg_bound;
                     let colliding =
                         pd.distance < 0.0 && (!self.pair_fitted(pd.a, pd.b) || c <= 0.0);
                     if c < res.min_distance {
@@ -847,7 +1006,7 @@ mod tests {
     /// [`Robot::link_motion_bound`] says (its terms use each revolute joint's distance from its
     /// axis, not from its origin).
     #[test]
-    fn no_mesh_vertex_moves_farther_than_the_motion_bound() {
+    fn no_mesh_vertex_or_piece_corner_moves_farther_than_the_motion_bound() {
         let robot = Robot::builtin("yumi-inspire").unwrap();
         let mut rng = XorShift(5);
         let (mut s0, mut s1) = (robot.new_state(), robot.new_state());
@@ -878,9 +1037,13 @@ mod tests {
                 let Some(m) = robot.link_mesh(l) else {
                     continue;
                 };
+                // The verdict measures the convex pieces: their corners must be bound too.
+                let corners = robot.geom.pieces[l].corners().map(|(c, _)| c);
                 let moved = m
                     .vertices
                     .iter()
+                    .copied()
+                    .chain(corners)
                     .map(|v| (s1.poses[l] * v - s0.poses[l] * v).norm())
                     .fold(0.0, f64::max);
                 let bound = robot.link_motion_bound(l, 0, &q0, &q1);
@@ -934,6 +1097,72 @@ mod tests {
             }
         }
         assert!(checked > 1000, "{checked} directions checked");
+    }
+
+    /// Guards the path check's memory and its per-segment skipping: on paths wandering from
+    /// home (into collisions, and with the fingers moving), it reports colliding exactly the
+    /// segments, and first at exactly the configuration, that a check of every checked pair at
+    /// every one of its configurations does.
+    #[test]
+    fn the_memory_hides_no_collision() {
+        let robot = Robot::builtin("yumi-inspire").unwrap();
+        let mut rng = XorShift(13);
+        let dof = robot.dof();
+        let mut st = robot.new_state();
+        let mut pds = Vec::new();
+        let (mut colliding, mut free) = (0, 0);
+        for k in 0..10 {
+            let mut path = Vec::new();
+            let mut q = robot.home();
+            for _ in 0..5 {
+                for (j, x) in q.iter_mut().enumerate() {
+                    let step = if j < 14 || k % 2 == 1 { 0.5 } else { 0.0 };
+                    *x = (*x + step * (rng.uniform() - 0.5))
+                        .clamp(robot.lower()[j], robot.upper()[j]);
+                }
+                path.extend_from_slice(&q);
+            }
+            let check = robot.check_path(&path, DEFAULT_MAX_STEP);
+            // Every configuration of every segment, every pair whose proxies overlap.
+            let mut segments = Vec::new();
+            for seg in 0..4 {
+                let (qa, qb) = (&path[seg * dof..][..dof], &path[(seg + 1) * dof..][..dof]);
+                let bound = robot.segment_motion_bound(qa, qb);
+                let steps = ((bound / DEFAULT_MAX_STEP).ceil() as usize)
+                    .clamp(1, MAX_CONFIGURATIONS_PER_SEGMENT);
+                let first_hit = (0..=steps).find(|&i| {
+                    let s = i as f64 / steps as f64;
+                    let qc: Vec<f64> = qa.iter().zip(qb).map(|(x, y)| x + s * (y - x)).collect();
+                    robot.fk(&qc, &mut st);
+                    robot.distances(&st, 1e-9, &mut pds);
+                    pds.iter().any(|pd| {
+                        pd.distance < 0.0
+                            && (!robot.pair_fitted(pd.a, pd.b)
+                                || robot.links_distance_lower_bound(&st, pd.a, pd.b, 1e-9) <= 0.0)
+                    })
+                });
+                if let Some(i) = first_hit {
+                    segments.push((seg, i as f64 / steps as f64));
+                }
+            }
+            assert_eq!(
+                check.colliding_segments,
+                segments.len(),
+                "path {k}: {segments:?}"
+            );
+            let first = check.first_collision.as_ref().map(|c| (c.segment, c.at));
+            assert_eq!(first, segments.first().copied(), "path {k}");
+            if segments.is_empty() {
+                free += 1;
+            } else {
+                colliding += 1;
+            }
+        }
+        // Both kinds of path were tried.
+        assert!(
+            colliding >= 2 && free >= 2,
+            "{colliding} colliding, {free} free"
+        );
     }
 
     /// Guards the verdict's first test: with the pieces a path collides wherever, and no later
