@@ -1474,3 +1474,79 @@ impl Robot {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::XorShift;
+
+    /// Guards the dense check of [`Robot::check_segment`]: it advances by a pair's distance over
+    /// its motion bound, which leaves out the joints both links' chains share (they move the
+    /// two links together). On random moves of every size, within one joint or all, no pair's
+    /// proxies come closer than the bound says (pairs that share joints included: a finger and
+    /// its palm, the forearm and its shoulder).
+    #[test]
+    fn no_pair_of_proxies_comes_closer_than_the_dense_checks_bound() {
+        let robot = Robot::builtin("yumi-inspire").unwrap();
+        let mut rng = XorShift(21);
+        let (mut s0, mut s1) = (robot.new_state(), robot.new_state());
+        let (mut d0, mut d1) = (Vec::new(), Vec::new());
+        let (mut shared, mut tightest) = (0, f64::INFINITY);
+        for trial in 0..200 {
+            let q0: Vec<f64> = (0..robot.dof())
+                .map(|j| robot.lower()[j] + rng.uniform() * (robot.upper()[j] - robot.lower()[j]))
+                .collect();
+            let size = [0.01, 0.1, 0.5, 2.0][trial % 4];
+            let only = trial % 3 == 0;
+            let pick = (rng.uniform() * robot.dof() as f64) as usize % robot.dof();
+            let q1: Vec<f64> = q0
+                .iter()
+                .enumerate()
+                .map(|(j, &x)| {
+                    let d = if only && j != pick {
+                        0.0
+                    } else {
+                        size * (rng.uniform() - 0.5)
+                    };
+                    (x + d).clamp(robot.lower()[j], robot.upper()[j])
+                })
+                .collect();
+            robot.fk(&q0, &mut s0);
+            robot.fk(&q1, &mut s1);
+            robot.distances(&s0, f64::INFINITY, &mut d0);
+            robot.distances(&s1, f64::INFINITY, &mut d1);
+            for (a, b) in d0.iter().zip(&d1) {
+                assert_eq!(a.pair, b.pair);
+                let (la, lb) = (a.a, a.b);
+                let k = robot.geom.pair_common[a.pair];
+                let link = |l: usize| {
+                    let (s, e) = robot.chain_range[l];
+                    robot.chain[(s + k).min(e)..e]
+                        .iter()
+                        .map(|j| {
+                            (j.mult * (q1[j.var] - q0[j.var])).abs()
+                                * if j.prismatic { 1.0 } else { j.reach }
+                        })
+                        .sum::<f64>()
+                };
+                let bound = link(la) + link(lb);
+                // Each side's distance, clipped at contact, is within the bound of the other's.
+                let (x, y) = (a.distance.max(0.0), b.distance.max(0.0));
+                assert!(
+                    (x - y).abs() <= bound + 1e-9,
+                    "{} - {}: {x} m -> {y} m, bound {bound} m",
+                    robot.link_names()[la],
+                    robot.link_names()[lb]
+                );
+                if k > 0 && (x - y).abs() > 1e-4 {
+                    shared += 1;
+                    tightest = tightest.min(bound / (x - y).abs());
+                }
+            }
+        }
+        assert!(shared > 1000, "{shared} changes of pairs sharing joints");
+        eprintln!(
+            "{shared} changes of pairs sharing joints; bound / change at least {tightest:.3}"
+        );
+    }
+}
