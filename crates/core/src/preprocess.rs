@@ -322,19 +322,22 @@ impl GloveMap {
 /// Eq. 8 (linear mapping) from glove angles to the six actuated joints: each angle is normalised by
 /// its calibration range, `(q_h - q_h,min) / (q_h,max - q_h,min)`, clamped to [0, 1] (a glove reads
 /// slightly beyond its calibration; clamping keeps the robot within its limits), averaged over the
-/// joint's group, and mapped to `q_r,min + u (q_r,max - q_r,min)`. `lower`/`upper` are the joints'
-/// limits in the order of [`GloveMap`].
+/// joint's group, and mapped to `q_r,min + u (q_r,max - q_r,min)`, where `q_r,min` is the joint
+/// where the human's is at its minimum (`open`: the open hand, a glove's angles growing as the hand
+/// closes) and `q_r,max` where it is at its maximum (`closed`: the fist). Not the joints' lower and
+/// upper limits: a finger that curls towards its lower limit (the Inspire's) would close as the
+/// human's opens. In the order of [`GloveMap`].
 pub fn map_glove(
     glove: &[f64],
     calib: &GloveCalibration,
     map: &GloveMap,
-    lower: &[f64; 6],
-    upper: &[f64; 6],
+    open: &[f64; 6],
+    closed: &[f64; 6],
 ) -> Result<[f64; 6], PreprocessError> {
     let mut out = [0.0; 6];
     for (j, group) in map.groups.iter().enumerate() {
         if group.is_empty() {
-            out[j] = lower[j];
+            out[j] = open[j];
             continue;
         }
         let mut u = 0.0;
@@ -357,14 +360,19 @@ pub fn map_glove(
             };
         }
         u /= group.len() as f64;
-        out[j] = lower[j] + u * (upper[j] - lower[j]);
+        // Exact at both ends.
+        out[j] = (1.0 - u) * open[j] + u * closed[j];
     }
     Ok(out)
 }
 
-/// Eq. 8 for closures already in [0, 1]: `q = lower + u (upper - lower)`, per joint.
-pub fn map_hand_closure(hand: &[f64; 6], lower: &[f64; 6], upper: &[f64; 6]) -> [f64; 6] {
-    std::array::from_fn(|j| lower[j] + hand[j].clamp(0.0, 1.0) * (upper[j] - lower[j]))
+/// Eq. 8 for closures already in [0, 1] (0 open, 1 closed): `q = open + u (closed - open)`, per
+/// joint ([`map_glove`]).
+pub fn map_hand_closure(hand: &[f64; 6], open: &[f64; 6], closed: &[f64; 6]) -> [f64; 6] {
+    std::array::from_fn(|j| {
+        let u = hand[j].clamp(0.0, 1.0);
+        (1.0 - u) * open[j] + u * closed[j]
+    })
 }
 
 /// The whole pre-processing of a validated demonstration: placement, resampling to `points`, wrist

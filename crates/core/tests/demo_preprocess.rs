@@ -142,39 +142,107 @@ fn wrist_translation_puts_robot_tip_on_virtual_tip() {
     assert!((p.left.wrist[0] - Vector3::new(-0.055, 0.2, 0.1)).norm() < 1e-12);
 }
 
-/// Eq. 8: calibration extremes map to the joint limits, midpoints to the middle, readings beyond the
-/// calibration are clamped; the 14-angle map reads the documented sensors; a short glove is an error.
+/// Eq. 8: calibration extremes map to the open and the closed hand, midpoints to the middle,
+/// readings beyond the calibration are clamped; the 14-angle map reads the documented sensors; a
+/// short glove is an error.
 #[test]
 fn finger_mapping() {
     let cal = GloveCalibration {
         min: vec![0.0; 14],
         max: (0..14).map(|i| 10.0 + i as f64).collect(),
     };
-    let lower = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5];
-    let upper = [1.0, 1.1, 1.2, 1.3, 1.4, 1.5];
+    // (The Inspire's fingers close towards their open limits: open above closed, as here.)
+    let open = [1.0, 1.1, 1.2, 1.3, 1.4, 1.5];
+    let closed = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5];
     let map = GloveMap::glove14();
     assert_eq!(
-        map_glove(&[0.0; 14], &cal, &map, &lower, &upper).unwrap(),
-        lower
+        map_glove(&[0.0; 14], &cal, &map, &open, &closed).unwrap(),
+        open
     );
     assert_eq!(
-        map_glove(&cal.max, &cal, &map, &lower, &upper).unwrap(),
-        upper
+        map_glove(&cal.max, &cal, &map, &open, &closed).unwrap(),
+        closed
     );
     let mut g = vec![0.0; 14];
     g[12] = 22.0; // little MCP at its max
     g[13] = 50.0; // little PIP beyond its max: clamped
     g[2] = 6.0; // thumb-index abduction at half its range
-    let q = map_glove(&g, &cal, &map, &lower, &upper).unwrap();
-    assert!((q[0] - 1.0).abs() < 1e-12, "little fully closed: {q:?}");
+    let q = map_glove(&g, &cal, &map, &open, &closed).unwrap();
+    assert!(q[0].abs() < 1e-12, "little fully closed: {q:?}");
     assert!((q[5] - 1.0).abs() < 1e-12, "thumb rotation at half: {q:?}");
-    assert_eq!(&q[1..5], &lower[1..5]);
-    assert!(map_glove(&[0.0; 13], &cal, &map, &lower, &upper).is_err());
-    let q = map_hand_closure(&[0.5; 6], &lower, &upper);
+    assert_eq!(&q[1..5], &open[1..5]);
+    assert!(map_glove(&[0.0; 13], &cal, &map, &open, &closed).is_err());
+    let q = map_hand_closure(&[0.5; 6], &open, &closed);
     assert!(
         q.iter()
             .zip([0.5, 0.6, 0.7, 0.8, 0.9, 1.0])
             .all(|(a, b)| (a - b).abs() < 1e-12),
         "{q:?}"
     );
+}
+
+/// Guards the direction of the finger mapping: a flat human hand (closures 0) opens the robot's
+/// hand (its neutral pose) and a fist (closures 1) closes it (towards its closed pose, until its
+/// links touch), which on the built-in Inspire hands brings every fingertip nearer the palm (the
+/// thumb, which closes last, finds the curled index finger in its way); a hand without finger
+/// data stays neutral. (The map once ran from the joints' lower to upper limits,
+/// and the Inspire's fingers curl towards their lower limits: a flat hand made a fist.)
+#[test]
+fn a_flat_hand_opens_the_robot_hand_and_a_fist_closes_it() {
+    use signmotion_core::demo::Side;
+    use signmotion_core::preprocess::{ArmPath, HumanPaths};
+    use signmotion_core::retarget::dmp_method::hand_targets;
+    use signmotion_core::robot::Robot;
+    let robot = Robot::builtin("yumi-inspire").unwrap();
+    let still = |hand| ArmPath {
+        wrist: vec![Vector3::zeros(); 2],
+        wrist_rot: vec![Matrix3::identity(); 2],
+        elbow: vec![Vector3::zeros(); 2],
+        shoulder: None,
+        glove: None,
+        hand,
+    };
+    let paths = HumanPaths {
+        times: vec![0.0, 1.0],
+        left: still(Some(vec![[0.0; 6], [1.0; 6]])),
+        right: still(None),
+    };
+    let q = hand_targets(&robot, &demo(), &paths).unwrap();
+    assert_eq!(q[0][..6], robot.hand_neutral(Side::Left));
+    // The fist, as far as the hand's own links let it close (its fingers meet its palm).
+    assert_eq!(
+        q[1][..6],
+        robot
+            .hand_within_contact(Side::Left, &robot.hand_closed(Side::Left))
+            .q
+    );
+    assert_eq!(q[1][6..], robot.hand_neutral(Side::Right));
+    // Each finger's last link nearer the palm in the fist.
+    let names = robot.link_names();
+    let id = |n: &str| names.iter().position(|x| x == n).unwrap();
+    let palm = id("link111");
+    let hand = robot.hand_joints(Side::Left);
+    let mut st = robot.new_state();
+    let mut tips_from_palm = |h: &[f64]| {
+        let mut c = robot.home();
+        c[hand.clone()].copy_from_slice(h);
+        robot.fk(&c, &mut st);
+        ["link11", "link22", "link33", "link44"].map(|tip| {
+            let m = robot.link_mesh(id(tip)).unwrap();
+            let centroid = m
+                .vertices
+                .iter()
+                .fold(Vector3::zeros(), |a, p| a + p.coords)
+                / m.vertices.len() as f64;
+            let w = robot.link_pose(&st, id(tip)) * nalgebra::Point3::from(centroid);
+            (robot.link_pose(&st, palm).inverse() * w).coords.norm()
+        })
+    };
+    let (open, fist) = (tips_from_palm(&q[0][..6]), tips_from_palm(&q[1][..6]));
+    for (k, (o, f)) in open.iter().zip(&fist).enumerate() {
+        assert!(
+            f + 0.01 < *o,
+            "tip {k}: {o} m from the palm open, {f} m in the fist"
+        );
+    }
 }

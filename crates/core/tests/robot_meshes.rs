@@ -370,3 +370,60 @@ fn the_generated_matrix_disables_adjacent_and_home_colliding_pairs_and_is_the_sh
     b.sort();
     assert_eq!(a, b);
 }
+
+/// Hand closings cut back at contact ([`Robot::hand_within_contact`]) leave no pair of the
+/// hand's own links that the authors' SRDF checks intersecting on the reference meshes (the
+/// Inspire hands' own meshes, not the cell hulls the built-in robot checks), over a grid of
+/// closures (open, half, closed per joint) of both hands.
+#[test]
+fn hand_closings_cut_back_at_contact_are_free_on_the_reference_meshes() {
+    use signmotion_core::demo::Side;
+    let Some(reference) = reference() else { return };
+    let robot = Robot::builtin("yumi-inspire").unwrap();
+    let meshes = reference_meshes(&reference, &robot);
+    let pairs = srdf_checked_pairs(&reference, &robot, &meshes);
+    let mut st = robot.new_state();
+    let (mut colliding_targets, mut tried) = (0, 0);
+    for side in Side::BOTH {
+        let range = robot.hand_joints(side);
+        // The hand's own links: the left hand's are named link*, the right's Link*.
+        let prefix = if side == Side::Left { "link" } else { "Link" };
+        let names = robot.link_names();
+        let hand_pairs: Vec<(usize, usize)> = pairs
+            .iter()
+            .copied()
+            .filter(|&(a, b)| names[a].starts_with(prefix) && names[b].starts_with(prefix))
+            .collect();
+        assert!(
+            hand_pairs.len() >= 10,
+            "{side:?}: {} hand pairs",
+            hand_pairs.len()
+        );
+        let (open, closed) = (robot.hand_neutral(side), robot.hand_closed(side));
+        for code in 0..3usize.pow(6) {
+            let target: [f64; 6] = std::array::from_fn(|j| {
+                let u = [0.0, 0.5, 1.0][code / 3usize.pow(j as u32) % 3];
+                (1.0 - u) * open[j] + u * closed[j]
+            });
+            let mut q = robot.home();
+            q[range.clone()].copy_from_slice(&target);
+            if intersecting(&robot, &mut st, &q, &meshes, &hand_pairs).is_some() {
+                colliding_targets += 1;
+            }
+            let lim = robot.hand_within_contact(side, &target);
+            q[range.clone()].copy_from_slice(&lim.q);
+            let hit = intersecting(&robot, &mut st, &q, &meshes, &hand_pairs);
+            assert!(
+                hit.is_none(),
+                "{side:?} target {target:?} -> {lim:?}: {hit:?}"
+            );
+            tried += 1;
+        }
+    }
+    eprintln!("{tried} targets, {colliding_targets} of them colliding on the reference meshes, none after the cut-back");
+    // The check has something to catch: the grid's closed shapes collide uncut.
+    assert!(
+        colliding_targets > 50,
+        "{colliding_targets} colliding targets"
+    );
+}

@@ -72,8 +72,10 @@ pub fn default_placement(robot: &Robot) -> Placement {
     }
 }
 
-/// Hand joint targets per path point (left 6, right 6): Eq. (8) from glove angles, closures mapped
-/// onto the joint ranges, or the robot's neutral hand pose when the demonstration has no finger data.
+/// Hand joint targets per path point (left 6, right 6): Eq. (8) from glove angles, or closures,
+/// mapped from the robot's open hand (its neutral pose) to its fist (its closed pose); the neutral
+/// hand when the demonstration has no finger data. Each closing ends at contact of the hand's own
+/// links plus a margin ([`Robot::hand_within_contact`]): a pinch stops where the fingers touch.
 pub fn hand_targets(
     robot: &Robot,
     demo: &Demonstration,
@@ -82,14 +84,14 @@ pub fn hand_targets(
     let n = paths.times.len();
     let mut out = vec![[0.0; 12]; n];
     for (a, side) in Side::BOTH.into_iter().enumerate() {
-        let range = robot.hand_joints(side);
-        let lower: [f64; 6] = std::array::from_fn(|j| robot.lower()[range.start + j]);
-        let upper: [f64; 6] = std::array::from_fn(|j| robot.upper()[range.start + j]);
         let arm = paths.arm(side);
         let neutral = robot.hand_neutral(side);
+        let closed = robot.hand_closed(side);
+        // The last target and what it became (hands often hold a shape for many points).
+        let mut last: Option<([f64; 6], [f64; 6])> = None;
         for k in 0..n {
             let q = if let Some(h) = &arm.hand {
-                map_hand_closure(&h[k], &lower, &upper)
+                map_hand_closure(&h[k], &neutral, &closed)
             } else if let Some(g) = &arm.glove {
                 let calib = demo.glove_calibration.as_ref().ok_or_else(|| {
                     RetargetError::InvalidDemonstration(DemoError::new(
@@ -97,10 +99,18 @@ pub fn hand_targets(
                         "required when frames have glove data",
                     ))
                 })?;
-                map_glove(&g[k], calib, &GloveMap::glove14(), &lower, &upper)
+                map_glove(&g[k], calib, &GloveMap::glove14(), &neutral, &closed)
                     .map_err(preprocess_error)?
             } else {
                 neutral
+            };
+            let q = match last {
+                Some((t, r)) if t == q => r,
+                _ => {
+                    let r = robot.hand_within_contact(side, &q).q;
+                    last = Some((q, r));
+                    r
+                }
             };
             out[k][6 * a..6 * a + 6].copy_from_slice(&q);
         }

@@ -17,6 +17,7 @@ pub mod acm;
 mod capsule_batch;
 pub mod collision;
 pub mod config;
+pub mod contact;
 pub mod error;
 pub mod fit;
 pub mod kinematics;
@@ -264,6 +265,9 @@ pub struct Robot {
     fits: Vec<Option<fit::Fit>>,
     /// Per link: its collision mesh (link frame), for the view and the reports.
     meshes: Vec<Option<std::sync::Arc<mesh::LinkMesh>>>,
+    /// Per hand: its checked pairs of its own links, for where a closure stops
+    /// ([`Robot::hand_within_contact`]).
+    pub(crate) hand_pairs: contact::HandPairs,
 }
 
 pub(crate) fn si(side: Side) -> usize {
@@ -789,10 +793,12 @@ impl Robot {
             geom,
             fits,
             meshes,
+            hand_pairs: Default::default(),
         };
         robot.fill_reach();
         robot.fill_pair_common();
         robot.fill_pair_allowance();
+        robot.hand_pairs = contact::HandPairs::new(&robot);
         // The shoulder reference points must not move with the joints.
         let mut st = robot.new_state();
         let zero = vec![0.0; dof];
