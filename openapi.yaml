@@ -27,18 +27,50 @@ paths:
     post:
       tags: [demonstrations]
       summary: Store a demonstration
-      description: The native JSON format (`signmotion.demonstration/v1`); other media types get 415.
+      description: >-
+        The native JSON format (`signmotion.demonstration/v1`), a mocap CSV (`text/csv`, the layout
+        of `signmotion import`) or a MediaPipe Holistic clip (`application/x-pose` or
+        `application/octet-stream`); other media types get 415. The query parameters are the input
+        options of the command line's `import`, `retarget` and `evaluate` (`--mirror`,
+        `--hand-offset`, `--rate`, `--frame`, `--column-major`).
       operationId: createDemonstration
       parameters:
+        - name: name
+          in: query
+          description: Name of the demonstration (CSV and `.pose`).
+          schema: { type: string }
         - name: mirror
           in: query
-          description: Swap left and right (for importers of one-sided recordings).
+          description: CSV of one arm - build the other by mirroring it through the sagittal plane (y -> -y).
+          schema: { type: boolean, default: false }
+        - name: rate_hz
+          in: query
+          description: CSV without a `t` column - its sampling rate (Hz).
+          schema: { type: number, default: 30 }
+        - name: frame
+          in: query
+          description: CSV - the frame its positions are in.
+          schema: { type: string, enum: [robot_base, torso], default: robot_base }
+        - name: hand_offset
+          in: query
+          description: >-
+            CSV - the rigid body's hand-frame offset - `estimate` (from the forearm direction),
+            `identity`, or a quaternion `w,x,y,z` (R_canonical = R_body * R_offset); anything else
+            is a 400.
+          schema: { type: string, default: estimate }
+        - name: column_major
+          in: query
+          description: CSV - its R00..R22 columns are column-major.
           schema: { type: boolean, default: false }
       requestBody:
         required: true
         content:
           application/json:
             schema: { $ref: '#/components/schemas/Demonstration' }
+          text/csv:
+            schema: { type: string }
+          application/x-pose:
+            schema: { type: string, format: binary }
       responses:
         '201':
           description: Stored.

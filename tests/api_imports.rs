@@ -49,7 +49,24 @@ async fn mocap_csv_with_mirror() {
         .await
         .problem(422);
     assert!(p["path"].as_str().unwrap().contains("line"), "{p}");
-    app.send(post("?colour=red", csv)).await.problem(400);
+    app.send(post("?colour=red", csv.clone())).await.problem(400);
+
+    // The command line's other input options: a given hand-frame offset is applied (the wrist
+    // orientation is the rigid body's itself), a malformed one is a 400 naming the parameter.
+    let r = app
+        .send(post("?mirror=true&hand_offset=identity", csv.clone()))
+        .await;
+    assert_eq!(r.status, 201, "{}", r.text);
+    let id = r.json()["id"].as_str().unwrap().to_string();
+    let doc = app.get(&format!("/v1/demonstrations/{id}")).await.json();
+    let q = &doc["demonstration"]["frames"][0]["left"]["wrist_quat"];
+    let estimated = &f0["left"]["wrist_quat"];
+    assert_ne!(q, estimated, "identity is not the estimated offset");
+    let p = app
+        .send(post("?mirror=true&hand_offset=1,2", csv))
+        .await
+        .problem(400);
+    assert!(p.to_string().contains("hand_offset"), "{p}");
 }
 
 /// `sign_7bd6dd_91f.pose` imports and validates. (`sign_example_97f.pose` imports but fails validation:

@@ -82,3 +82,56 @@ fn a_truncated_pose_clip_is_a_clear_error_with_status_2() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("truncated"), "{err}");
 }
+
+/// `import`, `retarget` and `evaluate` accept the same input options (one definition): each
+/// `--help` lists them all, and `retarget` applies a given hand-frame offset to a mocap CSV as
+/// `import` does (`retarget` once had only `--mirror`).
+#[test]
+fn every_command_reading_a_demonstration_takes_the_same_input_options() {
+    let options = [
+        "--mirror",
+        "--hand-offset",
+        "--rate",
+        "--frame",
+        "--column-major",
+        "--glove-calibration",
+        "--max-frames",
+    ];
+    for command in ["import", "retarget", "evaluate"] {
+        let out = signmotion(&[command.as_ref(), "--help".as_ref()]);
+        assert!(out.status.success());
+        let help = String::from_utf8_lossy(&out.stdout);
+        for o in options {
+            assert!(help.contains(o), "{command} --help lacks {o}:\n{help}");
+        }
+    }
+    let Some(shared) = shared() else { return };
+    let csv = shared.join("data/mocap/left_arm_pull_motion.csv");
+    let dir = tempfile::tempdir().unwrap();
+    let result = dir.path().join("r.json");
+    let out = signmotion(&[
+        "retarget".as_ref(),
+        csv.as_os_str(),
+        "--mirror".as_ref(),
+        "--hand-offset".as_ref(),
+        "identity".as_ref(),
+        "--points".as_ref(),
+        "20".as_ref(),
+        "-o".as_ref(),
+        result.as_os_str(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // A bad value is refused naming the option.
+    let out = signmotion(&[
+        "retarget".as_ref(),
+        csv.as_os_str(),
+        "--hand-offset".as_ref(),
+        "1,2".as_ref(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--hand-offset"));
+}

@@ -48,6 +48,12 @@ pub struct ImportQuery {
     rate_hz: Option<f64>,
     /// CSV: the frame the positions are in, `robot_base` (default) or `torso`.
     frame: Option<DemoFrame>,
+    /// CSV: the rigid body's hand-frame offset, `estimate` (default), `identity` or `w,x,y,z`
+    /// (as the command line's `--hand-offset`).
+    hand_offset: Option<String>,
+    /// CSV: the R00..R22 columns are column-major.
+    #[serde(default)]
+    column_major: bool,
 }
 
 /// Parses a body by its content type: the native JSON, a mocap CSV, or a `.pose` file.
@@ -72,6 +78,11 @@ fn decode(
             if let Some(f) = query.frame {
                 opts.frame = f;
             }
+            if let Some(h) = &query.hand_offset {
+                opts.hand_offset =
+                    h.parse().map_err(|e| ApiError::BadRequest(format!("hand_offset: {e}")))?;
+            }
+            opts.rotation_column_major = query.column_major;
             Ok(state.engine.import_csv(text, &opts)?)
         }
         Some("application/octet-stream" | "application/x-pose") => {

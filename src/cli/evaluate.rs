@@ -21,7 +21,7 @@ pub enum Format {
 
 #[derive(Debug, Args)]
 pub struct EvaluateArgs {
-    /// Demonstrations (any format `retarget` accepts: .json, .csv).
+    /// Demonstrations (any format `retarget` accepts: .json, .csv, .pose).
     #[arg(required = true)]
     pub inputs: Vec<PathBuf>,
     /// Methods to compare, comma-separated.
@@ -33,9 +33,8 @@ pub struct EvaluateArgs {
     pub methods: Vec<Method>,
     #[arg(long, value_enum, default_value = "markdown")]
     pub format: Format,
-    /// Make one-armed (left-arm) recordings two-armed by mirroring through the sagittal plane.
-    #[arg(long)]
-    pub mirror: bool,
+    #[command(flatten)]
+    pub read: super::input::InputArgs,
     /// Robot model.
     #[arg(long, default_value = "yumi-inspire")]
     pub robot: String,
@@ -70,7 +69,7 @@ pub fn run(args: EvaluateArgs) -> ExitCode {
     };
     let mut records = Vec::new();
     for path in &args.inputs {
-        let demo = match super::retarget::load_demonstration(path, args.mirror) {
+        let demo = match super::retarget::load_demonstration(path, &args.read) {
             Ok(d) => d,
             Err(e) => {
                 eprintln!("error: {}: {e:#}", path.display());

@@ -6,6 +6,7 @@ use std::process::ExitCode;
 pub mod bench;
 pub mod evaluate;
 pub mod import;
+pub mod input;
 pub mod retarget;
 pub mod robot;
 pub mod serve;

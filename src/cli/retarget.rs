@@ -1,14 +1,11 @@
 //! `signmotion retarget INPUT`: a demonstration (native JSON or mocap CSV) in, the result document out.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::Args;
-use signmotion_core::demo::mocap::{import_csv, MocapOptions};
-use signmotion_core::demo::validate::parse_json;
 use signmotion_core::demo::Demonstration;
-use signmotion_core::pose::{import_pose, PoseImportOptions};
 use signmotion_core::retarget::{retarget, Method, Observer, Options, Progress};
 use signmotion_core::robot::Robot;
 
@@ -26,9 +23,8 @@ pub struct RetargetArgs {
     /// Number of path points the demonstration is resampled to.
     #[arg(long)]
     pub points: Option<usize>,
-    /// Build the missing arm of a one-armed mocap file by mirroring through the sagittal plane.
-    #[arg(long)]
-    pub mirror: bool,
+    #[command(flatten)]
+    pub read: super::input::InputArgs,
     /// Options as a JSON file (fields of the retarget options; command-line flags override it).
     #[arg(long)]
     pub options: Option<PathBuf>,
@@ -54,49 +50,12 @@ impl Observer for TerminalProgress {
 }
 
 /// Reads a demonstration from a file in any supported format, chosen by the extension: `.json`
-/// (signmotion.demonstration/v1), `.csv` (mocap layout), `.pose` (MediaPipe Holistic, pose-format).
-pub fn load_demonstration(path: &PathBuf, mirror: bool) -> Result<Demonstration> {
-    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    let name = path
-        .file_stem()
-        .and_then(|s| s.to_str())
-        .map(str::to_string);
-    let text = || {
-        std::str::from_utf8(&bytes).with_context(|| format!("{}: not UTF-8 text", path.display()))
-    };
-    match ext.as_str() {
-        "json" | "pose" if mirror => bail!(
-            "--mirror applies to one-armed mocap CSV files, not to {}",
-            path.display()
-        ),
-        "json" => parse_json(text()?).with_context(|| format!("{}", path.display())),
-        "csv" => {
-            let opts = MocapOptions {
-                mirror,
-                name,
-                ..MocapOptions::default()
-            };
-            Ok(import_csv(text()?, &opts)
-                .with_context(|| format!("{}", path.display()))?
-                .demo)
-        }
-        "pose" => {
-            let opts = PoseImportOptions {
-                name,
-                ..PoseImportOptions::default()
-            };
-            import_pose(&bytes, &opts).with_context(|| format!("{}", path.display()))
-        }
-        _ => bail!(
-            "{}: unsupported input format {ext:?} (expected .json, .csv or .pose)",
-            path.display()
-        ),
-    }
+/// (signmotion.demonstration/v1), `.csv` (mocap layout), `.pose` (MediaPipe Holistic, pose-format),
+/// with the input options ([`super::input::load`]).
+pub fn load_demonstration(path: &Path, read: &super::input::InputArgs) -> Result<Demonstration> {
+    super::input::load(path, read)
+        .map(|(demo, _)| demo)
+        .map_err(anyhow::Error::msg)
 }
 
 pub fn run(args: RetargetArgs) -> Result<()> {
@@ -114,7 +73,7 @@ pub fn run(args: RetargetArgs) -> Result<()> {
     if let Some(n) = args.points {
         options.points = n;
     }
-    let demo = load_demonstration(&args.input, args.mirror)?;
+    let demo = load_demonstration(&args.input, &args.read)?;
     let tty = std::io::stderr().is_terminal();
     let mut observer = TerminalProgress { tty };
     // The error already names its cause; drop the source chain so it is not printed twice.

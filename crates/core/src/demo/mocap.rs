@@ -59,6 +59,30 @@ pub enum HandOffset {
     Estimate,
 }
 
+impl std::str::FromStr for HandOffset {
+    type Err = String;
+
+    /// `estimate`, `identity`, or a quaternion `w,x,y,z` (the command line's and the HTTP
+    /// query's spelling).
+    fn from_str(s: &str) -> Result<HandOffset, String> {
+        match s {
+            "estimate" => Ok(HandOffset::Estimate),
+            "identity" => Ok(HandOffset::Identity),
+            _ => {
+                let v: Vec<f64> = s
+                    .split(',')
+                    .map(|x| x.trim().parse::<f64>())
+                    .collect::<Result<_, _>>()
+                    .map_err(|_| format!("expected estimate, identity or w,x,y,z; got {s:?}"))?;
+                let q: [f64; 4] = v
+                    .try_into()
+                    .map_err(|_| format!("a quaternion has 4 numbers w,x,y,z; got {s:?}"))?;
+                Ok(HandOffset::Given(q))
+            }
+        }
+    }
+}
+
 /// Options of the importer.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MocapOptions {
