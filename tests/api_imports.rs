@@ -49,7 +49,9 @@ async fn mocap_csv_with_mirror() {
         .await
         .problem(422);
     assert!(p["path"].as_str().unwrap().contains("line"), "{p}");
-    app.send(post("?colour=red", csv.clone())).await.problem(400);
+    app.send(post("?colour=red", csv.clone()))
+        .await
+        .problem(400);
 
     // The command line's other input options: a given hand-frame offset is applied (the wrist
     // orientation is the rigid body's itself), a malformed one is a 400 naming the parameter.

@@ -1493,24 +1493,9 @@ mod tests {
         let (mut d0, mut d1) = (Vec::new(), Vec::new());
         let (mut shared, mut tightest) = (0, f64::INFINITY);
         for trial in 0..200 {
-            let q0: Vec<f64> = (0..robot.dof())
-                .map(|j| robot.lower()[j] + rng.uniform() * (robot.upper()[j] - robot.lower()[j]))
-                .collect();
             let size = [0.01, 0.1, 0.5, 2.0][trial % 4];
             let only = trial % 3 == 0;
-            let pick = (rng.uniform() * robot.dof() as f64) as usize % robot.dof();
-            let q1: Vec<f64> = q0
-                .iter()
-                .enumerate()
-                .map(|(j, &x)| {
-                    let d = if only && j != pick {
-                        0.0
-                    } else {
-                        size * (rng.uniform() - 0.5)
-                    };
-                    (x + d).clamp(robot.lower()[j], robot.upper()[j])
-                })
-                .collect();
+            let (q0, q1) = crate::robot::random_move(&robot, &mut rng, size, only);
             robot.fk(&q0, &mut s0);
             robot.fk(&q1, &mut s1);
             robot.distances(&s0, f64::INFINITY, &mut d0);

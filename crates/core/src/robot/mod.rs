@@ -1088,3 +1088,33 @@ fn is_ancestor(kin: &[LinkKin], anc: usize, mut l: usize) -> bool {
         l = kin[l].parent;
     }
 }
+
+/// For the motion-bound tests: a random configuration within the limits and a move from it,
+/// `size` wide (rad; uniform in [-size/2, size/2] per joint), of one random joint only where
+/// `one_joint`, clamped to the limits.
+#[cfg(test)]
+pub(crate) fn random_move(
+    robot: &Robot,
+    rng: &mut crate::math::XorShift,
+    size: f64,
+    one_joint: bool,
+) -> (Vec<f64>, Vec<f64>) {
+    let (lo, hi) = (robot.lower(), robot.upper());
+    let q0: Vec<f64> = (0..robot.dof())
+        .map(|j| lo[j] + rng.uniform() * (hi[j] - lo[j]))
+        .collect();
+    let pick = (rng.uniform() * robot.dof() as f64) as usize % robot.dof();
+    let q1 = q0
+        .iter()
+        .enumerate()
+        .map(|(j, &x)| {
+            let d = if one_joint && j != pick {
+                0.0
+            } else {
+                size * (rng.uniform() - 0.5)
+            };
+            (x + d).clamp(lo[j], hi[j])
+        })
+        .collect();
+    (q0, q1)
+}

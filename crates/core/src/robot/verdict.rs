@@ -1012,25 +1012,10 @@ mod tests {
         let (mut s0, mut s1) = (robot.new_state(), robot.new_state());
         let mut tightest = f64::INFINITY;
         for trial in 0..40 {
-            let q0: Vec<f64> = (0..robot.dof())
-                .map(|j| robot.lower()[j] + rng.uniform() * (robot.upper()[j] - robot.lower()[j]))
-                .collect();
             // Small steps and large ones; every fourth moves one joint only.
             let size = [0.01, 0.1, 0.5, 2.0][trial % 4];
             let only = rng.uniform() < 0.25;
-            let pick = (rng.uniform() * robot.dof() as f64) as usize % robot.dof();
-            let q1: Vec<f64> = q0
-                .iter()
-                .enumerate()
-                .map(|(j, &x)| {
-                    let d = if only && j != pick {
-                        0.0
-                    } else {
-                        size * (rng.uniform() - 0.5)
-                    };
-                    (x + d).clamp(robot.lower()[j], robot.upper()[j])
-                })
-                .collect();
+            let (q0, q1) = crate::robot::random_move(&robot, &mut rng, size, only);
             robot.fk(&q0, &mut s0);
             robot.fk(&q1, &mut s1);
             for l in 0..robot.link_names().len() {
