@@ -975,6 +975,34 @@ impl Robot {
         self.geom.pair_allowance[p]
     }
 
+    /// Fill `out` with the motion bounds of every link from `q0` to `q` without the first `k`
+    /// joints of its chain, for every `k` (the proxies', or the exact shapes' where `exact`;
+    /// [`ChainJoint::motion`]): link `l`'s chain `s..e` ([`Robot::chain_range`]) at
+    /// `out[s + l..=e + l]`, suffix sums of its joints' motions. Then a pair's bound, which
+    /// leaves out the joints both chains share, is two lookups ([`Robot::pair_bound_in`]).
+    pub(crate) fn motion_bounds(&self, q0: &[f64], q: &[f64], exact: bool, out: &mut Vec<f64>) {
+        out.resize(self.chain.len() + self.kin.len(), 0.0);
+        for (l, &(s, e)) in self.chain_range.iter().enumerate() {
+            let mut acc = 0.0;
+            out[e + l] = 0.0;
+            for c in (s..e).rev() {
+                acc += self.chain[c].motion(q0, q, exact);
+                out[c + l] = acc;
+            }
+        }
+    }
+
+    /// The motion bound of checked pair `p` (links `a`, `b`) from the table of
+    /// [`Robot::motion_bounds`]: both links' bounds without the joints their chains share.
+    pub(crate) fn pair_bound_in(&self, bounds: &[f64], p: usize, a: LinkId, b: LinkId) -> f64 {
+        let k = self.geom.pair_common[p];
+        let at = |l: LinkId| {
+            let (s, e) = self.chain_range[l];
+            bounds[(s + k).min(e) + l]
+        };
+        at(a) + at(b)
+    }
+
     /// Fill [`Geometry::pair_common`] from the chains.
     pub(crate) fn fill_pair_common(&mut self) {
         for (p, &(a, b)) in self.geom.pairs.iter().enumerate() {
@@ -1387,20 +1415,8 @@ impl Robot {
         } else {
             1e-5
         };
-        // Motion bounds per link and unit s, without the chain's first k joints, at
-        // st.bound[s_L + L + k] (k = 0..=chain length; chain range s_L..e_L).
-        for l in 0..self.kin.len() {
-            let (s, e) = self.chain_range[l];
-            let base = s + l;
-            let mut acc = 0.0;
-            st.bound[base + e - s] = 0.0;
-            for c in (s..e).rev() {
-                let j = &self.chain[c];
-                acc += (j.mult * (qb[j.var] - qa[j.var])).abs()
-                    * if j.prismatic { 1.0 } else { j.reach };
-                st.bound[base + c - s] = acc;
-            }
-        }
+        // Motion bounds per link and unit s, without the chain's first k joints.
+        self.motion_bounds(qa, qb, false, &mut st.bound);
         let mut res = SegmentCheck {
             collides: false,
             min_distance: f64::INFINITY,
@@ -1423,9 +1439,7 @@ impl Robot {
             let mut here_min = f64::INFINITY;
             let mut here_pair = None;
             for (p, &(a, b)) in self.geom.pairs.iter().enumerate() {
-                let k = self.geom.pair_common[p];
-                let m = st.bound[self.chain_range[a].0 + a + k]
-                    + st.bound[self.chain_range[b].0 + b + k];
+                let m = self.pair_bound_in(&st.bound, p, a, b);
                 let allow = self.geom.pair_allowance[p];
                 let lb = self.pair_lower_bound(&w, a, b) + allow;
                 let lb_step = if m > 0.0 {
@@ -1490,7 +1504,7 @@ mod tests {
         let robot = Robot::builtin("yumi-inspire").unwrap();
         let mut rng = XorShift(21);
         let (mut s0, mut s1) = (robot.new_state(), robot.new_state());
-        let (mut d0, mut d1) = (Vec::new(), Vec::new());
+        let (mut d0, mut d1, mut bounds) = (Vec::new(), Vec::new(), Vec::new());
         let (mut shared, mut tightest) = (0, f64::INFINITY);
         for trial in 0..200 {
             let size = [0.01, 0.1, 0.5, 2.0][trial % 4];
@@ -1500,21 +1514,13 @@ mod tests {
             robot.fk(&q1, &mut s1);
             robot.distances(&s0, f64::INFINITY, &mut d0);
             robot.distances(&s1, f64::INFINITY, &mut d1);
+            // The table the dense check advances by.
+            robot.motion_bounds(&q0, &q1, false, &mut bounds);
             for (a, b) in d0.iter().zip(&d1) {
                 assert_eq!(a.pair, b.pair);
                 let (la, lb) = (a.a, a.b);
                 let k = robot.geom.pair_common[a.pair];
-                let link = |l: usize| {
-                    let (s, e) = robot.chain_range[l];
-                    robot.chain[(s + k).min(e)..e]
-                        .iter()
-                        .map(|j| {
-                            (j.mult * (q1[j.var] - q0[j.var])).abs()
-                                * if j.prismatic { 1.0 } else { j.reach }
-                        })
-                        .sum::<f64>()
-                };
-                let bound = link(la) + link(lb);
+                let bound = robot.pair_bound_in(&bounds, a.pair, la, lb);
                 // Each side's distance, clipped at contact, is within the bound of the other's.
                 let (x, y) = (a.distance.max(0.0), b.distance.max(0.0));
                 assert!(

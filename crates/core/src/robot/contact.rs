@@ -16,9 +16,9 @@ pub const HAND_CONTACT_MARGIN: f64 = 0.001;
 /// a few milliradians of the Inspire's fingers, a fraction of a millimetre at their tips).
 pub const CUT_BACK_STEPS: usize = 8;
 
-/// A checked pair of one hand's own links: its index, its links, and which of the hand's joints
-/// move one link against the other.
-pub(crate) type HandPair = (usize, (usize, usize), [bool; HAND_DOF]);
+/// A checked pair of one hand's own links: its links, and which of the hand's joints move one
+/// link against the other.
+pub(crate) type HandPair = ((usize, usize), [bool; HAND_DOF]);
 
 /// A hand's checked pairs of its own links (for [`Robot::hand_within_contact`]).
 #[derive(Debug, Clone, Default)]
@@ -74,7 +74,7 @@ impl HandPairs {
                     for v in vars.iter().filter(|v| range.contains(v)) {
                         moves[v - range.start] = true;
                     }
-                    out.pairs[si].push((p, (a, b), moves));
+                    out.pairs[si].push(((a, b), moves));
                 }
             }
         }
@@ -120,8 +120,8 @@ impl Robot {
             self.fk(&q, &mut st);
             self.hand_pairs.pairs[super::si(side)]
                 .iter()
-                .filter(|(_, _, m)| m.iter().zip(only).any(|(x, y)| *x && *y))
-                .any(|(_, (a, b), _)| {
+                .filter(|(_, m)| m.iter().zip(only).any(|(x, y)| *x && *y))
+                .any(|((a, b), _)| {
                     let ((ca, ra), (cb, rb)) =
                         (self.hand_pairs.spheres[*a], self.hand_pairs.spheres[*b]);
                     let apart =
@@ -201,7 +201,7 @@ mod tests {
         robot.fk(&q, &mut st);
         robot.hand_pairs.pairs[super::super::si(side)]
             .iter()
-            .map(|(_, (a, b), _)| robot.links_distance_lower_bound(&st, *a, *b, 0.01))
+            .map(|((a, b), _)| robot.links_distance_lower_bound(&st, *a, *b, 0.01))
             .fold(f64::INFINITY, f64::min)
     }
 

@@ -213,6 +213,20 @@ pub(crate) struct ChainJoint {
     pub shape_reach: f64,
 }
 
+impl ChainJoint {
+    /// How far at most a point of its link moves between configurations `q0` and `q` through
+    /// this joint alone (m): the joint's motion times its reach, from the proxies' (`reach`) or
+    /// from the exact shape's (`shape_reach`) where `exact`.
+    pub(crate) fn motion(&self, q0: &[f64], q: &[f64], exact: bool) -> f64 {
+        let reach = match (self.prismatic, exact) {
+            (true, _) => 1.0,
+            (false, false) => self.reach,
+            (false, true) => self.shape_reach,
+        };
+        (self.mult * (q[self.var] - q0[self.var])).abs() * reach
+    }
+}
+
 /// One URDF joint as shown to users.
 #[derive(Debug, Clone)]
 pub(crate) struct JointInfo {

@@ -665,10 +665,7 @@ impl Robot {
         let (s, e) = self.chain_range[l];
         self.chain[(s + skip).min(e)..e]
             .iter()
-            .map(|j| {
-                (j.mult * (q[j.var] - q0[j.var])).abs()
-                    * if j.prismatic { 1.0 } else { j.shape_reach }
-            })
+            .map(|j| j.motion(q0, q, true))
             .sum()
     }
 
@@ -762,35 +759,6 @@ impl Robot {
         pd.distance.max(self.measure_remembered(st, q, pd, memory))
     }
 
-    /// Fill `out` with the motion bounds of every link from `q0` to `q` without the first `k`
-    /// joints of its chain ([`Robot::link_motion_bound`]), for every `k`: link `l`'s chain
-    /// `s..e` ([`Robot::chain_range`]) at `out[s + l..=e + l]`, suffix sums of its joints'
-    /// motions. Then a pair's bound is two lookups ([`Robot::pair_bound_in`]).
-    fn motion_bounds(&self, q0: &[f64], q: &[f64], out: &mut Vec<f64>) {
-        out.resize(self.chain.len() + self.kin.len(), 0.0);
-        for (l, &(s, e)) in self.chain_range.iter().enumerate() {
-            let mut acc = 0.0;
-            out[e + l] = 0.0;
-            for c in (s..e).rev() {
-                let j = &self.chain[c];
-                acc += (j.mult * (q[j.var] - q0[j.var])).abs()
-                    * if j.prismatic { 1.0 } else { j.shape_reach };
-                out[c + l] = acc;
-            }
-        }
-    }
-
-    /// [`Robot::pair_motion_bound`] of checked pair `p` from the table of
-    /// [`Robot::motion_bounds`].
-    fn pair_bound_in(&self, bounds: &[f64], p: usize, a: LinkId, b: LinkId) -> f64 {
-        let k = self.geom.pair_common[p];
-        let at = |l: LinkId| {
-            let (s, e) = self.chain_range[l];
-            bounds[(s + k).min(e) + l]
-        };
-        at(a) + at(b)
-    }
-
     /// Bound on how far any point of any link moves along the straight segment `qa`-`qb` (m).
     pub fn segment_motion_bound(&self, qa: &[f64], qb: &[f64]) -> f64 {
         (0..self.kin.len())
@@ -874,7 +842,7 @@ impl Robot {
             // which the memory proves it apart (the memory's distance less the bound from its
             // configuration to `qa`, then this segment's bound, which grows linearly along it:
             // the bound is a weighted sum of the joints' motions).
-            self.motion_bounds(qa, qb, &mut bounds);
+            self.motion_bounds(qa, qb, true, &mut bounds);
             near.clear();
             near.extend(pds.iter().filter_map(|pd| {
                 let b = self.pair_bound_in(&bounds, pd.pair, pd.a, pd.b);
