@@ -31,8 +31,10 @@ paths:
         The native JSON format (`signmotion.demonstration/v1`), a mocap CSV (`text/csv`, the layout
         of `signmotion import`) or a MediaPipe Holistic clip (`application/x-pose` or
         `application/octet-stream`); other media types get 415. The query parameters are the input
-        options of the command line's `import`, `retarget` and `evaluate` (`--mirror`,
-        `--hand-offset`, `--rate`, `--frame`, `--column-major`).
+        options of the command line's `import`, `retarget` and `evaluate`, one set defined once
+        (src/input.rs): `--hand-offset` is `hand_offset` here, and so on. Where an estimate is ill
+        conditioned the demonstration is stored with `warnings` saying what was assumed, unless
+        `strict` asks for a refusal.
       operationId: createDemonstration
       parameters:
         - name: name
@@ -41,11 +43,11 @@ paths:
           schema: { type: string }
         - name: mirror
           in: query
-          description: CSV of one arm - build the other by mirroring it through the sagittal plane (y -> -y).
+          description: CSV of one arm - build the other by mirroring it through the sagittal plane (y -> -y); a 400 for a `.pose` clip.
           schema: { type: boolean, default: false }
         - name: rate_hz
           in: query
-          description: CSV without a `t` column - its sampling rate (Hz).
+          description: CSV without a `t` column - its sampling rate (Hz); `rate` is accepted too.
           schema: { type: number, default: 30 }
         - name: frame
           in: query
@@ -54,13 +56,30 @@ paths:
         - name: hand_offset
           in: query
           description: >-
-            CSV - the rigid body's hand-frame offset - `estimate` (from the forearm direction),
-            `identity`, or a quaternion `w,x,y,z` (R_canonical = R_body * R_offset); anything else
-            is a 400.
+            CSV - the rigid body's hand-frame offset - `estimate` (from the forearm direction;
+            where that is ill conditioned, the default identity with a `hand_offset_default`
+            warning), `identity`, or a quaternion `w,x,y,z` (R_canonical = R_body * R_offset);
+            anything else is a 400.
           schema: { type: string, default: estimate }
         - name: column_major
           in: query
           description: CSV - its R00..R22 columns are column-major.
+          schema: { type: boolean, default: false }
+        - name: glove_calibration
+          in: query
+          description: >-
+            CSV with glove columns - the glove angles' ranges (paper Eq. 8) as JSON
+            `{"min": [...], "max": [...]}` (URL-encoded); anything else is a 400.
+          schema: { type: string }
+        - name: max_frames
+          in: query
+          description: Largest number of frames accepted (more is a 422).
+          schema: { type: integer, default: 20000 }
+        - name: strict
+          in: query
+          description: >-
+            Refuse (422) where an estimate is ill conditioned - the CSV hand-frame offset, an
+            estimated upper arm that wanders - instead of storing the demonstration with warnings.
           schema: { type: boolean, default: false }
       requestBody:
         required: true
@@ -644,6 +663,26 @@ components:
         frames:
           type: array
           items: { $ref: '#/components/schemas/Frame' }
+        warnings: { type: array, items: { $ref: '#/components/schemas/Warning' } }
+    Warning:
+      type: object
+      description: >-
+        What was assumed or noticed in reading a demonstration (crates/core/src/demo/mod.rs): an
+        estimate replaced by a documented default, an estimated length that wanders, frames filled in.
+      additionalProperties: false
+      required: [code, message]
+      properties:
+        code:
+          type: string
+          enum: [hand_offset_default, shoulder_fallback, upper_arm_wanders, hand_not_tracked, orientation_from_body, no_orientation]
+        message: { type: string }
+        path: { type: string, description: 'The field concerned, e.g. frames[*].right.elbow.' }
+        frames:
+          type: array
+          description: First and last frame concerned (inclusive).
+          items: { type: integer }
+          minItems: 2
+          maxItems: 2
     Placement:
       type: object
       additionalProperties: false
@@ -690,6 +729,7 @@ components:
         frames: { type: integer }
         duration: { type: number, description: Seconds from the first to the last frame. }
         created_at: { type: string, format: date-time }
+        warnings: { type: array, items: { $ref: '#/components/schemas/Warning' } }
         links: { $ref: '#/components/schemas/Links' }
     DemonstrationDocument:
       allOf:
@@ -726,6 +766,7 @@ components:
         points: { type: integer, description: Path points the demonstration is resampled to (default 50). }
         max_rounds: { type: integer, description: Rounds of the three-step loop (default 10). }
         max_frames: { type: integer, description: Largest number of frames accepted (default 20000). }
+        strict: { type: boolean, description: Refuse a demonstration whose estimates are ill conditioned instead of warning (default false). }
         safety_margin: { type: number, description: Safety margin of the collision potential in metres (default 0.01). }
         placement: { $ref: '#/components/schemas/Placement' }
         joint: { $ref: '#/components/schemas/JointOptions' }
@@ -803,6 +844,10 @@ components:
         created_at: { type: string, format: date-time }
         started_at: { type: [string, 'null'], format: date-time }
         finished_at: { type: [string, 'null'], format: date-time }
+        warnings:
+          type: array
+          description: Its demonstration's warnings (also in every `status` event).
+          items: { $ref: '#/components/schemas/Warning' }
         links: { $ref: '#/components/schemas/Links' }
 
     ArmTrajectories:
@@ -848,6 +893,10 @@ components:
         rounds_used: { type: integer }
         timings_ms: { type: object, additionalProperties: { type: number } }
         dmps: { type: array, items: { type: object } }
+        warnings:
+          type: array
+          description: What the demonstration's reading assumed; absent when nothing was.
+          items: { $ref: '#/components/schemas/Warning' }
 
     SignInput:
       type: object

@@ -175,13 +175,23 @@ impl Engine {
 
     /// Checks a parsed demonstration beyond its JSON shape; returns the normalised copy to store
     /// (quaternions normalised and sign-continuous, format tag set).
-    pub fn validate(&self, demo: &Demonstration) -> Result<Demonstration, DemoError> {
-        validate::validate(demo, &validate::ValidationLimits::default())
+    pub fn validate(
+        &self,
+        demo: &Demonstration,
+        limits: &validate::ValidationLimits,
+    ) -> Result<Demonstration, DemoError> {
+        validate::validate(demo, limits)
     }
 
-    /// Imports a mocap CSV (see `demo::mocap`); errors name the line and column.
-    pub fn import_csv(&self, text: &str, opts: &MocapOptions) -> Result<Demonstration, DemoError> {
-        mocap::import_csv(text, opts).map(|i| i.demo)
+    /// Imports and validates a mocap CSV (see `demo::mocap`); errors name the line and column, a
+    /// refused frame also its line.
+    pub fn import_csv(
+        &self,
+        text: &str,
+        opts: &MocapOptions,
+        limits: &validate::ValidationLimits,
+    ) -> Result<Demonstration, DemoError> {
+        mocap::import_csv(text, opts)?.validate(limits)
     }
 
     /// Imports a `.pose` file (MediaPipe Holistic world landmarks).

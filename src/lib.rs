@@ -4,6 +4,8 @@
 //! - [`config`]: the service's flags and `SIGNMOTION_*` variables.
 //! - [`server`]: the router with its layers (`app`), start, graceful shutdown.
 //! - [`api`]: one module per resource (demonstrations, jobs, signs, robots, health/metrics/openapi).
+//! - [`input`]: the input options (hand offset, rate, mirror, ...), one set for the command line
+//!   and the upload.
 //! - [`error`]: the one error type, rendered as RFC 9457 problem documents.
 //! - [`store`]: SQLite (WAL): demonstrations, jobs (the durable queue), results, signs, API keys.
 //! - [`jobs`]: the worker threads that run retargeting jobs, cancellation and progress events.
@@ -16,6 +18,7 @@ pub mod cli;
 pub mod config;
 pub mod engine;
 pub mod error;
+pub mod input;
 pub mod jobs;
 pub mod metrics;
 pub mod server;

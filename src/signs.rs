@@ -92,10 +92,12 @@ pub fn check(doc: &mut SignDoc, engine: &Engine) -> Result<(), ApiError> {
             return Err(bad(&format!("tags[{i}]"), "tags are 1-64 characters"));
         }
     }
-    doc.demonstration = engine.validate(&doc.demonstration).map_err(|mut e| {
-        e.path = format!("demonstration.{}", e.path);
-        ApiError::InvalidDemonstration(e)
-    })?;
+    doc.demonstration = engine
+        .validate(&doc.demonstration, &Default::default())
+        .map_err(|mut e| {
+            e.path = format!("demonstration.{}", e.path);
+            ApiError::InvalidDemonstration(e)
+        })?;
     Ok(())
 }
 
@@ -119,6 +121,8 @@ pub fn demo_row(demo: &Demonstration) -> DemoRow {
         frames: demo.frames.len() as i64,
         duration,
         created_at: now(),
+        warnings: (!demo.warnings.is_empty())
+            .then(|| serde_json::to_string(&demo.warnings).expect("warnings serialise")),
     }
 }
 

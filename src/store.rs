@@ -20,7 +20,8 @@ use serde::{Deserialize, Serialize};
 use crate::error::ApiError;
 
 /// Schema migrations, applied in order; `PRAGMA user_version` counts the applied ones.
-const MIGRATIONS: &[&str] = &[r#"
+const MIGRATIONS: &[&str] = &[
+    r#"
 CREATE TABLE demonstrations (
     id TEXT PRIMARY KEY,
     name TEXT,
@@ -81,7 +82,15 @@ CREATE TABLE api_keys (
     hash BLOB PRIMARY KEY,
     created_at TEXT NOT NULL
 );
-"#];
+"#,
+    r#"
+-- What was assumed in reading a demonstration (JSON list of warnings; NULL when none), kept
+-- beside its body so that a job, and a list, show it without parsing the body; a job copies its
+-- demonstration's when it is created.
+ALTER TABLE demonstrations ADD COLUMN warnings TEXT;
+ALTER TABLE jobs ADD COLUMN warnings TEXT;
+"#,
+];
 
 /// A job's state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -141,6 +150,8 @@ pub struct DemoRow {
     pub frames: i64,
     pub duration: f64,
     pub created_at: String,
+    /// Its warnings (JSON list), when it has any.
+    pub warnings: Option<String>,
 }
 
 /// A job row. JSON columns are kept as text; the API layer parses them.
@@ -167,11 +178,13 @@ pub struct JobRow {
     pub created_at: String,
     pub started_at: Option<String>,
     pub finished_at: Option<String>,
+    /// Its demonstration's warnings (JSON list), when it has any.
+    pub warnings: Option<String>,
 }
 
 const JOB_COLUMNS: &str =
     "id, demonstration_id, robot, method, options, status, progress, error, outcome, \
-     cancel_requested, attempts, sign_slug, created_at, started_at, finished_at";
+     cancel_requested, attempts, sign_slug, created_at, started_at, finished_at, warnings";
 
 fn job_from_row(r: &Row<'_>) -> rusqlite::Result<JobRow> {
     Ok(JobRow {
@@ -190,6 +203,7 @@ fn job_from_row(r: &Row<'_>) -> rusqlite::Result<JobRow> {
         created_at: r.get(12)?,
         started_at: r.get(13)?,
         finished_at: r.get(14)?,
+        warnings: r.get(15)?,
     })
 }
 
@@ -431,8 +445,8 @@ impl Store {
 
     pub fn insert_demonstration(&self, row: &DemoRow, body: &str) -> anyhow::Result<()> {
         self.conn()?.execute(
-            "INSERT INTO demonstrations (id, name, source, frames, duration, created_at, body) \
-             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
+            "INSERT INTO demonstrations (id, name, source, frames, duration, created_at, body, warnings) \
+             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
             params![
                 row.id,
                 row.name,
@@ -440,7 +454,8 @@ impl Store {
                 row.frames,
                 row.duration,
                 row.created_at,
-                body
+                body,
+                row.warnings
             ],
         )?;
         Ok(())
@@ -450,9 +465,9 @@ impl Store {
         Ok(self
             .conn()?
             .query_row(
-                "SELECT id, name, source, frames, duration, created_at, body FROM demonstrations WHERE id = ?1",
+                "SELECT id, name, source, frames, duration, created_at, warnings, body FROM demonstrations WHERE id = ?1",
                 [id],
-                |r| Ok((demo_from_row(r)?, r.get(6)?)),
+                |r| Ok((demo_from_row(r)?, r.get(7)?)),
             )
             .optional()?)
     }
@@ -480,7 +495,7 @@ impl Store {
             |r| r.get(0),
         )?;
         let mut stmt = conn.prepare(
-            "SELECT id, name, source, frames, duration, created_at FROM demonstrations \
+            "SELECT id, name, source, frames, duration, created_at, warnings FROM demonstrations \
              WHERE origin = 'upload' ORDER BY rowid DESC LIMIT ?1 OFFSET ?2",
         )?;
         let rows = stmt
@@ -908,6 +923,7 @@ fn demo_from_row(r: &Row<'_>) -> rusqlite::Result<DemoRow> {
         frames: r.get(3)?,
         duration: r.get(4)?,
         created_at: r.get(5)?,
+        warnings: r.get(6)?,
     })
 }
 
@@ -930,7 +946,8 @@ fn insert_job(
     Ok(tx.query_row(
         &format!(
             "INSERT INTO jobs (id, demonstration_id, robot, method, options, status, idempotency_key, request_hash, \
-             sign_slug, created_at) VALUES (?1, ?2, ?3, ?4, ?5, 'queued', ?6, ?7, ?8, ?9) RETURNING {JOB_COLUMNS}"
+             sign_slug, created_at, warnings) VALUES (?1, ?2, ?3, ?4, ?5, 'queued', ?6, ?7, ?8, ?9, \
+             (SELECT warnings FROM demonstrations WHERE id = ?2)) RETURNING {JOB_COLUMNS}"
         ),
         params![
             id,
@@ -954,8 +971,8 @@ fn put_sign_tx(
     demo_body: &str,
 ) -> anyhow::Result<bool> {
     tx.execute(
-        "INSERT INTO demonstrations (id, name, source, frames, duration, created_at, body, origin) \
-         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, 'sign')",
+        "INSERT INTO demonstrations (id, name, source, frames, duration, created_at, body, origin, warnings) \
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, 'sign', ?8)",
         params![
             demo.id,
             demo.name,
@@ -963,7 +980,8 @@ fn put_sign_tx(
             demo.frames,
             demo.duration,
             demo.created_at,
-            demo_body
+            demo_body,
+            demo.warnings
         ],
     )?;
     let created_at: Option<String> = tx
@@ -1008,6 +1026,7 @@ mod tests {
             frames: 2,
             duration: 1.0,
             created_at: now(),
+            warnings: None,
         }
     }
 

@@ -65,10 +65,77 @@ async fn mocap_csv_with_mirror() {
     let estimated = &f0["left"]["wrist_quat"];
     assert_ne!(q, estimated, "identity is not the estimated offset");
     let p = app
-        .send(post("?mirror=true&hand_offset=1,2", csv))
+        .send(post("?mirror=true&hand_offset=1,2", csv.clone()))
         .await
         .problem(400);
     assert!(p.to_string().contains("hand_offset"), "{p}");
+
+    // A hand body that turns on the hand (each row's rotation turned about the world axes by a
+    // different cyclic permutation): the offset cannot be estimated. Stored with the default and a
+    // warning that says so, or refused with `strict`.
+    let header: Vec<String> = csv
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .map(String::from)
+        .collect();
+    let r = |i: usize, j: usize| {
+        header
+            .iter()
+            .position(|c| *c == format!("l_wrist_R{i}{j}"))
+            .unwrap()
+    };
+    let turned: Vec<String> = csv
+        .lines()
+        .enumerate()
+        .map(|(k, l)| {
+            if k == 0 {
+                return l.to_string();
+            }
+            let old: Vec<&str> = l.split(',').collect();
+            let mut new: Vec<&str> = old.clone();
+            for i in 0..3 {
+                for j in 0..3 {
+                    new[r(i, j)] = old[r((i + k) % 3, j)];
+                }
+            }
+            new.join(",")
+        })
+        .collect();
+    let turned = turned.join("\n");
+    let r = app.send(post("?mirror=true", turned.clone())).await;
+    assert_eq!(r.status, 201, "{}", r.text);
+    let w = &r.json()["warnings"];
+    assert_eq!(w[0]["code"], "hand_offset_default", "{w}");
+    assert_eq!(w[0]["path"], "hand_offset.left", "{w}");
+    let p = app
+        .send(post("?mirror=true&strict=true", turned))
+        .await
+        .problem(422);
+    assert_eq!(p["path"], "hand_offset", "{p}");
+    // The other options of the command line are accepted here too.
+    let r = app
+        .send(post(
+            "?mirror=true&rate=60&frame=torso&max_frames=500&column_major=false",
+            csv.clone(),
+        ))
+        .await;
+    assert_eq!(r.status, 201, "{}", r.text);
+    assert_eq!(
+        r.json()["duration"].as_f64().unwrap(),
+        (rows - 1) as f64 / 60.0
+    );
+    let p = app
+        .send(post("?mirror=true&max_frames=10", csv.clone()))
+        .await
+        .problem(422);
+    assert!(p.to_string().contains("at most 10"), "{p}");
+    let p = app
+        .send(post("?mirror=true&glove_calibration=/etc/passwd", csv))
+        .await
+        .problem(400);
+    assert!(p.to_string().contains("glove_calibration"), "{p}");
 }
 
 /// `sign_7bd6dd_91f.pose` imports and validates. (`sign_example_97f.pose` imports but fails validation:

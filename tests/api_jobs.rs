@@ -389,3 +389,70 @@ async fn jobs_are_listed_newest_first_and_filtered_by_status() {
     app.get("/v1/jobs?status=finished").await.problem(400);
     app.get("/v1/jobs?limit=0").await.problem(400);
 }
+
+/// What reading a demonstration assumed reaches everything that rests on it: the stored
+/// demonstration's summary, the job resource and its status events, and the result document.
+#[tokio::test]
+async fn warnings_reach_the_demonstration_the_job_its_events_and_the_result() {
+    let app = spawn_app().await;
+    // The test demonstration's elbows do not move; without its recorded shoulders, the shoulder
+    // cannot be fitted and is placed by the fallback: one warning per arm.
+    let mut doc = demo(20);
+    for f in doc["frames"].as_array_mut().unwrap() {
+        for side in ["left", "right"] {
+            f[side].as_object_mut().unwrap().remove("shoulder");
+        }
+    }
+    let r = app.post_json("/v1/demonstrations", &doc).await;
+    assert_eq!(r.status, 201, "{}", r.text);
+    let summary = r.json();
+    let codes = |w: &Value| -> Vec<String> {
+        w.as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w["code"].as_str().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(
+        codes(&summary["warnings"]),
+        ["shoulder_fallback", "shoulder_fallback"]
+    );
+    let id = summary["id"].as_str().unwrap();
+    let job = post_job(&app, &json!({"demonstration_id": id})).await;
+    assert_eq!(
+        job["warnings"], summary["warnings"],
+        "the job says it at once"
+    );
+    let job_id = job["id"].as_str().unwrap();
+    let res = app
+        .client
+        .get(app.url(&format!("/v1/jobs/{job_id}/events")))
+        .send()
+        .await
+        .unwrap();
+    let events = read_events(res, Duration::from_secs(600)).await;
+    let statuses: Vec<Value> = events
+        .iter()
+        .filter(|(k, _)| k == "status")
+        .map(|(_, v)| serde_json::from_str(v).unwrap())
+        .collect();
+    assert!(statuses.len() >= 2, "{events:?}");
+    for s in statuses {
+        assert_eq!(
+            s["warnings"], summary["warnings"],
+            "every status event carries them"
+        );
+    }
+    let result = app
+        .get(&format!("/v1/jobs/{job_id}/trajectory"))
+        .await
+        .json();
+    assert_eq!(
+        result["warnings"], summary["warnings"],
+        "and the result document"
+    );
+    // A demonstration without warnings has an empty list, and its result none.
+    let plain = post_demo(&app, 20).await;
+    let job = post_job(&app, &json!({"demonstration_id": plain})).await;
+    assert_eq!(job["warnings"], json!([]));
+}

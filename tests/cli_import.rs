@@ -96,6 +96,8 @@ fn every_command_reading_a_demonstration_takes_the_same_input_options() {
         "--column-major",
         "--glove-calibration",
         "--max-frames",
+        "--strict",
+        "--name",
     ];
     for command in ["import", "retarget", "evaluate"] {
         let out = signmotion(&[command.as_ref(), "--help".as_ref()]);

@@ -5,14 +5,14 @@ use axum::http::{header, HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use axum::{Json, Router};
-use serde::Deserialize;
 use serde_json::{json, Value};
-use signmotion_core::demo::mocap::MocapOptions;
-use signmotion_core::demo::{DemoFrame, Demonstration};
+use signmotion_core::demo::validate::ValidationLimits;
+use signmotion_core::demo::Demonstration;
 use signmotion_core::pose::{PoseError, PoseImportOptions};
 
 use super::{content_type, is_json, AppQuery, AppState, Paging, RawBody};
 use crate::error::{parse_json, ApiError};
+use crate::input::{Files, InputOptions};
 use crate::signs::demo_row;
 use crate::store::DemoRow;
 
@@ -20,6 +20,14 @@ pub fn router() -> Router<AppState> {
     Router::new()
         .route("/v1/demonstrations", get(list).post(create))
         .route("/v1/demonstrations/{id}", get(show))
+}
+
+/// A stored list of warnings as JSON (an empty list when there are none).
+pub fn warnings(stored: &Option<String>) -> Value {
+    stored
+        .as_deref()
+        .and_then(|t| serde_json::from_str(t).ok())
+        .unwrap_or_else(|| json!([]))
 }
 
 /// The summary of a stored demonstration.
@@ -31,36 +39,16 @@ pub fn summary(row: &DemoRow) -> Value {
         "frames": row.frames,
         "duration": row.duration,
         "created_at": row.created_at,
+        "warnings": warnings(&row.warnings),
         "links": { "self": format!("/v1/demonstrations/{}", row.id) },
     })
-}
-
-/// Options of the importers, as query parameters.
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ImportQuery {
-    /// Name of the demonstration (CSV and `.pose`).
-    name: Option<String>,
-    /// CSV: build the missing arm by mirroring the recorded one.
-    #[serde(default)]
-    mirror: bool,
-    /// CSV: sampling rate (Hz) when the file has no `t` column (default 30).
-    rate_hz: Option<f64>,
-    /// CSV: the frame the positions are in, `robot_base` (default) or `torso`.
-    frame: Option<DemoFrame>,
-    /// CSV: the rigid body's hand-frame offset, `estimate` (default), `identity` or `w,x,y,z`
-    /// (as the command line's `--hand-offset`).
-    hand_offset: Option<String>,
-    /// CSV: the R00..R22 columns are column-major.
-    #[serde(default)]
-    column_major: bool,
 }
 
 /// Parses a body by its content type: the native JSON, a mocap CSV, or a `.pose` file.
 fn decode(
     state: &AppState,
     media: Option<&str>,
-    query: &ImportQuery,
+    query: &InputOptions,
     bytes: &[u8],
 ) -> Result<Demonstration, ApiError> {
     match media {
@@ -71,21 +59,17 @@ fn decode(
                 message: format!("CSV is not UTF-8: {e}"),
                 frame: None,
             })?;
-            let mut opts = MocapOptions { mirror: query.mirror, name: query.name.clone(), ..MocapOptions::default() };
-            if let Some(r) = query.rate_hz {
-                opts.rate_hz = r;
-            }
-            if let Some(f) = query.frame {
-                opts.frame = f;
-            }
-            if let Some(h) = &query.hand_offset {
-                opts.hand_offset =
-                    h.parse().map_err(|e| ApiError::BadRequest(format!("hand_offset: {e}")))?;
-            }
-            opts.rotation_column_major = query.column_major;
-            Ok(state.engine.import_csv(text, &opts)?)
+            let opts = query
+                .mocap_options(Files::Refused)
+                .map_err(|e| ApiError::BadRequest(e.to_string()))?;
+            Ok(state.engine.import_csv(text, &opts, &query.validation_limits())?)
         }
         Some("application/octet-stream" | "application/x-pose") => {
+            if query.mirror {
+                return Err(ApiError::BadRequest(
+                    "mirror: applies to one-armed mocap CSV files, not to .pose clips".into(),
+                ));
+            }
             let opts = PoseImportOptions { name: query.name.clone(), ..PoseImportOptions::default() };
             state.engine.import_pose(bytes, &opts).map_err(|e| {
                 let frame = match &e {
@@ -105,8 +89,12 @@ fn decode(
 }
 
 /// Validates and stores a parsed demonstration (blocking: call from the blocking pool).
-pub fn store_demonstration(state: &AppState, demo: &Demonstration) -> Result<DemoRow, ApiError> {
-    let demo = state.engine.validate(demo)?;
+pub fn store_demonstration(
+    state: &AppState,
+    demo: &Demonstration,
+    limits: &ValidationLimits,
+) -> Result<DemoRow, ApiError> {
+    let demo = state.engine.validate(demo, limits)?;
     let row = demo_row(&demo);
     let body = serde_json::to_string(&demo).map_err(anyhow::Error::from)?;
     state.store.insert_demonstration(&row, &body)?;
@@ -115,7 +103,7 @@ pub fn store_demonstration(state: &AppState, demo: &Demonstration) -> Result<Dem
 
 async fn create(
     State(state): State<AppState>,
-    AppQuery(query): AppQuery<ImportQuery>,
+    AppQuery(query): AppQuery<InputOptions>,
     headers: HeaderMap,
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
@@ -123,7 +111,7 @@ async fn create(
     let st = state.clone();
     let row = tokio::task::spawn_blocking(move || {
         let demo = decode(&st, media.as_deref(), &query, &bytes)?;
-        store_demonstration(&st, &demo)
+        store_demonstration(&st, &demo, &query.validation_limits())
     })
     .await
     .map_err(|e| anyhow::anyhow!("task failed: {e}"))??;

@@ -81,6 +81,7 @@ pub fn view(row: &JobRow) -> Value {
         "created_at": row.created_at,
         "started_at": row.started_at,
         "finished_at": row.finished_at,
+        "warnings": super::demonstrations::warnings(&row.warnings),
         "links": links,
     })
 }
@@ -157,7 +158,7 @@ async fn create(
                         return Ok(row);
                     }
                 }
-                super::demonstrations::store_demonstration(&st, demo)
+                super::demonstrations::store_demonstration(&st, demo, &options.validation_limits())
                     .map_err(|e| match e {
                         ApiError::InvalidDemonstration(mut d) => {
                             d.path = format!("demonstration.{}", d.path);

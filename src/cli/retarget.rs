@@ -73,6 +73,8 @@ pub fn run(args: RetargetArgs) -> Result<()> {
     if let Some(n) = args.points {
         options.points = n;
     }
+    options.max_frames = args.read.max_frames;
+    options.strict = args.read.strict;
     let demo = load_demonstration(&args.input, &args.read)?;
     let tty = std::io::stderr().is_terminal();
     let mut observer = TerminalProgress { tty };
@@ -93,6 +95,9 @@ pub fn run(args: RetargetArgs) -> Result<()> {
         f.colliding_segments,
         f.within_position_limits
     );
+    for w in &outcome.warnings {
+        eprintln!("warning ({}): {}", w.code.as_str(), w.message);
+    }
     let json = serde_json::to_string_pretty(&outcome)?;
     match &args.output {
         Some(p) => {

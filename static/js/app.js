@@ -246,7 +246,13 @@ function logJob(label, job, how) {
 function renderJobStatus() {
   $('job-status').replaceChildren(
     ...[...state.jobs.values()].map((j) =>
-      el('div', { 'data-job': j.id }, el('span', { class: `badge ${j.status}` }, j.status), `${j.label}: job ${String(j.id).slice(0, 8)}`),
+      el(
+        'div',
+        { 'data-job': j.id },
+        el('span', { class: `badge ${j.status}` }, j.status),
+        `${j.label}: job ${String(j.id).slice(0, 8)}`,
+        j.warnings?.length ? el('span', { class: 'job-warnings', title: j.warnings.map((w) => w.message).join('\n') }, ` · ${j.warnings.length} warning${j.warnings.length > 1 ? 's' : ''}`) : '',
+      ),
     ),
   );
   $('job-cancel').disabled = ![...state.jobs.values()].some((j) => j.status === 'queued' || j.status === 'running');
@@ -255,12 +261,12 @@ function renderJobStatus() {
 /** Follows a job to its end, with live progress; resolves with the result document or throws. */
 async function runJob(job, label, generation) {
   const id = job.id;
-  state.jobs.set(id, { id, label, status: job.status || 'queued' });
+  state.jobs.set(id, { id, label, status: job.status || 'queued', warnings: job.warnings || [] });
   jobPanel(true);
   logJob(label, job, 'start');
   const final = await followJob(id, (j, how) => {
     if (generation !== state.generation) return;
-    state.jobs.set(id, { id, label, status: j.status });
+    state.jobs.set(id, { id, label, status: j.status, warnings: j.warnings || [] });
     logJob(label, j, how);
   });
   if (final.status !== 'succeeded') {
@@ -420,6 +426,7 @@ function showResults() {
     sel.replaceChildren(...groups.map((g) => el('option', { value: g.id }, g.label)));
   }
   if (!$('plots-joints').hidden) drawJoints($('plots-joints'), state.results, limits, sel.value);
+  renderWarnings();
   renderFeasibility();
   renderSimilarity();
   renderDownloads();
@@ -437,6 +444,20 @@ function showResults() {
     $('view-note').textContent = `Robot (${a.label}): ${how}.${prims} Blue dots: the robot's elbows and wrists; orange: the demonstrator's arms and wrist paths.`;
     $('view-note').dataset.links = poses ? 'drawn' : 'absent';
   }
+}
+
+/** One line per warning: its code, what was assumed, and where (field, frames). */
+function warningItem(w) {
+  const where = [w.path, w.frames ? `frames ${w.frames[0]}–${w.frames[1]}` : null].filter(Boolean).join(', ');
+  return el('li', { 'data-code': w.code }, el('code', {}, w.code), ' ', w.message, where ? el('span', { class: 'muted' }, ` (${where})`) : '');
+}
+
+/** The results' warnings (what reading the demonstration assumed), each once. */
+function renderWarnings() {
+  const seen = new Map();
+  for (const r of state.results) for (const w of r.outcome.warnings || []) seen.set(`${w.code}|${w.message}`, w);
+  $('warning-list').replaceChildren(...[...seen.values()].map(warningItem));
+  $('warnings').hidden = seen.size === 0;
 }
 
 function renderFeasibility() {

@@ -363,6 +363,47 @@ describe('signmotion web page against the real server', { concurrency: false }, 
     await shot('05-broken-file');
   });
 
+  test('what reading a demonstration assumed is shown beside the result and on the job', async (t) => {
+    // Elbows that do not move: the shoulder cannot be fitted, so it is placed by the fallback
+    // (a shoulder_fallback warning), and the page must say so.
+    const frames = [];
+    for (let k = 0; k < 30; k++) {
+      const a = 0.6 * Math.sin((k / 29) * Math.PI);
+      const arm = (s) => {
+        const elbow = [0.05, 0.22 * s, -0.2];
+        const wrist = [elbow[0] + 0.25 * Math.cos(a), elbow[1] - 0.05 * s, elbow[2] + 0.25 * Math.sin(a)];
+        return { wrist, wrist_quat: [1, 0, 0, 0], elbow };
+      };
+      frames.push({ t: k / 15, left: arm(1), right: arm(-1) });
+    }
+    const demo = { format: 'signmotion.demonstration/v1', name: 'still-elbows', frames };
+    const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'signmotion-e2e-warn-'));
+    t.after(() => fs.rmSync(dir, { recursive: true, force: true }));
+    const file = path.join(dir, 'still-elbows.json');
+    fs.writeFileSync(file, JSON.stringify(demo));
+    await page.setInputFiles('#upload-file', file);
+    await page.click('#upload-run');
+    await page.waitForFunction(
+      () => {
+        const s = window.__signmotion.state;
+        const mine = s.subject?.kind === 'demo' && s.subject.name === 'still-elbows.json' && s.resultsSubject === s.subject;
+        return (mine && s.results.length > 0) || !document.getElementById('error').hidden;
+      },
+      null,
+      { timeout: JOB_TIMEOUT },
+    );
+    const problem = await page.$eval('#error', (e) => (e.hidden ? null : e.innerText));
+    assert.equal(problem, null, 'the upload runs without error');
+    assert.equal(await page.$eval('#warnings', (e) => e.hidden), false, 'the warnings box is shown');
+    const items = await page.$$eval('#warning-list li', (ls) => ls.map((l) => ({ code: l.dataset.code, text: l.textContent })));
+    const fallback = items.filter((i) => i.code === 'shoulder_fallback');
+    assert.equal(fallback.length, 2, `one shoulder_fallback per arm: ${JSON.stringify(items)}`);
+    assert.ok(fallback.every((i) => /shoulder/.test(i.text) && /frames\[\*\]\.(left|right)\.shoulder/.test(i.text)), 'each says what and where');
+    const status = await page.$eval('#job-status', (e) => e.innerText);
+    assert.match(status, /2 warnings/, `the job line counts them: ${status}`);
+    await shot('06-warnings');
+  });
+
   test('an uploaded .pose clip shows its video landmarks beside the plots and 3D view, following the scrubber', async (t) => {
     if (!fs.existsSync(POSE_CLIP)) {
       t.skip(`skipped: shared data not found at ${POSE_CLIP}`);

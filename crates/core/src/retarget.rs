@@ -251,6 +251,10 @@ pub struct Outcome {
     pub counters: std::collections::BTreeMap<String, u64>,
     /// The learned DMPs (empty for methods without them).
     pub dmps: Vec<DmpRecord>,
+    /// What was assumed in reading the demonstration (its validated warnings), so that a result
+    /// says what it rests on.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<crate::demo::Warning>,
 }
 
 /// Result document format tag.
@@ -281,6 +285,9 @@ pub struct Options {
     pub max_rounds: usize,
     /// Largest number of frames a demonstration may have.
     pub max_frames: usize,
+    /// Refuse a demonstration whose estimates are poorly conditioned instead of warning (see
+    /// [`crate::demo::validate::ValidationLimits::strict`]). Default false.
+    pub strict: bool,
     /// Safety margin of the collision potential (m).
     pub safety_margin: f64,
     /// Overrides where the demonstrator's torso frame sits in the robot's base frame.
@@ -427,6 +434,17 @@ impl JointOptions {
     }
 }
 
+impl Options {
+    /// The validation limits these options imply (frame limit, strictness).
+    pub fn validation_limits(&self) -> crate::demo::validate::ValidationLimits {
+        crate::demo::validate::ValidationLimits {
+            max_frames: self.max_frames,
+            strict: self.strict,
+            ..Default::default()
+        }
+    }
+}
+
 impl Default for Options {
     fn default() -> Self {
         Options {
@@ -434,6 +452,7 @@ impl Default for Options {
             points: 50,
             max_rounds: 10,
             max_frames: 20_000,
+            strict: false,
             safety_margin: 0.01,
             placement: None,
             joint: JointOptions::default(),
@@ -450,12 +469,14 @@ pub fn retarget(
     options: &Options,
     observer: &mut dyn Observer,
 ) -> Result<Outcome, RetargetError> {
+    let demo = crate::demo::validate::validate(demo, &options.validation_limits())?;
     let mut outcome = match options.method {
-        Method::Dmp => dmp_method::run(robot, demo, options, observer)?,
+        Method::Dmp => dmp_method::run(robot, &demo, options, observer)?,
         Method::PureIk | Method::PositionScaling | Method::Affine => {
-            crate::baselines::run::run(robot, demo, options, observer)?
+            crate::baselines::run::run(robot, &demo, options, observer)?
         }
     };
+    outcome.warnings = demo.warnings;
     // The similarity block (Fréchet distances, tracking errors, smoothness), the same for every method.
     let similarity = crate::metrics::Similarity::of_outcome(&outcome)
         .map_err(|e| RetargetError::Internal(format!("similarity: {e}")))?;

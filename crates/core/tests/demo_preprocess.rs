@@ -38,6 +38,7 @@ fn demo() -> Demonstration {
         glove_calibration: None,
         source: None,
         frames: vec![f(0.0), f(1.0), f(3.0)],
+        warnings: vec![],
     }
 }
 

@@ -73,6 +73,7 @@ fn build(gen: &[FrameGen], upper: f64, fore: f64, with_shoulders: bool) -> Demon
         glove_calibration: None,
         source: None,
         frames,
+        warnings: vec![],
     }
 }
 
@@ -136,7 +137,7 @@ proptest! {
             };
             Frame { t: v(k), left: arm(0), right: arm(10) }
         }).collect();
-        let d = Demonstration { format: None, name: None, frame: DemoFrame::Torso, placement: None, body: None, glove_calibration: None, source: None, frames };
+        let d = Demonstration { format: None, name: None, frame: DemoFrame::Torso, placement: None, body: None, glove_calibration: None, source: None, frames, warnings: vec![] };
         if let Ok(ok) = validate(&d, &ValidationLimits::default()) {
             prop_assert!(ok.frames.iter().all(|f| f.t.is_finite() && f.left.wrist_quat.iter().all(|q| q.is_finite())));
         }

@@ -2,7 +2,9 @@
 
 use signmotion_core::demo::shoulder::{fill_missing_shoulders, ShoulderSource, SphereFitOptions};
 use signmotion_core::demo::validate::{parse_json, validate, DemoError, ValidationLimits};
-use signmotion_core::demo::{ArmSample, Demonstration, Frame, GloveCalibration, FORMAT};
+use signmotion_core::demo::{
+    ArmSample, Demonstration, Frame, GloveCalibration, WarningCode, FORMAT,
+};
 
 /// A valid two-armed demonstration: elbows moving on spheres about fixed shoulders, rigid forearms.
 fn demo(n: usize) -> Demonstration {
@@ -42,6 +44,7 @@ fn demo(n: usize) -> Demonstration {
         glove_calibration: None,
         source: None,
         frames,
+        warnings: vec![],
     }
 }
 
@@ -200,7 +203,29 @@ fn upper_arm_length_change_with_recorded_and_estimated_shoulders() {
             f.wrist[i] += off;
         }
     }
-    let e = err(&d);
+    // An estimate that wanders is a warning naming the frames, not a refusal ...
+    let ok = validate(&d, &ValidationLimits::default()).expect("an estimate wanders: a warning");
+    let w: Vec<_> = ok
+        .warnings
+        .iter()
+        .filter(|w| w.code == WarningCode::UpperArmWanders)
+        .collect();
+    assert_eq!(w.len(), 1, "{:?}", ok.warnings);
+    assert_eq!(w[0].path.as_deref(), Some("frames[*].left.elbow"));
+    assert_eq!(w[0].frames, Some([21, 21]));
+    assert!(
+        w[0].message.contains("estimated shoulder"),
+        "{}",
+        w[0].message
+    );
+    // ... validating again adds it once only ...
+    assert_eq!(validate(&ok, &ValidationLimits::default()).unwrap(), ok);
+    // ... and the strict check refuses it as before.
+    let strict = ValidationLimits {
+        strict: true,
+        ..ValidationLimits::default()
+    };
+    let e = validate(&d, &strict).expect_err("strict refuses a wandering estimate");
     assert_eq!(
         (e.path.as_str(), e.frame),
         ("frames[21].left.elbow", Some(21))

@@ -57,6 +57,7 @@ fn demo(
         body: None,
         glove_calibration: None,
         source: Some("synthetic".into()),
+        warnings: vec![],
         frames: (0..frames)
             .map(|k| {
                 let u = k as f64 / (frames - 1) as f64;

@@ -10,7 +10,7 @@ use nalgebra::Vector3;
 
 use super::{solve, BaselineInput};
 use crate::demo::shoulder::{fill_missing_shoulders, SphereFitOptions};
-use crate::demo::validate::{validate, ValidationLimits};
+use crate::demo::validate::validate;
 use crate::demo::Demonstration;
 use crate::math::quat_to_wxyz;
 use crate::optim::timing::respect_velocity_limits;
@@ -54,11 +54,7 @@ pub fn run(
 ) -> Result<Outcome, RetargetError> {
     let mut timings = BTreeMap::new();
     let t0 = Instant::now();
-    let limits = ValidationLimits {
-        max_frames: options.max_frames,
-        ..Default::default()
-    };
-    let demo = validate(demo, &limits)?;
+    let demo = validate(demo, &options.validation_limits())?;
     // The same pre-processing as dmp: placement, shoulders (recorded or fitted), resampling, then the
     // wrist translation (kept separately: position scaling and the human-arm fit need the raw wrist).
     let mut placed =

@@ -26,8 +26,14 @@
 //! neither flexed nor deviated (the fingers continue the forearm); the roll about the forearm
 //! (which way the back of the hand faces) is not observable from a wrist pose and an elbow, so it is
 //! left as the body frame's (the smallest rotation changes it least). When the forearm direction in the
-//! body frame varies too much (mean resultant length below 0.5, i.e. the body is not fixed to the
-//! hand), estimation fails with an error.
+//! body frame varies too much (mean resultant length below 0.5: the body slipped on the hand, or
+//! the wrist bends so much that "on average straight" says nothing), the estimate is ill
+//! conditioned and the **default** is used instead, with a [`WarningCode::HandOffsetDefault`]
+//! warning: the identity offset, i.e. the rigid body's axes taken as the canonical hand frame, so
+//! that the robot configuration's fixed rotation between the canonical hand and the wrist link
+//! (`hand_frame_offset`) relates the body to the robot's link 7 directly, as the paper's authors
+//! related their mocap hand frame to YuMi's link 7 by a fixed rotation. With
+//! [`MocapOptions::strict`] the import fails instead.
 //!
 //! **Mirroring.** A one-armed file is made two-armed through the sagittal plane y = 0 of the data
 //! frame: `p -> S p`, `R -> S R S` with `S = diag(1, -1, 1)`. With the canonical frame of the recorded
@@ -45,7 +51,10 @@
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
 use super::validate::DemoError;
-use super::{ArmSample, DemoFrame, Demonstration, Frame, GloveCalibration, Side, FORMAT};
+use super::{
+    ArmSample, DemoFrame, Demonstration, Frame, GloveCalibration, Side, Warning, WarningCode,
+    FORMAT,
+};
 use crate::math::{project_so3, quat_from_wxyz, quat_to_wxyz};
 
 /// The hand-frame offset of the importer.
@@ -103,6 +112,9 @@ pub struct MocapOptions {
     pub orthonormality_tolerance: f64,
     /// Name of the demonstration (e.g. the file stem).
     pub name: Option<String>,
+    /// Refuse the file where an estimate is ill conditioned, instead of using the documented
+    /// default with a warning. Default false.
+    pub strict: bool,
 }
 
 impl Default for MocapOptions {
@@ -116,6 +128,7 @@ impl Default for MocapOptions {
             glove_calibration: None,
             orthonormality_tolerance: 0.1,
             name: None,
+            strict: false,
         }
     }
 }
@@ -132,6 +145,60 @@ pub struct Imported {
     pub offset_spread: [Option<f64>; 2],
     /// The arm built by mirroring, if any.
     pub mirrored: Option<Side>,
+    /// The file's line number of each frame (1-based, header included).
+    pub frame_lines: Vec<usize>,
+}
+
+impl Imported {
+    /// Validates the demonstration ([`super::validate::validate`]); an error in a frame also
+    /// names the frame's line in the file and the columns of the field (`line 242, columns
+    /// r_elbow_x..z`), so that a refused capture can be found in its file.
+    pub fn validate(
+        &self,
+        limits: &super::validate::ValidationLimits,
+    ) -> Result<Demonstration, DemoError> {
+        super::validate::validate(&self.demo, limits).map_err(|mut e| {
+            if let Some(line) = e.frame.and_then(|k| self.frame_lines.get(k)) {
+                let columns = columns_of(&e.path, self.mirrored);
+                e.message = format!("{} (line {line}{columns})", e.message);
+            }
+            e
+        })
+    }
+}
+
+/// `, columns r_elbow_x..z` for a path `frames[k].right.elbow...` of a recorded arm.
+fn columns_of(path: &str, mirrored: Option<Side>) -> String {
+    let rest = path.split_once("].").map(|(_, r)| r).unwrap_or("");
+    let mut parts = rest.split('.');
+    let (Some(arm), Some(field)) = (parts.next(), parts.next()) else {
+        return String::new();
+    };
+    let side = match arm {
+        "left" => Side::Left,
+        "right" => Side::Right,
+        _ => return String::new(),
+    };
+    let field = field.split('[').next().unwrap_or(field);
+    let recorded = if mirrored == Some(side) {
+        match side {
+            Side::Left => Side::Right,
+            Side::Right => Side::Left,
+        }
+    } else {
+        side
+    };
+    let p = recorded.suffix();
+    let mirror_note = if mirrored == Some(side) {
+        " (mirrored)"
+    } else {
+        ""
+    };
+    match field {
+        "wrist" | "elbow" | "shoulder" => format!(", columns {p}_{field}_x..z{mirror_note}"),
+        "wrist_quat" => format!(", the {p}_wrist orientation columns{mirror_note}"),
+        _ => String::new(),
+    }
 }
 
 /// One recorded arm, per frame.
@@ -380,6 +447,7 @@ pub fn import_csv(text: &str, opts: &MocapOptions) -> Result<Imported, DemoError
     // Hand-frame offsets.
     let mut hand_offsets = [None, None];
     let mut offset_spread = [None, None];
+    let mut warnings = Vec::new();
     for si in 0..2 {
         if let Some(arm) = arms[si].as_mut() {
             let (off, spread) = match &opts.hand_offset {
@@ -394,10 +462,39 @@ pub fn import_csv(text: &str, opts: &MocapOptions) -> Result<Imported, DemoError
                     }
                     (quat_from_wxyz(*q).to_rotation_matrix().into_inner(), None)
                 }
-                HandOffset::Estimate => {
-                    let (m, s) = estimate_offset(arm, Side::BOTH[si])?;
-                    (m, Some(s))
-                }
+                HandOffset::Estimate => match estimate_offset(arm) {
+                    Ok((m, s)) => (m, Some(s)),
+                    Err(resultant) => {
+                        let side = ["left", "right"][si];
+                        let why = format!(
+                            "the forearm direction in the {side} hand body's frame varies too much \
+                             (mean resultant length {resultant:.2}, below 0.5: the body slipped, or the \
+                             wrist bends a lot)"
+                        );
+                        if opts.strict {
+                            return Err(DemoError::new(
+                                "hand_offset",
+                                format!(
+                                    "cannot estimate the {side} hand-frame offset: {why}; give the offset \
+                                     explicitly"
+                                ),
+                            ));
+                        }
+                        warnings.push(
+                            Warning::new(
+                                WarningCode::HandOffsetDefault,
+                                format!(
+                                    "{why}, so the {side} hand-frame offset is the default (identity: the \
+                                     rigid body's axes taken as the hand's, related to the robot's wrist \
+                                     link by the robot configuration's fixed rotation); give the offset \
+                                     explicitly if it is known"
+                                ),
+                            )
+                            .at(format!("hand_offset.{side}")),
+                        );
+                        (Matrix3::identity(), None)
+                    }
+                },
             };
             for r in &mut arm.rot {
                 *r *= off;
@@ -476,10 +573,12 @@ pub fn import_csv(text: &str, opts: &MocapOptions) -> Result<Imported, DemoError
                 "mocap".into()
             }),
             frames,
+            warnings,
         },
         hand_offsets,
         offset_spread,
         mirrored,
+        frame_lines: rows.iter().map(|(line, _)| *line).collect(),
     })
 }
 
@@ -510,8 +609,9 @@ fn known_column(n: &str) -> bool {
 }
 
 /// The smallest rotation taking the body's x axis onto the mean forearm direction in the body frame.
-/// Returns the offset and the RMS angle between the per-frame directions and the estimate.
-fn estimate_offset(arm: &RawArm, side: Side) -> Result<(Matrix3<f64>, f64), DemoError> {
+/// Returns the offset and the RMS angle between the per-frame directions and the estimate, or the
+/// mean resultant length of the directions when it is below 0.5 (ill conditioned).
+fn estimate_offset(arm: &RawArm) -> Result<(Matrix3<f64>, f64), f64> {
     let mut sum = Vector3::zeros();
     let mut dirs = Vec::with_capacity(arm.rot.len());
     for ((r, w), e) in arm.rot.iter().zip(&arm.wrist).zip(&arm.elbow) {
@@ -525,14 +625,7 @@ fn estimate_offset(arm: &RawArm, side: Side) -> Result<(Matrix3<f64>, f64), Demo
     }
     let resultant = sum.norm() / dirs.len().max(1) as f64;
     if !(resultant >= 0.5) {
-        return Err(DemoError::new(
-            "hand_offset",
-            format!(
-                "cannot estimate the {} hand-frame offset: the forearm direction in the hand body's frame varies too much \
-                 (mean resultant length {resultant:.2}); give the offset explicitly",
-                if side == Side::Left { "left" } else { "right" }
-            ),
-        ));
+        return Err(resultant);
     }
     let xb = sum / sum.norm();
     let off = Rotation3::rotation_between(&Vector3::x(), &xb)

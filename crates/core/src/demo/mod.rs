@@ -30,6 +30,10 @@
 //! angles, with `glove_calibration` giving each angle's range, mapped by paper Eq. 8) or `hand`
 //! (6 values in [0, 1], the closure of little, ring, middle, index, thumb bend, thumb rotation, as
 //! produced by the video importer).
+//!
+//! `warnings` (optional): what the importers and the validation assumed or noticed, a list of
+//! [`Warning`] `{code, message, path?, frames?}`; kept through validation and copied into every
+//! result, so that a user always learns what a trajectory rests on.
 
 pub mod mocap;
 pub mod shoulder;
@@ -67,6 +71,96 @@ pub struct Demonstration {
     pub source: Option<String>,
     /// The samples, time increasing.
     pub frames: Vec<Frame>,
+    /// What was assumed or noticed in reading the data (an estimate replaced by a default, an
+    /// estimated length that wanders, frames filled in); carried into the result of every run.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<Warning>,
+}
+
+/// Something a user should know about how a demonstration was read: an estimate that was poorly
+/// conditioned and what replaced it, an estimated quantity that wanders, data filled in.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Warning {
+    /// What kind of warning (stable, for programs).
+    pub code: WarningCode,
+    /// What was assumed or noticed, for people.
+    pub message: String,
+    /// The field concerned (`frames[*].right.elbow`, `hand_offset`), when there is one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub path: Option<String>,
+    /// First and last frame concerned (inclusive), when it is a stretch of the motion.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frames: Option<[usize; 2]>,
+}
+
+/// The kinds of [`Warning`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WarningCode {
+    /// The mocap hand-frame offset could not be estimated (the forearm direction in the hand
+    /// body's frame varies too much); the documented default was used.
+    HandOffsetDefault,
+    /// The shoulder could not be fitted (the elbow barely moves, or moves in a plane); it was
+    /// placed by the documented fallback.
+    ShoulderFallback,
+    /// The upper-arm length implied by the estimated shoulder wanders through the motion beyond
+    /// the rigid-link tolerance (the shoulder moved, or the estimate is poor).
+    UpperArmWanders,
+    /// A video clip's hand was not tracked (never seen, or no hand component): no finger data,
+    /// wrist orientation from the body's coarse points.
+    HandNotTracked,
+    /// A video clip's wrist orientation comes from the body's coarse hand points in some frames.
+    OrientationFromBody,
+    /// A video clip has no usable wrist orientation for an arm; identity was used.
+    NoOrientation,
+}
+
+impl WarningCode {
+    /// The code as it is serialised (`hand_offset_default`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            WarningCode::HandOffsetDefault => "hand_offset_default",
+            WarningCode::ShoulderFallback => "shoulder_fallback",
+            WarningCode::UpperArmWanders => "upper_arm_wanders",
+            WarningCode::HandNotTracked => "hand_not_tracked",
+            WarningCode::OrientationFromBody => "orientation_from_body",
+            WarningCode::NoOrientation => "no_orientation",
+        }
+    }
+}
+
+impl Warning {
+    /// A warning not tied to a field or frames.
+    pub fn new(code: WarningCode, message: impl Into<String>) -> Warning {
+        Warning {
+            code,
+            message: message.into(),
+            path: None,
+            frames: None,
+        }
+    }
+
+    /// The same warning, about the field `path`.
+    pub fn at(mut self, path: impl Into<String>) -> Warning {
+        self.path = Some(path.into());
+        self
+    }
+
+    /// The same warning, about frames `first..=last`.
+    pub fn in_frames(mut self, first: usize, last: usize) -> Warning {
+        self.frames = Some([first, last]);
+        self
+    }
+}
+
+impl Demonstration {
+    /// Adds `w` unless an equal warning is already there (reading the same data twice warns once).
+    pub fn warn(&mut self, w: Warning) {
+        if !self.warnings.contains(&w) {
+            self.warnings.push(w);
+        }
+    }
 }
 
 /// Which frame a demonstration's data is in.
@@ -168,6 +262,26 @@ impl Frame {
         match side {
             Side::Left => &self.left,
             Side::Right => &self.right,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The command line prints `as_str`; the documents carry serde's spelling: they must agree.
+    #[test]
+    fn warning_codes_print_as_they_serialise() {
+        for code in [
+            WarningCode::HandOffsetDefault,
+            WarningCode::ShoulderFallback,
+            WarningCode::UpperArmWanders,
+            WarningCode::HandNotTracked,
+            WarningCode::OrientationFromBody,
+            WarningCode::NoOrientation,
+        ] {
+            assert_eq!(serde_json::to_value(code).unwrap(), code.as_str());
         }
     }
 }

@@ -12,14 +12,21 @@
 //! increasing, quaternion norm within [`ValidationLimits::quat_norm_tolerance`] of 1, shoulder present
 //! in all frames of an arm or in none, glove array length equal to the calibration's, hand closures in
 //! [0, 1]; per arm through the motion: forearm (elbow to wrist) and upper-arm (shoulder to elbow)
-//! length within a relative tolerance of their median. Without recorded shoulders the upper arm is
-//! checked against the sphere fitted to the elbows (see [`super::shoulder`]); with the degenerate-case
-//! fallback it is not checked.
+//! length within a relative tolerance of their median. These checks refuse only what was measured:
+//! the forearm, and the upper arm where shoulders are recorded.
+//!
+//! Estimates give warnings, not refusals (unless [`ValidationLimits::strict`]). Without recorded
+//! shoulders the upper arm is compared against the sphere fitted to the elbows (see
+//! [`super::shoulder`]); where the length it implies wanders beyond the tolerance (the shoulder
+//! moved, which a fixed-centre fit cannot follow, or the fit is poor) the demonstration gets a
+//! [`WarningCode::UpperArmWanders`] warning naming the frames; where the fit is degenerate (an elbow
+//! that barely moves) and the fallback shoulder is used, a [`WarningCode::ShoulderFallback`] warning.
+//! Warnings already in the document are kept, and none is added twice (validation stays idempotent).
 
 use nalgebra::Vector3;
 
 use super::shoulder::{estimate_shoulder, median, ShoulderSource, SphereFitOptions};
-use super::{ArmSample, Demonstration, Side, FORMAT};
+use super::{ArmSample, Demonstration, Side, Warning, WarningCode, FORMAT};
 
 /// What is wrong with a demonstration, and where.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -72,6 +79,9 @@ pub struct ValidationLimits {
     pub length_tolerance: f64,
     /// Options of the shoulder estimate used for the upper-arm check when shoulders are missing.
     pub sphere_fit: SphereFitOptions,
+    /// Refuse a demonstration whose estimated upper arm wanders beyond `length_tolerance`, as
+    /// measured links are refused, instead of warning. Default false.
+    pub strict: bool,
 }
 
 impl Default for ValidationLimits {
@@ -81,6 +91,7 @@ impl Default for ValidationLimits {
             quat_norm_tolerance: 0.05,
             length_tolerance: 0.25,
             sphere_fit: SphereFitOptions::default(),
+            strict: false,
         }
     }
 }
@@ -275,7 +286,9 @@ pub fn validate(
     }
 
     for side in Side::BOTH {
-        check_lengths(&out, side, limits)?;
+        if let Some(w) = check_lengths(&out, side, limits)? {
+            out.warn(w);
+        }
     }
     Ok(out)
 }
@@ -389,12 +402,14 @@ fn check_arm(
     Ok(())
 }
 
-/// Forearm and upper-arm lengths: each within `length_tolerance` (relative) of its median.
+/// Forearm and upper-arm lengths: each within `length_tolerance` (relative) of its median; an
+/// estimated upper arm outside it, or a fallback shoulder, is a warning (see the module
+/// documentation).
 fn check_lengths(
     demo: &Demonstration,
     side: Side,
     limits: &ValidationLimits,
-) -> Result<(), DemoError> {
+) -> Result<Option<Warning>, DemoError> {
     let name = side_name(side);
     let v = |a: [f64; 3]| Vector3::new(a[0], a[1], a[2]);
     let wrists: Vec<_> = demo.frames.iter().map(|f| v(f.arm(side).wrist)).collect();
@@ -404,42 +419,114 @@ fn check_lengths(
         .zip(&elbows)
         .map(|(w, e)| (w - e).norm())
         .collect();
-    check_link(
-        &fore,
-        "forearm (elbow to wrist)",
-        &format!("{name}.wrist"),
-        limits,
-    )?;
+    let field = format!("{name}.wrist");
+    let what = "forearm (elbow to wrist)";
+    if let Some(dev) = check_link(&fore, what, &field, limits)? {
+        return Err(dev.error(what, &field, limits));
+    }
 
-    let (upper, what): (Vec<f64>, &str) = if demo.frames[0].arm(side).shoulder.is_some() {
-        (
-            demo.frames
-                .iter()
-                .zip(&elbows)
-                .map(|(f, e)| (e - v(f.arm(side).shoulder.unwrap())).norm())
-                .collect(),
-            "upper arm (shoulder to elbow)",
-        )
-    } else {
-        let ua = demo.body.as_ref().and_then(|b| b.upper_arm_length);
-        let est = estimate_shoulder(&elbows, &wrists, ua, &limits.sphere_fit);
-        if est.source == ShoulderSource::Fallback {
-            return Ok(());
-        }
-        (
-            elbows.iter().map(|e| (e - est.centre).norm()).collect(),
-            "upper arm (estimated shoulder to elbow)",
-        )
+    let field = format!("{name}.elbow");
+    if demo.frames[0].arm(side).shoulder.is_some() {
+        let upper: Vec<f64> = demo
+            .frames
+            .iter()
+            .zip(&elbows)
+            .map(|(f, e)| (e - v(f.arm(side).shoulder.unwrap())).norm())
+            .collect();
+        let what = "upper arm (shoulder to elbow)";
+        return match check_link(&upper, what, &field, limits)? {
+            Some(dev) => Err(dev.error(what, &field, limits)),
+            None => Ok(None),
+        };
+    }
+    let ua = demo.body.as_ref().and_then(|b| b.upper_arm_length);
+    let est = estimate_shoulder(&elbows, &wrists, ua, &limits.sphere_fit);
+    if est.source == ShoulderSource::Fallback {
+        return Ok(Some(
+            Warning::new(
+                WarningCode::ShoulderFallback,
+                format!(
+                    "the {name} shoulder was not recorded and cannot be fitted to the elbow positions \
+                     (the elbow barely moves, or moves in a line or a plane), so it is placed {:.3} m \
+                     above the mean elbow ({}); the upper arm is not checked",
+                    est.radius,
+                    if ua.is_some() {
+                        "the body's upper-arm length"
+                    } else {
+                        "the median forearm length: the upper arm is about as long"
+                    }
+                ),
+            )
+            .at(format!("frames[*].{name}.shoulder")),
+        ));
+    }
+    let upper: Vec<f64> = elbows.iter().map(|e| (e - est.centre).norm()).collect();
+    let what = "upper arm (estimated shoulder to elbow)";
+    let Some(dev) = check_link(&upper, what, &field, limits)? else {
+        return Ok(None);
     };
-    check_link(&upper, what, &format!("{name}.elbow"), limits)
+    if limits.strict {
+        return Err(dev.error(what, &field, limits));
+    }
+    Ok(Some(
+        Warning::new(
+            WarningCode::UpperArmWanders,
+            format!(
+                "the {name} shoulder was not recorded; the sphere fitted to the elbow positions puts it \
+                 where the {what} length reaches {:.4} m, {:.0}% from its median {:.4} m (tolerance \
+                 {:.0}%) in {} frame(s): the shoulder moved, or the elbow moves too little to fit it well; \
+                 the fitted shoulder is used",
+                dev.length,
+                dev.relative * 100.0,
+                dev.median,
+                limits.length_tolerance * 100.0,
+                dev.count
+            ),
+        )
+        .at(format!("frames[*].{field}"))
+        .in_frames(dev.first, dev.last),
+    ))
 }
 
+/// How far a link's length strays from its median, where it strays beyond the tolerance.
+struct Deviation {
+    /// The frame of the largest deviation, its length and relative deviation.
+    frame: usize,
+    length: f64,
+    relative: f64,
+    /// The median length.
+    median: f64,
+    /// First and last frame beyond the tolerance, and how many are.
+    first: usize,
+    last: usize,
+    count: usize,
+}
+
+impl Deviation {
+    fn error(&self, what: &str, field: &str, limits: &ValidationLimits) -> DemoError {
+        DemoError::in_frame(
+            self.frame,
+            field,
+            format!(
+                "{what} length {:.4} m deviates {:.0}% from its median {:.4} m over the motion (tolerance {:.0}%); \
+                 links are rigid, so the data is likely corrupted",
+                self.length,
+                self.relative * 100.0,
+                self.median,
+                limits.length_tolerance * 100.0
+            ),
+        )
+    }
+}
+
+/// The deviation of `lengths` from their median, when some frame is beyond the tolerance; an
+/// error for a zero median.
 fn check_link(
     lengths: &[f64],
     what: &str,
     field: &str,
     limits: &ValidationLimits,
-) -> Result<(), DemoError> {
+) -> Result<Option<Deviation>, DemoError> {
     let mut sorted = lengths.to_vec();
     let med = median(&mut sorted).unwrap_or(0.0);
     if !(med > 1e-6) {
@@ -448,23 +535,24 @@ fn check_link(
             format!("{what} has zero length (median {med} m)"),
         ));
     }
-    let (k, dev) = lengths
+    let rel: Vec<f64> = lengths.iter().map(|l| (l - med).abs() / med).collect();
+    let beyond: Vec<usize> = (0..rel.len())
+        .filter(|&k| rel[k] > limits.length_tolerance)
+        .collect();
+    let (Some(&first), Some(&last)) = (beyond.first(), beyond.last()) else {
+        return Ok(None);
+    };
+    let frame = beyond
         .iter()
-        .enumerate()
-        .map(|(k, l)| (k, (l - med).abs() / med))
-        .fold((0, 0.0), |acc, x| if x.1 > acc.1 { x } else { acc });
-    if dev > limits.length_tolerance {
-        return Err(DemoError::in_frame(
-            k,
-            field,
-            format!(
-                "{what} length {:.4} m deviates {:.0}% from its median {med:.4} m over the motion (tolerance {:.0}%); \
-                 links are rigid, so the data is likely corrupted",
-                lengths[k],
-                dev * 100.0,
-                limits.length_tolerance * 100.0
-            ),
-        ));
-    }
-    Ok(())
+        .copied()
+        .fold(first, |a, k| if rel[k] > rel[a] { k } else { a });
+    Ok(Some(Deviation {
+        frame,
+        length: lengths[frame],
+        relative: rel[frame],
+        median: med,
+        first,
+        last,
+        count: beyond.len(),
+    }))
 }

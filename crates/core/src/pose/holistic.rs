@@ -73,7 +73,10 @@ use super::format::{Component, PoseFile, Version};
 use super::{
     BoneStats, ImportReport, LengthStats, LongGaps, PoseError, PoseImportOptions, WORLD_COMPONENT,
 };
-use crate::demo::{ArmSample, BodyMeasurements, DemoFrame, Demonstration, Frame, Side, FORMAT};
+use crate::demo::{
+    ArmSample, BodyMeasurements, DemoFrame, Demonstration, Frame, Side, Warning, WarningCode,
+    FORMAT,
+};
 use crate::math::{project_so3, rotation_angle};
 
 /// Highest frame rate accepted (video is at most a few hundred fps; the bound also keeps the
@@ -306,21 +309,27 @@ fn hand_track(
     opts: &PoseImportOptions,
     side: Side,
     pose_image: Option<&Layout>,
-    notes: &mut Vec<String>,
+    notes: &mut Vec<Warning>,
 ) -> Option<HandTrack> {
     let name = format!("{}_HAND_LANDMARKS", prefix(side));
     let layout = match Layout::find(file, &name) {
         None => {
-            notes.push(format!(
-                "no {name} component: {} wrist orientation from body points, no finger data",
-                prefix(side)
+            notes.push(Warning::new(
+                WarningCode::HandNotTracked,
+                format!(
+                    "no {name} component: {} wrist orientation from body points, no finger data",
+                    prefix(side)
+                ),
             ));
             return None;
         }
         Some(Err(e)) => {
-            notes.push(format!(
-                "{e}: {} wrist orientation from body points, no finger data",
-                prefix(side)
+            notes.push(Warning::new(
+                WarningCode::HandNotTracked,
+                format!(
+                    "{e}: {} wrist orientation from body points, no finger data",
+                    prefix(side)
+                ),
             ));
             return None;
         }
@@ -331,9 +340,12 @@ fn hand_track(
         match layout.point(n) {
             Ok(i) => idx[k] = i,
             Err(e) => {
-                notes.push(format!(
-                    "{e}: {} wrist orientation from body points, no finger data",
-                    prefix(side)
+                notes.push(Warning::new(
+                    WarningCode::HandNotTracked,
+                    format!(
+                        "{e}: {} wrist orientation from body points, no finger data",
+                        prefix(side)
+                    ),
                 ));
                 return None;
             }
@@ -629,7 +641,7 @@ pub(crate) fn import(
             report_angle[s] = Some([before.to_degrees(), after.to_degrees()]);
         }
         if own_correction[s].is_none() && from_hand.iter().any(Option::is_none) {
-            notes.push(if mirrored.is_some() {
+            notes.push(Warning::new(WarningCode::OrientationFromBody, if mirrored.is_some() {
                 format!(
                     "{}: hand seen in only {} frames, so the wrist orientation of the other frames comes \
                      from the body's coarse hand points, corrected by the other arm's correction mirrored",
@@ -644,7 +656,7 @@ pub(crate) fn import(
                     prefix(side),
                     pairs.len()
                 )
-            });
+            }));
         }
         filter::fill_short_gaps(&mut from_hand, max_gap, filter::lerp_rotation);
         let mut rot: Vec<Option<Matrix3<f64>>> = from_hand
@@ -662,9 +674,12 @@ pub(crate) fn import(
         let mut rot: Vec<Matrix3<f64>> = match rot.into_iter().collect::<Option<Vec<_>>>() {
             Some(r) => r,
             None => {
-                notes.push(format!(
-                    "{}: no usable wrist orientation in any frame; identity used",
-                    prefix(side)
+                notes.push(Warning::new(
+                    WarningCode::NoOrientation,
+                    format!(
+                        "{}: no usable wrist orientation in any frame; identity used",
+                        prefix(side)
+                    ),
                 ));
                 vec![Matrix3::identity(); n]
             }
@@ -675,10 +690,13 @@ pub(crate) fn import(
         rotations.push(rot);
 
         if closure.iter().all(Option::is_none) {
-            notes.push(format!(
-                "{} hand never seen: no finger data for the {} arm",
-                prefix(side),
-                prefix(side).to_lowercase()
+            notes.push(Warning::new(
+                WarningCode::HandNotTracked,
+                format!(
+                    "{} hand never seen: no finger data for the {} arm",
+                    prefix(side),
+                    prefix(side).to_lowercase()
+                ),
             ));
             hands.push(None);
         } else {
@@ -810,6 +828,7 @@ pub(crate) fn import(
         glove_calibration: None,
         source: Some(format!("mediapipe-holistic (.pose v{})", version.as_str())),
         frames,
+        warnings: notes.clone(),
     };
     let report = ImportReport {
         version: version.as_str(),
@@ -823,7 +842,7 @@ pub(crate) fn import(
         hand_body_angle_deg: report_angle,
         torso_frame_spread_deg,
         bones,
-        notes,
+        notes: notes.into_iter().map(|w| w.message).collect(),
     };
     Ok((demo, report))
 }

@@ -135,5 +135,6 @@ pub fn build_outcome(robot: &Robot, parts: OutcomeParts) -> Outcome {
         timings_ms: parts.timings_ms,
         counters: BTreeMap::new(),
         dmps: parts.dmps,
+        warnings: Vec::new(),
     }
 }

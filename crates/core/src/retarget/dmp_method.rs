@@ -18,7 +18,7 @@ use super::{
     ArmTrajectories, Method, Observer, Options, Outcome, Progress, RetargetError, RoundReport,
     Stage, Status,
 };
-use crate::demo::validate::{validate, DemoError, ValidationLimits};
+use crate::demo::validate::{validate, DemoError};
 use crate::demo::{Demonstration, Placement, Side};
 use crate::dmp::{optimise_starts_goals, shift_starts_goals, StartGoalOptions};
 use crate::dmp::{ArmPoints, DmpConfig, LeaderFollower, StartGoal};
@@ -362,11 +362,7 @@ pub(super) fn run(
         iteration: 0,
         cost: 0.0,
     });
-    let limits = ValidationLimits {
-        max_frames: opts.max_frames,
-        ..ValidationLimits::default()
-    };
-    let demo = validate(demo, &limits)?;
+    let demo = validate(demo, &opts.validation_limits())?;
     let paths = preprocess(
         &demo,
         opts.placement.as_ref(),
