@@ -2,11 +2,19 @@
 //! {step 1 joint trajectory; dense feasibility check; step 2 shift; step 3 start/goal optimisation}
 //! until the trajectory is feasible or the rounds are spent; the best round is kept.
 //!
-//! Round 1 starts from per-point IK (each point from its predecessor's solution); later rounds
-//! warm-start from the previous round's joint trajectory. The observer is asked to stop after every
-//! LM trial and every dense-check segment; a stop ends the run at once with [`Status::Cancelled`]
-//! and the best round so far (the cut-short round is checked at its path points only and reported
-//! as not proven free). Per-stage times go to `timings_ms`, work counters to `counters`.
+//! Round 1 starts from per-point IK (each point from its predecessor's solution). A later round
+//! warm-starts from the previous round's joint trajectory when that trajectory was collision-free
+//! (it failed on limits only); after a round that collided it starts again from per-point IK on the
+//! new reference. Why: a trajectory whose arms collide *between* two path points (one arm passing
+//! through the other, e.g. a left forearm crossing the right hand within one segment) is a
+//! topological fault that step 1's collision potential, a local gradient, cannot undo from that
+//! start: warm-started, every later round inherits the crossing however far steps 2 and 3 move the
+//! references (a mirrored sweep whose wrists cross the midline, scaled x1.3, stayed in collision
+//! for 10 rounds, even with step 3 switched off and LRW shifted by 33 cm; re-seeded, it is feasible
+//! in 6). The observer is asked to stop after every LM trial and every dense-check segment; a stop
+//! ends the run at once with [`Status::Cancelled`] and the best round so far (the cut-short round
+//! is checked at its path points only and reported as not proven free). Per-stage times go to
+//! `timings_ms`, work counters to `counters`.
 
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -497,7 +505,12 @@ pub(super) fn run(
             sg = shifted;
         }
         t_sg += ms(t);
-        x = Some(sol.x);
+        // Warm start only from a collision-free trajectory (see the module documentation).
+        x = if feasibility.collision_free {
+            Some(sol.x)
+        } else {
+            None
+        };
         if ctl.stop() {
             break;
         }

@@ -1,0 +1,85 @@
+//! Hands that must not meet (#14): a mirrored one-armed capture whose wrists are moved towards the
+//! midline until their paths cross (the human's wrists pass through each other) still retargets to a
+//! feasible trajectory within a few rounds, and the robot's hands are kept apart no more than the
+//! crossing needs.
+
+mod common;
+
+use signmotion_core::demo::Demonstration;
+use signmotion_core::metrics::Similarity;
+use signmotion_core::retarget::{retarget, NoObserver, Options, Status};
+use signmotion_core::robot::Robot;
+
+/// The mirrored capture with both arms moved towards the midline by `scale` times the mean lateral
+/// position of the left wrist: at `scale` 1 the wrists' mean paths meet, beyond it they cross.
+fn crossing(demo: &Demonstration, scale: f64) -> Demonstration {
+    let n = demo.frames.len() as f64;
+    let dy = demo.frames.iter().map(|f| f.left.wrist[1]).sum::<f64>() / n;
+    let mut d = demo.clone();
+    for f in &mut d.frames {
+        f.left.wrist[1] -= scale * dy;
+        f.left.elbow[1] -= scale * dy;
+        f.right.wrist[1] += scale * dy;
+        f.right.elbow[1] += scale * dy;
+    }
+    d
+}
+
+fn closest_wrists(demo: &Demonstration) -> f64 {
+    demo.frames
+        .iter()
+        .map(|f| {
+            (0..3)
+                .map(|i| (f.left.wrist[i] - f.right.wrist[i]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The mirrored push moved x1.3 towards the midline: the wrists come within 6 mm of each other and
+/// the left one ends up on the right of the right one. Warm-started from the previous round, the
+/// loop carried the first round's pass-through (one arm through the other within a segment) for 5
+/// rounds; re-seeded from per-point IK on the moved references after a colliding round, it is
+/// feasible in 2.
+#[test]
+fn a_mirrored_capture_crossing_the_midline_ends_feasible_within_three_rounds() {
+    let Some(shared) = common::shared_with("data/mocap") else {
+        return;
+    };
+    let base = common::mirrored_mocap(&shared.join("data/mocap/left_arm_push_motion.csv"));
+    let demo = crossing(&base, 1.3);
+    let closest = closest_wrists(&demo);
+    assert!(
+        closest < 0.01,
+        "the case must cross: wrists closest {closest} m"
+    );
+    let robot = Robot::builtin("yumi-inspire").unwrap();
+    let o = retarget(&robot, &demo, &Options::default(), &mut NoObserver).unwrap();
+    let sim = Similarity::of_outcome(&o).unwrap();
+    println!(
+        "status {:?}, rounds {}, clearance {:.4} m, LRW Frechet {:.3} m",
+        o.status, o.rounds_used, o.feasibility.min_distance, sim.frechet.lrw
+    );
+    assert_eq!(o.status, Status::Feasible);
+    assert!(o.feasibility.feasible && o.feasibility.collision_free);
+    assert!(o.rounds_used <= 3, "{} rounds", o.rounds_used);
+    // Kept apart no more than needed: the same push moved only until the mean paths meet (x1.0) is
+    // feasible in round 1, before steps 2-3 move anything, so its LRW Frechet distance (0.50 m) is
+    // what reach alone costs this motion; the crossed case, whose extra separation comes from the
+    // loop, must not exceed it (it is 0.37 m; shifting LRW far, e.g. tripling step 2, would).
+    let reach = retarget(
+        &robot,
+        &crossing(&base, 1.0),
+        &Options::default(),
+        &mut NoObserver,
+    )
+    .unwrap();
+    assert_eq!(reach.rounds_used, 1);
+    let bound = Similarity::of_outcome(&reach).unwrap().frechet.lrw;
+    assert!(
+        sim.frechet.lrw <= bound,
+        "LRW Frechet {} m > {bound} m: the hands were pushed apart further than the crossing needs",
+        sim.frechet.lrw
+    );
+}
