@@ -69,8 +69,8 @@ use serde::{Deserialize, Serialize};
 
 mod starts_goals;
 pub use starts_goals::{
-    optimise_starts_goals, paper_costs, residuals, shift_starts_goals, StartGoalOptions,
-    NUM_RESIDUALS,
+    optimise_starts_goals, optimise_starts_goals_keeping, paper_costs, residuals,
+    shift_starts_goals, StartGoalOptions, NUM_RESIDUALS,
 };
 
 /// Configuration of a DMP. Every field has a documented default.

@@ -2,8 +2,8 @@
 
 use nalgebra::Vector3;
 use signmotion_core::dmp::{
-    optimise_starts_goals, paper_costs, residuals, shift_starts_goals, superpose, ArmPoints,
-    StartGoal, StartGoalOptions, NUM_RESIDUALS,
+    optimise_starts_goals, optimise_starts_goals_keeping, paper_costs, residuals,
+    shift_starts_goals, superpose, ArmPoints, StartGoal, StartGoalOptions, NUM_RESIDUALS,
 };
 
 fn originals() -> [StartGoal; 4] {
@@ -171,6 +171,58 @@ fn step3_after_a_step2_shift() {
             "{before} -> {after}"
         );
     }
+}
+
+/// The ratchet of a colliding round: after a step-2 shift of the relative DMPs (S and G moved by the
+/// same increment), step 3 with the increments as ratchets keeps every relative start and goal's
+/// component along its increment exactly (1e-12 m) and reshapes across it only (the pull-back across
+/// the increment is still there), while the free step 3 takes back more than a third of the increment
+/// along it. No ratchet is the free step 3 bit for bit; a zero or non-finite ratchet leaves its DMP
+/// free.
+#[test]
+fn step3_keeps_the_separation_step2_found_in_a_colliding_round() {
+    let orig = originals();
+    let opts = StartGoalOptions::default();
+    let mut cur = orig;
+    let mut keep = [None; 4];
+    for i in 1..4 {
+        // An increment with a component across the accumulated shift, so step 3 has room to move.
+        let d = Vector3::new(0.02, 0.09 - 0.02 * i as f64, 0.03);
+        cur[i].start += d + Vector3::new(0.0, 0.0, 0.04);
+        cur[i].goal += d + Vector3::new(0.04, 0.0, 0.0);
+        keep[i] = Some(d);
+    }
+    let (free, _) = optimise_starts_goals(&cur, &orig, &opts);
+    let (same, _) = optimise_starts_goals_keeping(&cur, &orig, &opts, &[None; 4]);
+    assert_eq!(free, same);
+    let (kept, c) = optimise_starts_goals_keeping(&cur, &orig, &opts, &keep);
+    assert!(c.is_finite());
+    assert_eq!(kept[0], free[0]);
+    for i in 1..4 {
+        let u = keep[i].unwrap().normalize();
+        for (x, y, z) in [
+            (kept[i].start, free[i].start, cur[i].start),
+            (kept[i].goal, free[i].goal, cur[i].goal),
+        ] {
+            let along = (x - z).dot(&u);
+            let free_along = (y - z).dot(&u);
+            let across = (x - z) - u * along;
+            println!(
+                "dmp {i}: along the increment {along:.2e} m (free {free_along:.4} m), across {:.4} m",
+                across.norm()
+            );
+            assert!(along.abs() < 1e-12, "{along}");
+            assert!(free_along < -0.35 * keep[i].unwrap().norm(), "{free_along}");
+            assert!(across.norm() > 1e-3);
+        }
+    }
+    // Degenerate ratchets are ignored.
+    let mut degenerate = keep;
+    degenerate[1] = Some(Vector3::zeros());
+    degenerate[2] = Some(Vector3::new(f64::NAN, 0.0, 0.0));
+    let (x, _) = optimise_starts_goals_keeping(&cur, &orig, &opts, &degenerate);
+    let (y, _) = optimise_starts_goals_keeping(&cur, &orig, &opts, &[None, None, None, keep[3]]);
+    assert_eq!(x, y);
 }
 
 /// The guard: start = goal (now and in the demonstration), far apart points, NaN input: no NaN out.

@@ -67,7 +67,7 @@ fn a_mirrored_capture_crossing_the_midline_ends_feasible_within_three_rounds() {
     // Kept apart no more than needed: the same push moved only until the mean paths meet (x1.0) is
     // feasible in round 1, before steps 2-3 move anything, so its LRW Frechet distance (0.50 m) is
     // what reach alone costs this motion; the crossed case, whose extra separation comes from the
-    // loop, must not exceed it (it is 0.37 m; shifting LRW far, e.g. tripling step 2, would).
+    // loop, must not exceed it (it is 0.42 m; shifting LRW far, e.g. tripling step 2, would).
     let reach = retarget(
         &robot,
         &crossing(&base, 1.0),
@@ -82,4 +82,32 @@ fn a_mirrored_capture_crossing_the_midline_ends_feasible_within_three_rounds() {
         "LRW Frechet {} m > {bound} m: the hands were pushed apart further than the crossing needs",
         sim.frechet.lrw
     );
+}
+
+/// The mirrored sweep moved x1.3 towards the midline: the wrists' paths cross. Without the ratchet
+/// of step 3 after a colliding round (step 3 free to take back step 2's shift of LRW, Eq. 7 being
+/// quartic in the accumulated shift), the rounds settled at about 6 cm of kept LRW shift and the
+/// loop needed 6 rounds; with it, it is feasible within 3.
+#[test]
+fn a_mirrored_sweep_crossing_the_midline_ends_feasible_within_three_rounds() {
+    let Some(shared) = common::shared_with("data/mocap") else {
+        return;
+    };
+    let base = common::mirrored_mocap(&shared.join("data/mocap/left_arm_sweep_motion.csv"));
+    let demo = crossing(&base, 1.3);
+    let closest = closest_wrists(&demo);
+    assert!(
+        closest < 0.01,
+        "the case must cross: wrists closest {closest} m"
+    );
+    let robot = Robot::builtin("yumi-inspire").unwrap();
+    let o = retarget(&robot, &demo, &Options::default(), &mut NoObserver).unwrap();
+    let sim = Similarity::of_outcome(&o).unwrap();
+    println!(
+        "status {:?}, rounds {}, clearance {:.4} m, LRW Frechet {:.3} m",
+        o.status, o.rounds_used, o.feasibility.min_distance, sim.frechet.lrw
+    );
+    assert_eq!(o.status, Status::Feasible);
+    assert!(o.feasibility.feasible && o.feasibility.collision_free);
+    assert!(o.rounds_used <= 3, "{} rounds", o.rounds_used);
 }

@@ -17,6 +17,13 @@
 //! start-goal distance or turning it by about 1 rad). With the relative-change cost quartic in the
 //! shift, small shifts (those step 2 made to help the robot) are kept and large drifts are pulled back.
 //!
+//! *Ratchet after a collision* ([`optimise_starts_goals_keeping`]). That balance fails when the loop
+//! needs a large shift: Eq. 7's residual is quartic in the shift accumulated over the rounds while the
+//! proximity term is quadratic in this round's increment, so the pull-back grows like the cube of
+//! the accumulated shift and the rounds settle where step 3 removes what step 2 adds. After a round
+//! whose trajectory collided, the loop therefore holds each relative DMP's start and goal at their
+//! step-2 values along that DMP's step-2 increment, and step 3 reshapes them across it only.
+//!
 //! *Residuals* (sum of squares, each weighted by `sqrt(w)`):
 //! - scaling, one per DMP: `max(r, 1/r) - 1` with `r = n(G - S) / n(G~ - S~)` (Eq. 5 minus its
 //!   minimum 1: the same minimiser, and a residual that is 0 there);
@@ -217,6 +224,41 @@ pub fn optimise_starts_goals(
     original: &[StartGoal; 4],
     opts: &StartGoalOptions,
 ) -> ([StartGoal; 4], f64) {
+    optimise_starts_goals_keeping(current, original, opts, &[None; 4])
+}
+
+/// Orthonormal basis (3 x 2) of the plane orthogonal to the unit vector `u`.
+fn orthogonal_plane(u: &Vector3<f64>) -> [Vector3<f64>; 2] {
+    let a = if u.x.abs() <= u.y.abs() && u.x.abs() <= u.z.abs() {
+        Vector3::x()
+    } else if u.y.abs() <= u.z.abs() {
+        Vector3::y()
+    } else {
+        Vector3::z()
+    };
+    let e1 = u.cross(&a).normalize();
+    let e2 = u.cross(&e1);
+    [e1, e2]
+}
+
+/// Step 3 with a **ratchet** on the DMPs `i` with `keep[i] = Some(delta)` (a finite, non-zero vector,
+/// in the loop step 2's increment of this round): the components of `S_i - current_i.start` and
+/// `G_i - current_i.goal` along `delta` are held at 0, so step 3 reshapes that start and goal only
+/// across `delta` (the LM runs over the coordinates orthogonal to it; the costs are unchanged). The
+/// loop passes step 2's increments of the relative DMPs after a round whose trajectory collided:
+/// there the separation step 2 just found necessary is not taken back. Without the ratchet it is,
+/// mostly: Eq. 7 is quartic in the shift accumulated over the rounds while the proximity term is
+/// quadratic in this round's increment only, so the pull-back grows like the cube of the accumulated
+/// shift and the rounds reach an equilibrium in which step 3 removes what step 2 adds (a mirrored
+/// sweep crossing the midline kept 6 cm of LRW shift for 5 colliding rounds). `None` (or a zero or
+/// non-finite vector) leaves DMP `i` free; with `[None; 4]` this is [`optimise_starts_goals`],
+/// bit for bit.
+pub fn optimise_starts_goals_keeping(
+    current: &[StartGoal; 4],
+    original: &[StartGoal; 4],
+    opts: &StartGoalOptions,
+    keep: &[Option<Vector3<f64>>; 4],
+) -> ([StartGoal; 4], f64) {
     let finite = |s: &[StartGoal; 4]| {
         s.iter()
             .all(|v| v.start.iter().chain(v.goal.iter()).all(|x| x.is_finite()))
@@ -224,12 +266,44 @@ pub fn optimise_starts_goals(
     if !options_valid(opts) || !finite(current) || !finite(original) {
         return (*current, f64::INFINITY);
     }
-    let mut x = *current;
-    let (mut r, mut j) = residuals(&x, original, current, opts);
+    // The free directions: x = current + B y, three columns per start or goal, or two across the
+    // ratchet's direction.
+    let mut cols: Vec<DVector<f64>> = Vec::with_capacity(24);
+    for (i, k) in keep.iter().enumerate() {
+        let dir = k
+            .filter(|d| d.iter().all(|v| v.is_finite()) && d.norm() > 0.0)
+            .map(|d| d.normalize());
+        let basis: Vec<Vector3<f64>> = match dir {
+            Some(u) => orthogonal_plane(&u).to_vec(),
+            None => vec![Vector3::x(), Vector3::y(), Vector3::z()],
+        };
+        for block in [6 * i, 6 * i + 3] {
+            for e in &basis {
+                let mut c = DVector::zeros(24);
+                c.rows_mut(block, 3).copy_from(e);
+                cols.push(c);
+            }
+        }
+    }
+    levenberg_marquardt(current, original, opts, &DMatrix::from_columns(&cols))
+}
+
+/// Levenberg-Marquardt from `start` over `x = start + basis y` (columns of `basis`: directions in the
+/// 24 unknowns), the proximity term anchored at `start`.
+fn levenberg_marquardt(
+    start: &[StartGoal; 4],
+    original: &[StartGoal; 4],
+    opts: &StartGoalOptions,
+    b: &DMatrix<f64>,
+) -> ([StartGoal; 4], f64) {
+    let m = b.ncols();
+    let mut x = *start;
+    let (mut r, j) = residuals(&x, original, start, opts);
+    let mut j = j * b;
     let mut cost = cost_of(&r);
     let mut lambda = {
         let jtj = j.transpose() * &j;
-        1e-3 * (0..24).map(|i| jtj[(i, i)]).fold(0.0, f64::max).max(1e-12)
+        1e-3 * (0..m).map(|i| jtj[(i, i)]).fold(0.0, f64::max).max(1e-12)
     };
     for _ in 0..opts.max_iterations {
         let jt = j.transpose();
@@ -241,7 +315,7 @@ pub fn optimise_starts_goals(
         let mut improved = false;
         for _ in 0..20 {
             let mut a = jtj.clone();
-            for d in 0..24 {
+            for d in 0..m {
                 a[(d, d)] += lambda * (1.0 + jtj[(d, d)]);
             }
             let Some(step) = a.cholesky().map(|c| c.solve(&(-&grad))) else {
@@ -252,14 +326,14 @@ pub fn optimise_starts_goals(
                 lambda *= 10.0;
                 continue;
             }
-            let trial = from_vec(&(to_vec(&x) + &step));
-            let (rt, jt_) = residuals(&trial, original, current, opts);
+            let trial = from_vec(&(to_vec(&x) + b * &step));
+            let (rt, jt_) = residuals(&trial, original, start, opts);
             let ct = cost_of(&rt);
             if ct.is_finite() && ct < cost {
                 let rel = (cost - ct) / cost.max(1e-300);
                 x = trial;
                 r = rt;
-                j = jt_;
+                j = jt_ * b;
                 cost = ct;
                 lambda = (lambda / 3.0).max(1e-15);
                 improved = rel > 1e-12 && step.amax() > 1e-13;

@@ -11,7 +11,11 @@
 //! start: warm-started, every later round inherits the crossing however far steps 2 and 3 move the
 //! references (a mirrored sweep whose wrists cross the midline, scaled x1.3, stayed in collision
 //! for 10 rounds, even with step 3 switched off and LRW shifted by 33 cm; re-seeded, it is feasible
-//! in 6). The observer is asked to stop after every LM trial and every dense-check segment; a stop
+//! in 6). After a colliding round step 3 also keeps, for each relative DMP, the component of step 2's
+//! increment along itself (a ratchet, [`optimise_starts_goals_keeping`]): free, step 3's Eq. 7
+//! (quartic in the accumulated shift) took back most of each increment, and that sweep spent its
+//! rounds at an equilibrium of about 6 cm of kept LRW shift; with the ratchet it is feasible in 3.
+//! After a round that failed on limits only, step 3 is free. The observer is asked to stop after every LM trial and every dense-check segment; a stop
 //! ends the run at once with [`Status::Cancelled`] and the best round so far (the cut-short round
 //! is checked at its path points only and reported as not proven free). Per-stage times go to
 //! `timings_ms`, work counters to `counters`.
@@ -28,7 +32,7 @@ use super::{
 };
 use crate::demo::validate::{validate, DemoError, ValidationLimits};
 use crate::demo::{Demonstration, Placement, Side};
-use crate::dmp::{optimise_starts_goals, shift_starts_goals, StartGoalOptions};
+use crate::dmp::{optimise_starts_goals_keeping, shift_starts_goals, StartGoalOptions};
 use crate::dmp::{ArmPoints, DmpConfig, LeaderFollower, StartGoal};
 use crate::math::quat_to_wxyz;
 use crate::optim::joint::{
@@ -495,7 +499,17 @@ pub(super) fn run(
         let shifted = shift_starts_goals(&sg, &reference, &tracked);
         // Step 3: pull the starts and goals back towards the demonstration's shape (Eq. 5-7).
         ctl.report(Stage::OptimiseStartsGoals, cost);
-        let (next, c3) = optimise_starts_goals(&shifted, &original, &StartGoalOptions::default());
+        // Step 3 may not take back, along each relative DMP's step-2 increment, the separation a
+        // colliding round just showed to be needed (see `optimise_starts_goals_keeping`); after a
+        // round that failed on limits only it is free.
+        let mut keep = [None; 4];
+        if !feasibility.collision_free {
+            for ((k, s), p) in keep.iter_mut().zip(&shifted).zip(&sg).skip(1) {
+                *k = Some(s.start - p.start);
+            }
+        }
+        let (next, c3) =
+            optimise_starts_goals_keeping(&shifted, &original, &StartGoalOptions::default(), &keep);
         if c3.is_finite() {
             sg = next;
             if let Some(last) = history.last_mut() {
