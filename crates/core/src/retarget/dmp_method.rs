@@ -2,11 +2,23 @@
 //! {step 1 joint trajectory; dense feasibility check; step 2 shift; step 3 start/goal optimisation}
 //! until the trajectory is feasible or the rounds are spent; the best round is kept.
 //!
-//! Round 1 starts from per-point IK (each point from its predecessor's solution); later rounds
-//! warm-start from the previous round's joint trajectory. The observer is asked to stop after every
-//! LM trial and every dense-check segment; a stop ends the run at once with [`Status::Cancelled`]
-//! and the best round so far (the cut-short round is checked at its path points only and reported
-//! as not proven free). Per-stage times go to `timings_ms`, work counters to `counters`.
+//! Round 1 starts from per-point IK (each point from its predecessor's solution). A later round
+//! warm-starts from the previous round's joint trajectory when that trajectory was collision-free
+//! (it failed on limits only); after a round that collided it starts again from per-point IK on the
+//! new reference. Why: a trajectory whose arms collide *between* two path points (one arm passing
+//! through the other, e.g. a left forearm crossing the right hand within one segment) is a
+//! topological fault that step 1's collision potential, a local gradient, cannot undo from that
+//! start: warm-started, every later round inherits the crossing however far steps 2 and 3 move the
+//! references (a mirrored sweep whose wrists cross the midline, scaled x1.3, stayed in collision
+//! for 10 rounds, even with step 3 switched off and LRW shifted by 33 cm; re-seeded, it is feasible
+//! in 6). After a colliding round step 3 also keeps, for each relative DMP, the component of step 2's
+//! increment along itself (a ratchet, [`optimise_starts_goals_keeping`]): free, step 3's Eq. 7
+//! (quartic in the accumulated shift) took back most of each increment, and that sweep spent its
+//! rounds at an equilibrium of about 6 cm of kept LRW shift; with the ratchet it is feasible in 3.
+//! After a round that failed on limits only, step 3 is free. The observer is asked to stop after every LM trial and every dense-check segment; a stop
+//! ends the run at once with [`Status::Cancelled`] and the best round so far (the cut-short round
+//! is checked at its path points only and reported as not proven free). Per-stage times go to
+//! `timings_ms`, work counters to `counters`.
 
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -20,7 +32,7 @@ use super::{
 };
 use crate::demo::validate::{validate, DemoError};
 use crate::demo::{Demonstration, Placement, Side};
-use crate::dmp::{optimise_starts_goals, shift_starts_goals, StartGoalOptions};
+use crate::dmp::{optimise_starts_goals_keeping, shift_starts_goals, StartGoalOptions};
 use crate::dmp::{ArmPoints, DmpConfig, LeaderFollower, StartGoal};
 use crate::math::quat_to_wxyz;
 use crate::optim::joint::{
@@ -483,7 +495,17 @@ pub(super) fn run(
         let shifted = shift_starts_goals(&sg, &reference, &tracked);
         // Step 3: pull the starts and goals back towards the demonstration's shape (Eq. 5-7).
         ctl.report(Stage::OptimiseStartsGoals, cost);
-        let (next, c3) = optimise_starts_goals(&shifted, &original, &StartGoalOptions::default());
+        // Step 3 may not take back, along each relative DMP's step-2 increment, the separation a
+        // colliding round just showed to be needed (see `optimise_starts_goals_keeping`); after a
+        // round that failed on limits only it is free.
+        let mut keep = [None; 4];
+        if !feasibility.collision_free {
+            for ((k, s), p) in keep.iter_mut().zip(&shifted).zip(&sg).skip(1) {
+                *k = Some(s.start - p.start);
+            }
+        }
+        let (next, c3) =
+            optimise_starts_goals_keeping(&shifted, &original, &StartGoalOptions::default(), &keep);
         if c3.is_finite() {
             sg = next;
             if let Some(last) = history.last_mut() {
@@ -493,7 +515,12 @@ pub(super) fn run(
             sg = shifted;
         }
         t_sg += ms(t);
-        x = Some(sol.x);
+        // Warm start only from a collision-free trajectory (see the module documentation).
+        x = if feasibility.collision_free {
+            Some(sol.x)
+        } else {
+            None
+        };
         if ctl.stop() {
             break;
         }
