@@ -15,9 +15,11 @@
 //! increment along itself (a ratchet, [`optimise_starts_goals_keeping`]): free, step 3's Eq. 7
 //! (quartic in the accumulated shift) took back most of each increment, and that sweep spent its
 //! rounds at an equilibrium of about 6 cm of kept LRW shift; with the ratchet it is feasible in 3.
-//! After a round that failed on limits only, step 3 is free. The observer is asked to stop after every LM trial and every dense-check segment; a stop
-//! ends the run at once with [`Status::Cancelled`] and the best round so far (the cut-short round
-//! is checked at its path points only and reported as not proven free). Per-stage times go to
+//! After a round that failed on limits only, step 3 is free.
+//!
+//! The observer is asked to stop after every LM trial and every dense-check segment; a stop ends
+//! the run at once with [`Status::Cancelled`] and the best round so far (the cut-short round is
+//! checked at its path points only and reported as not proven free). Per-stage times go to
 //! `timings_ms`, work counters to `counters`.
 
 use std::collections::BTreeMap;
