@@ -70,8 +70,13 @@ impl Default for AffineSettings {
             elbow_weight: 0.5,
             limit_weight: 10.0,
             regularisation: 1e-3,
+            // The fit runs until it has converged: an accepted step lowering the cost by less than
+            // 1e-6 (relative). It used to stop at 60 iterations, every time, with its similarity
+            // understated (push's mean wrist error 54.8 mm there, 44.7 mm converged). The 5000 is a
+            // guard against a fit that never settles; the shared inputs stop at 259-3279.
             lm: LmSettings {
-                max_iterations: 60,
+                max_iterations: 5000,
+                cost_tolerance: 1e-6,
                 ..Default::default()
             },
         }
