@@ -1,7 +1,13 @@
-//! `signmotion evaluate INPUT... [--methods dmp,pure-ik,position-scaling,affine] [--format markdown|json]
-//! [--mirror]`: retargets every input with every method and prints the paper's two tables (success
-//! rate per method; Fréchet distances per input and method, the best value marked), or one JSON
-//! record per (input, method) with the metrics and the time taken.
+//! `signmotion evaluate INPUT... [--methods dmp,pure-ik,position-scaling,affine] [--ablation]
+//! [--format markdown|json] [--mirror]`: retargets every input with every method and prints the
+//! paper's two tables (success rate per method; Fréchet distances per input and method, the best
+//! value marked) and a third, the deviation from the human (wrist position and orientation, elbow
+//! direction; mean and max) with the rounds used; or one JSON record per (input, method) with the
+//! metrics and the time taken.
+//!
+//! `--ablation` compares variants of `dmp` instead of the methods (see [`VARIANTS`]): where the
+//! collision is handled (step 1 alone, the paper's loop of steps 2-3) changes how close the motion
+//! stays to the human's.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -41,13 +47,32 @@ pub struct EvaluateArgs {
     /// Number of path points.
     #[arg(long, default_value_t = 50)]
     pub points: usize,
+    /// Compare the variants of `dmp` (defaults; collision handled by step 1 alone; the paper's
+    /// loop doing the moving) instead of the methods.
+    #[arg(long)]
+    pub ablation: bool,
 }
+
+/// The variants of `dmp` that `--ablation` compares: (label, what it changes in the defaults).
+pub const VARIANTS: [(&str, fn(&mut Options)); 3] = [
+    ("dmp", |_| {}),
+    // Collision handled in step 1 only: one round, whose dense passes raise the collision weight
+    // until the trajectory is free (or the passes are spent).
+    ("dmp/step-1-only", |o| o.max_rounds = 1),
+    // The paper's loop doing the moving: one dense pass per round, so a collision left by step 1
+    // is for steps 2 and 3 (the DMPs' starts and goals) to resolve in the next rounds.
+    ("dmp/paper-loop", |o| o.joint.dense_passes = 1),
+];
 
 /// One (input, method) result.
 #[derive(Debug, Clone, Serialize)]
 pub struct Record {
     pub input: String,
     pub method: Method,
+    /// The method's name, or the `dmp` variant's under `--ablation`.
+    pub label: String,
+    /// Rounds of the three-step loop used (1 for the baselines).
+    pub rounds: Option<usize>,
     /// `None` when the run failed with an error (then `error` says why).
     pub status: Option<Status>,
     pub feasible: bool,
@@ -80,12 +105,38 @@ pub fn run(args: EvaluateArgs) -> ExitCode {
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
-        for &method in &args.methods {
+        let runs: Vec<(String, Options)> = if args.ablation {
+            VARIANTS
+                .iter()
+                .map(|(label, change)| {
+                    let mut o = Options {
+                        method: Method::Dmp,
+                        ..Options::default()
+                    };
+                    change(&mut o);
+                    (label.to_string(), o)
+                })
+                .collect()
+        } else {
+            args.methods
+                .iter()
+                .map(|&method| {
+                    let o = Options {
+                        method,
+                        ..Options::default()
+                    };
+                    (method.as_str().to_string(), o)
+                })
+                .collect()
+        };
+        for (label, options) in runs {
             let options = Options {
-                method,
                 points: args.points,
-                ..Options::default()
+                max_frames: args.read.max_frames,
+                strict: args.read.strict,
+                ..options
             };
+            let method = options.method;
             let started = Instant::now();
             let result = retarget(&robot, &demo, &options, &mut NoObserver);
             let time_ms = started.elapsed().as_secs_f64() * 1e3;
@@ -93,6 +144,8 @@ pub fn run(args: EvaluateArgs) -> ExitCode {
                 Ok(outcome) => Record {
                     input: name.clone(),
                     method,
+                    label: label.clone(),
+                    rounds: Some(outcome.rounds_used),
                     status: Some(outcome.status),
                     feasible: outcome.feasibility.feasible,
                     similarity: outcome
@@ -106,6 +159,8 @@ pub fn run(args: EvaluateArgs) -> ExitCode {
                 Err(e) => Record {
                     input: name.clone(),
                     method,
+                    label: label.clone(),
+                    rounds: None,
                     status: None,
                     feasible: false,
                     feasibility: None,
@@ -115,7 +170,7 @@ pub fn run(args: EvaluateArgs) -> ExitCode {
                 },
             });
             if args.format == Format::Markdown {
-                eprintln!("{name} / {}: {:.0} ms", method.as_str(), time_ms);
+                eprintln!("{name} / {label}: {:.0} ms", time_ms);
             }
         }
     }
@@ -125,7 +180,7 @@ pub fn run(args: EvaluateArgs) -> ExitCode {
                 println!("{}", serde_json::to_string(r).expect("records serialise"));
             }
         }
-        Format::Markdown => print!("{}", render_markdown(&args.methods, &records)),
+        Format::Markdown => print!("{}", render_markdown(&records)),
     }
     ExitCode::SUCCESS
 }
@@ -146,18 +201,35 @@ const COLUMNS: [Column; 11] = [
     ("RWO eul", |s| s.frechet.rwo_euler),
 ];
 
-/// The two tables as Markdown.
-pub fn render_markdown(methods: &[Method], records: &[Record]) -> String {
+/// The columns of the deviation table: (header, getter); positions in mm, angles in rad.
+const DEVIATION: [Column; 6] = [
+    ("wrist mean (mm)", |s| s.human.wrist_position_mean * 1e3),
+    ("wrist max (mm)", |s| s.human.wrist_position_max * 1e3),
+    ("wrist angle mean", |s| s.human.wrist_angle_mean),
+    ("wrist angle max", |s| s.human.wrist_angle_max),
+    ("elbow dir. mean", |s| s.human.elbow_direction_mean),
+    ("elbow dir. max", |s| s.human.elbow_direction_max),
+];
+
+/// The tables as Markdown: success rate per method (or variant), Fréchet distances, deviation
+/// from the human.
+pub fn render_markdown(records: &[Record]) -> String {
+    let mut methods: Vec<&str> = Vec::new();
+    for r in records {
+        if !methods.contains(&r.label.as_str()) {
+            methods.push(&r.label);
+        }
+    }
     let mut out = String::new();
     out.push_str("Success rate (feasible under the dense check):\n\n|  |");
-    for m in methods {
-        out.push_str(&format!(" {} |", m.as_str()));
+    for m in &methods {
+        out.push_str(&format!(" {m} |"));
     }
     out.push_str("\n|---|");
     out.push_str(&"---|".repeat(methods.len()));
     out.push_str("\n| success rate |");
-    for m in methods {
-        let of: Vec<&Record> = records.iter().filter(|r| r.method == *m).collect();
+    for m in &methods {
+        let of: Vec<&Record> = records.iter().filter(|r| r.label == *m).collect();
         let ok = of.iter().filter(|r| r.feasible).count();
         let pct = if of.is_empty() {
             0.0
@@ -167,10 +239,10 @@ pub fn render_markdown(methods: &[Method], records: &[Record]) -> String {
         out.push_str(&format!(" {pct:.1}% ({ok}/{}) |", of.len()));
     }
     out.push_str("\n| mean time (ms) |");
-    for m in methods {
+    for m in &methods {
         let of: Vec<f64> = records
             .iter()
-            .filter(|r| r.method == *m)
+            .filter(|r| r.label == *m)
             .map(|r| r.time_ms)
             .collect();
         let mean = of.iter().sum::<f64>() / of.len().max(1) as f64;
@@ -210,7 +282,7 @@ pub fn render_markdown(methods: &[Method], records: &[Record]) -> String {
             out.push_str(&format!(
                 "| {} | {} | {} | {:.0} |",
                 r.input,
-                r.method.as_str(),
+                r.label,
                 if r.error.is_some() {
                     "error"
                 } else if r.feasible {
@@ -232,11 +304,39 @@ pub fn render_markdown(methods: &[Method], records: &[Record]) -> String {
             out.push('\n');
         }
     }
+    out.push_str(
+        "\nDeviation from the human (the pre-processed demonstration, wrists translated by Eq. 4), \
+         point by point over both arms: wrist position (mm), wrist orientation (geodesic angle, rad), \
+         wrist-to-elbow direction (rad).\n\n| input | method | feasible | rounds |",
+    );
+    for (h, _) in DEVIATION {
+        out.push_str(&format!(" {h} |"));
+    }
+    out.push_str("\n|---|---|---|---|");
+    out.push_str(&"---|".repeat(DEVIATION.len()));
+    out.push('\n');
+    for r in records {
+        out.push_str(&format!(
+            "| {} | {} | {} | {} |",
+            r.input,
+            r.label,
+            if r.feasible { "yes" } else { "no" },
+            r.rounds.map_or("-".to_string(), |n| n.to_string())
+        ));
+        for (h, get) in DEVIATION {
+            match r.similarity.as_ref().map(get) {
+                Some(v) if h.contains("mm") => out.push_str(&format!(" {v:.1} |")),
+                Some(v) => out.push_str(&format!(" {v:.3} |")),
+                None => out.push_str(" - |"),
+            }
+        }
+        out.push('\n');
+    }
     for r in records.iter().filter(|r| r.error.is_some()) {
         out.push_str(&format!(
             "\n{} / {}: {}",
             r.input,
-            r.method.as_str(),
+            r.label,
             r.error.as_deref().unwrap_or("")
         ));
     }
@@ -246,7 +346,7 @@ pub fn render_markdown(methods: &[Method], records: &[Record]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use signmotion_core::metrics::{FrechetDistances, Smoothness, TrackingErrors};
+    use signmotion_core::metrics::{FrechetDistances, HumanDeviation, Smoothness, TrackingErrors};
 
     fn record(input: &str, method: Method, feasible: bool, lw: f64) -> Record {
         let f = FrechetDistances {
@@ -273,6 +373,8 @@ mod tests {
         Record {
             input: input.into(),
             method,
+            label: method.as_str().to_string(),
+            rounds: Some(1),
             status: Some(if feasible {
                 Status::Feasible
             } else {
@@ -283,6 +385,14 @@ mod tests {
             similarity: Some(Similarity {
                 frechet: f,
                 tracking: t,
+                human: HumanDeviation {
+                    wrist_position_mean: 0.0123,
+                    wrist_position_max: 0.04,
+                    wrist_angle_mean: 0.05,
+                    wrist_angle_max: 0.2,
+                    elbow_direction_mean: 0.3,
+                    elbow_direction_max: 0.6,
+                },
                 smoothness: Smoothness {
                     mean_squared_jerk: 0.0,
                     mean_squared_jerk_per_point: 0.0,
@@ -295,7 +405,6 @@ mod tests {
 
     #[test]
     fn tables_count_successes_and_mark_the_best_feasible_value() {
-        let methods = [Method::Dmp, Method::PureIk, Method::Affine];
         let records = vec![
             record("a", Method::Dmp, true, 0.30),
             // Smaller but infeasible: not marked (the paper compares feasible results only).
@@ -305,7 +414,7 @@ mod tests {
             record("b", Method::PureIk, false, 0.40),
             record("b", Method::Affine, false, 0.45),
         ];
-        let md = render_markdown(&methods, &records);
+        let md = render_markdown(&records);
         assert!(
             md.contains("| success rate | 100.0% (2/2) | 0.0% (0/2) | 50.0% (1/2) |"),
             "{md}"
@@ -324,6 +433,21 @@ mod tests {
         assert!(
             row("a", "dmp").contains("| **0.200** |")
                 && row("a", "affine").contains("| **0.200** |")
+        );
+        // The deviation table: one row per record, millimetres and radians.
+        let dev = md
+            .split("Deviation from the human")
+            .nth(1)
+            .expect("a third table");
+        assert_eq!(
+            dev.lines()
+                .filter(|l| l.starts_with("| a |") || l.starts_with("| b |"))
+                .count(),
+            6
+        );
+        assert!(
+            dev.contains("| a | dmp | yes | 1 | 12.3 | 40.0 | 0.050 | 0.200 | 0.300 | 0.600 |"),
+            "{dev}"
         );
     }
 }

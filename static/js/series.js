@@ -157,6 +157,7 @@ export function jointLimits(robot) {
 const SIMILARITY_GROUPS = [
   ['frechet', 'Fréchet distance to the human'],
   ['tracking', 'Tracking error (achieved vs reference)'],
+  ['human', 'Deviation from the human (wrist pose, elbow direction)'],
   ['smoothness', 'Smoothness'],
 ];
 const UPPER = new Set(['lw', 'rw', 'le', 're', 'lrw', 'lew', 'rew', 'lwo', 'rwo']);

@@ -6,7 +6,8 @@
 //!   absolute trajectories LW, RW, LE, RE (each curve min-max normalised to [0, 1] per axis, separately
 //!   for the human and the robot, as the authors did), of the relative trajectories LRW, LEW, REW (m)
 //!   and of the wrist orientations LWO, RWO (two ways: the paper's XYZ Euler-angle figure, which wraps,
-//!   and the geodesic angle between rotations); mean and max tracking errors; a smoothness figure.
+//!   and the geodesic angle between rotations); mean and max tracking errors (against the reference
+//!   tracked) and deviations from the human (wrist pose, elbow direction); a smoothness figure.
 //!
 //! Feasibility (the success rate) is decided by the dense check in [`crate::retarget`], not here.
 
@@ -148,6 +149,23 @@ pub struct TrackingErrors {
     pub elbow_max: f64,
 }
 
+/// How far the robot's motion is from the human's (the pre-processed demonstration, wrists
+/// translated by paper Eq. 4), point by point: what a viewer compares when a sign is read.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HumanDeviation {
+    /// Wrist position error over both wrists and all points (m).
+    pub wrist_position_mean: f64,
+    pub wrist_position_max: f64,
+    /// Wrist orientation error, geodesic angle (rad).
+    pub wrist_angle_mean: f64,
+    pub wrist_angle_max: f64,
+    /// Angle between the robot's and the human's wrist-to-elbow directions (rad): the arm's
+    /// posture, independent of the forearm lengths (the robot's are 1.4-1.6 times the authors'
+    /// scaled human's, so elbow positions cannot match).
+    pub elbow_direction_mean: f64,
+    pub elbow_direction_max: f64,
+}
+
 /// Smoothness of the joint trajectory.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Smoothness {
@@ -167,6 +185,8 @@ pub struct Similarity {
     pub frechet: FrechetDistances,
     /// Achieved against the tracked reference (`Outcome::reference`).
     pub tracking: TrackingErrors,
+    /// Achieved against the human (`Outcome::human`).
+    pub human: HumanDeviation,
     pub smoothness: Smoothness,
 }
 
@@ -299,6 +319,54 @@ fn pooled(what: &str, pairs: &[(&[[f64; 3]], &[[f64; 3]])]) -> Result<(f64, f64)
     Ok((sum / n as f64, max))
 }
 
+impl HumanDeviation {
+    /// Point-wise deviation of what the robot did from the human's demonstration.
+    pub fn compute(
+        achieved: &ArmTrajectories,
+        human: &ArmTrajectories,
+    ) -> Result<Self, MetricsError> {
+        let wrist = TrackingErrors::compute(achieved, human)?;
+        let mut sum = 0.0;
+        let mut max: f64 = 0.0;
+        let mut n = 0usize;
+        for (name, (aw, ae), (hw, he)) in [
+            ("left", (&achieved.lw, &achieved.le), (&human.lw, &human.le)),
+            (
+                "right",
+                (&achieved.rw, &achieved.re),
+                (&human.rw, &human.re),
+            ),
+        ] {
+            // Achieved and human have equal lengths (checked by `TrackingErrors::compute`); a
+            // document whose elbows and wrists differ in number is compared on the points both have.
+            for k in 0..aw.len().min(ae.len()) {
+                let d = |w: &[f64; 3], e: &[f64; 3]| {
+                    Vector3::new(e[0] - w[0], e[1] - w[1], e[2] - w[2])
+                };
+                let (a, h) = (d(&aw[k], &ae[k]), d(&hw[k], &he[k]));
+                let angle = a.angle(&h);
+                if !angle.is_finite() {
+                    return Err(MetricsError::NonFinite {
+                        what: format!("{name} wrist-to-elbow direction"),
+                        index: k,
+                    });
+                }
+                sum += angle;
+                max = max.max(angle);
+                n += 1;
+            }
+        }
+        Ok(HumanDeviation {
+            wrist_position_mean: wrist.wrist_position_mean,
+            wrist_position_max: wrist.wrist_position_max,
+            wrist_angle_mean: wrist.wrist_angle_mean,
+            wrist_angle_max: wrist.wrist_angle_max,
+            elbow_direction_mean: sum / n.max(1) as f64,
+            elbow_direction_max: max,
+        })
+    }
+}
+
 impl TrackingErrors {
     /// Point-wise errors between what the robot did and the reference it tracked.
     pub fn compute(
@@ -406,6 +474,7 @@ impl Similarity {
         Ok(Similarity {
             frechet: FrechetDistances::compute(human, achieved)?,
             tracking: TrackingErrors::compute(achieved, reference)?,
+            human: HumanDeviation::compute(achieved, human)?,
             smoothness: Smoothness::compute(times, positions),
         })
     }

@@ -4,8 +4,8 @@
 use proptest::prelude::*;
 use signmotion_core::math::quat_from_wxyz;
 use signmotion_core::metrics::{
-    discrete_frechet, euclidean, normalise_minmax, quat_angle, FrechetDistances, Similarity,
-    TrackingErrors,
+    discrete_frechet, euclidean, normalise_minmax, quat_angle, FrechetDistances, HumanDeviation,
+    Similarity, TrackingErrors,
 };
 use signmotion_core::retarget::ArmTrajectories;
 
@@ -218,4 +218,30 @@ fn similarity_serialises_with_every_figure() {
     }
     let back: Similarity = serde_json::from_value(v).unwrap();
     assert_eq!(back, s);
+}
+
+/// The deviation from the human, by hand: the left arm moved 2 cm along x as a whole (wrist error
+/// 2 cm, elbow direction unchanged); the right elbow turned about its wrist by 0.3 rad in the
+/// vertical plane (elbow direction 0.3 rad, wrist where the human's was).
+#[test]
+fn deviation_from_the_human_by_hand() {
+    let human = motion([0.0; 3], 0.3, 1.0);
+    let mut robot = human.clone();
+    for k in 0..robot.lw.len() {
+        robot.lw[k][0] += 0.02;
+        robot.le[k][0] += 0.02;
+        let (w, e) = (robot.rw[k], robot.re[k]);
+        let (dx, dz) = (e[0] - w[0], e[2] - w[2]);
+        let (c, s) = (0.3f64.cos(), 0.3f64.sin());
+        robot.re[k] = [w[0] + c * dx - s * dz, e[1], w[2] + s * dx + c * dz];
+    }
+    let d = HumanDeviation::compute(&robot, &human).unwrap();
+    assert!((d.wrist_position_max - 0.02).abs() < 1e-12, "{d:?}");
+    assert!((d.wrist_position_mean - 0.01).abs() < 1e-12, "{d:?}");
+    assert!(d.wrist_angle_max < 1e-9, "{d:?}");
+    assert!((d.elbow_direction_max - 0.3).abs() < 1e-9, "{d:?}");
+    assert!((d.elbow_direction_mean - 0.15).abs() < 1e-9, "{d:?}");
+    let mut short = robot.clone();
+    short.re.pop();
+    assert!(HumanDeviation::compute(&short, &human).is_err());
 }
