@@ -48,7 +48,7 @@ paths:
         - name: rate_hz
           in: query
           description: CSV without a `t` column - its sampling rate (Hz); `rate` is accepted too.
-          schema: { type: number, default: 30 }
+          schema: { type: number, minimum: 0.1, maximum: 10000, default: 30 }
         - name: frame
           in: query
           description: CSV - the frame its positions are in.
@@ -760,14 +760,15 @@ components:
       type: object
       description: |
         Options of a run (crates/core/src/retarget.rs); every field has a default, and a request with a
-        field the engine does not know is rejected (422).
+        field the engine does not know, or a value outside its bounds, is rejected at submission (422,
+        `path` naming the field, e.g. `options.joint.elbow`).
       properties:
         method: { $ref: '#/components/schemas/Method' }
-        points: { type: integer, description: Path points the demonstration is resampled to (default 50). }
-        max_rounds: { type: integer, description: Rounds of the three-step loop (default 10). }
-        max_frames: { type: integer, description: Largest number of frames accepted (default 20000). }
+        points: { type: integer, minimum: 3, maximum: 5000, description: Path points the demonstration is resampled to (default 50). }
+        max_rounds: { type: integer, minimum: 1, maximum: 100, description: Rounds of the three-step loop (default 10). }
+        max_frames: { type: integer, minimum: 2, maximum: 1000000, description: Largest number of frames accepted (default 20000). }
         strict: { type: boolean, description: Refuse a demonstration whose estimates are ill conditioned instead of warning (default false). }
-        safety_margin: { type: number, description: Safety margin of the collision potential in metres (default 0.01). }
+        safety_margin: { type: number, minimum: 0, exclusiveMaximum: 0.2, description: Safety margin of the collision potential in metres (default 0.01). }
         placement: { $ref: '#/components/schemas/Placement' }
         joint: { $ref: '#/components/schemas/JointOptions' }
 

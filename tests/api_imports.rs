@@ -127,6 +127,11 @@ async fn mocap_csv_with_mirror() {
         (rows - 1) as f64 / 60.0
     );
     let p = app
+        .send(post("?mirror=true&rate_hz=1e308", csv.clone()))
+        .await
+        .problem(422);
+    assert_eq!(p["path"], "rate_hz", "{p}");
+    let p = app
         .send(post("?mirror=true&max_frames=10", csv.clone()))
         .await
         .problem(422);

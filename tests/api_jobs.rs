@@ -456,3 +456,41 @@ async fn warnings_reach_the_demonstration_the_job_its_events_and_the_result() {
     let job = post_job(&app, &json!({"demonstration_id": plain})).await;
     assert_eq!(job["warnings"], json!([]));
 }
+
+/// Options outside their bounds are refused when the job is submitted (422 naming the field), not
+/// accepted and failed later; none of them creates a job. (Issue #16 row 5; `points` 1e9 once
+/// aborted the process on allocation, row 1.)
+#[tokio::test]
+async fn out_of_bounds_options_are_refused_at_the_door() {
+    let app = spawn_app().await;
+    let demo_id = post_demo(&app, 5).await;
+    for (options, path) in [
+        (json!({"points": 0}), "options.points"),
+        (json!({"points": 1_000_000_000u64}), "options.points"),
+        (json!({"max_rounds": 0}), "options.max_rounds"),
+        (json!({"max_rounds": 1_000_000}), "options.max_rounds"),
+        (json!({"safety_margin": -1.0}), "options.safety_margin"),
+        (json!({"max_frames": 1}), "options.max_frames"),
+        (
+            json!({"joint": {"wrist_position": -1.0}}),
+            "options.joint.wrist_position",
+        ),
+        (
+            json!({"joint": {"max_iterations": 0}}),
+            "options.joint.max_iterations",
+        ),
+    ] {
+        for method in ["dmp", "pure-ik"] {
+            let p = app
+                .post_json(
+                    "/v1/jobs",
+                    &json!({"demonstration_id": demo_id, "method": method, "options": options}),
+                )
+                .await
+                .problem(422);
+            assert_eq!(p["path"], path, "{method} {options}: {p}");
+        }
+    }
+    let jobs = app.get("/v1/jobs").await.json();
+    assert_eq!(jobs["total"], 0, "no job was created: {jobs}");
+}

@@ -15,7 +15,7 @@ use serde::Deserialize;
 use serde_json::{json, Value};
 use sha2::{Digest, Sha256};
 use signmotion_core::demo::Demonstration;
-use signmotion_core::retarget::{Method, Options};
+use signmotion_core::retarget::{Method, Options, RetargetError};
 use tokio::sync::broadcast::error::RecvError;
 
 use super::{negotiate, require_json, AppQuery, AppState, Format, Paging, RawBody};
@@ -140,6 +140,15 @@ async fn create(
         if let Some(m) = req.method {
             options.method = m;
         }
+        // Options out of their bounds are refused here, not by a job failing later.
+        options.validate().map_err(|e| match e {
+            RetargetError::InvalidOptions { field, message } => ApiError::InvalidBody {
+                path: format!("options.{field}"),
+                message,
+                frame: None,
+            },
+            other => ApiError::from(anyhow::anyhow!("{other}")),
+        })?;
         let demonstration_id = match (&req.demonstration_id, &req.demonstration) {
             (Some(id), None) => {
                 if !st.store.demonstration_exists(id)? {

@@ -434,7 +434,57 @@ impl JointOptions {
     }
 }
 
+/// Largest number of path points a run may ask for (every method).
+pub const MAX_POINTS: usize = 5000;
+/// Largest number of rounds of the three-step loop a run may ask for.
+pub const MAX_ROUNDS: usize = 100;
+/// Largest frame limit a run may set.
+pub const MAX_FRAMES: usize = 1_000_000;
+
 impl Options {
+    /// Checks every field against its documented bounds; the error names the field (`points`,
+    /// `joint.elbow`). Called by [`retarget`] before any work, and by the service when a job is
+    /// submitted, so that bad options are refused at the door rather than failing a job later.
+    pub fn validate(&self) -> Result<(), RetargetError> {
+        let bad = |field: &str, message: String| {
+            Err(RetargetError::InvalidOptions {
+                field: field.into(),
+                message,
+            })
+        };
+        if !(3..=MAX_POINTS).contains(&self.points) {
+            return bad(
+                "points",
+                format!("must be in 3..={MAX_POINTS}, got {}", self.points),
+            );
+        }
+        if !(1..=MAX_ROUNDS).contains(&self.max_rounds) {
+            return bad(
+                "max_rounds",
+                format!("must be in 1..={MAX_ROUNDS}, got {}", self.max_rounds),
+            );
+        }
+        if !(2..=MAX_FRAMES).contains(&self.max_frames) {
+            return bad(
+                "max_frames",
+                format!("must be in 2..={MAX_FRAMES}, got {}", self.max_frames),
+            );
+        }
+        if !(self.safety_margin.is_finite()
+            && self.safety_margin >= 0.0
+            && self.safety_margin < 0.2)
+        {
+            return bad(
+                "safety_margin",
+                format!(
+                    "must be a distance in [0, 0.2) m, got {}",
+                    self.safety_margin
+                ),
+            );
+        }
+        self.joint.validate()
+    }
+
     /// The validation limits these options imply (frame limit, strictness).
     pub fn validation_limits(&self) -> crate::demo::validate::ValidationLimits {
         crate::demo::validate::ValidationLimits {
@@ -469,6 +519,7 @@ pub fn retarget(
     options: &Options,
     observer: &mut dyn Observer,
 ) -> Result<Outcome, RetargetError> {
+    options.validate()?;
     let demo = crate::demo::validate::validate(demo, &options.validation_limits())?;
     let mut outcome = match options.method {
         Method::Dmp => dmp_method::run(robot, &demo, options, observer)?,

@@ -159,3 +159,61 @@ fn smoothing_does_not_depend_on_the_number_of_path_points() {
         "50 points: {ec}, 200 points: {ef}"
     );
 }
+
+/// Every method refuses out-of-bounds run options before any work, naming the field.
+#[test]
+fn out_of_bounds_run_options_name_their_field() {
+    let d = Options::default;
+    let cases = [
+        ("points", Options { points: 2, ..d() }),
+        (
+            "points",
+            Options {
+                points: 1_000_000_000,
+                ..d()
+            },
+        ),
+        (
+            "max_rounds",
+            Options {
+                max_rounds: 0,
+                ..d()
+            },
+        ),
+        (
+            "max_rounds",
+            Options {
+                max_rounds: 101,
+                ..d()
+            },
+        ),
+        (
+            "max_frames",
+            Options {
+                max_frames: 1,
+                ..d()
+            },
+        ),
+        (
+            "safety_margin",
+            Options {
+                safety_margin: -1.0,
+                ..d()
+            },
+        ),
+        (
+            "safety_margin",
+            Options {
+                safety_margin: f64::NAN,
+                ..d()
+            },
+        ),
+    ];
+    assert!(d().validate().is_ok());
+    for (field, o) in cases {
+        match o.validate() {
+            Err(RetargetError::InvalidOptions { field: f, .. }) => assert_eq!(f, field),
+            other => panic!("{field}: {other:?}"),
+        }
+    }
+}

@@ -95,7 +95,7 @@ impl std::str::FromStr for HandOffset {
 /// Options of the importer.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MocapOptions {
-    /// Sampling rate (Hz) when the file has no `t` column. Default 30.
+    /// Sampling rate (Hz) when the file has no `t` column, in [0.1, 10000]. Default 30.
     pub rate_hz: f64,
     /// Build the missing arm by mirroring the recorded one through the sagittal plane.
     pub mirror: bool,
@@ -218,10 +218,15 @@ fn col_err(line: usize, col: &str, message: impl Into<String>) -> DemoError {
 
 /// Imports a mocap CSV text.
 pub fn import_csv(text: &str, opts: &MocapOptions) -> Result<Imported, DemoError> {
-    if !(opts.rate_hz.is_finite() && opts.rate_hz > 0.0) {
+    // Motion capture records at a few Hz to a few kHz; beyond these bounds a rate is a typo (and
+    // 1e308 Hz makes every velocity infinite).
+    if !(opts.rate_hz.is_finite() && (0.1..=10_000.0).contains(&opts.rate_hz)) {
         return Err(DemoError::new(
             "rate_hz",
-            format!("must be positive, got {}", opts.rate_hz),
+            format!(
+                "must be a sampling rate in [0.1, 10000] Hz, got {}",
+                opts.rate_hz
+            ),
         ));
     }
     let mut lines = text

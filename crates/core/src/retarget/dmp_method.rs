@@ -48,9 +48,6 @@ use crate::preprocess::{
 };
 use crate::robot::Robot;
 
-/// Largest number of path points accepted.
-pub const MAX_POINTS: usize = 5000;
-
 fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
 }
@@ -345,28 +342,7 @@ pub(super) fn run(
     opts: &Options,
     observer: &mut dyn Observer,
 ) -> Result<Outcome, RetargetError> {
-    if opts.points < 3 || opts.points > MAX_POINTS {
-        return Err(RetargetError::InvalidOptions {
-            field: "points".into(),
-            message: format!("must be in 3..={MAX_POINTS}, got {}", opts.points),
-        });
-    }
-    if opts.max_rounds == 0 {
-        return Err(RetargetError::InvalidOptions {
-            field: "max_rounds".into(),
-            message: "must be at least 1".into(),
-        });
-    }
-    if !(opts.safety_margin.is_finite() && opts.safety_margin >= 0.0 && opts.safety_margin < 0.2) {
-        return Err(RetargetError::InvalidOptions {
-            field: "safety_margin".into(),
-            message: format!(
-                "must be a distance in [0, 0.2) m, got {}",
-                opts.safety_margin
-            ),
-        });
-    }
-    opts.joint.validate()?;
+    opts.validate()?;
     let mut timings = BTreeMap::new();
     let t_all = Instant::now();
     let t = Instant::now();
