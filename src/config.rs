@@ -43,6 +43,11 @@ pub struct Config {
     /// Folder of the web page served at `/` (HTML, CSS, ES modules; see `static/`).
     #[arg(long = "static", env = "SIGNMOTION_STATIC", default_value = "static")]
     pub static_dir: PathBuf,
+    /// Times a worker may start a job: a job that was running when the process died this many
+    /// times ends `failed` at the next start instead of running again (a job that kills the
+    /// process would otherwise kill every restart).
+    #[arg(long, env = "SIGNMOTION_MAX_ATTEMPTS", default_value_t = 2, value_parser = clap::value_parser!(i64).range(1..))]
+    pub max_attempts: i64,
 }
 
 impl Config {
@@ -58,6 +63,7 @@ impl Config {
             api_keys_file: None,
             cors_origins: Vec::new(),
             request_timeout: 30,
+            max_attempts: 2,
             max_concurrency: 512,
             static_dir: PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/static")),
         }

@@ -120,9 +120,19 @@ async fn track(State(state): State<AppState>, req: Request, next: Next) -> Respo
 /// and starts the workers.
 pub fn open_state(config: Config, shutdown: watch::Receiver<bool>) -> anyhow::Result<AppState> {
     let store = Arc::new(Store::open(&config.data)?);
-    let requeued = store.recover()?;
-    if requeued > 0 {
-        tracing::info!(requeued, "jobs left running by the last process run again");
+    let recovered = store.recover(config.max_attempts)?;
+    if recovered.requeued > 0 {
+        tracing::info!(
+            requeued = recovered.requeued,
+            "jobs left running by the last process run again"
+        );
+    }
+    if recovered.failed > 0 {
+        tracing::warn!(
+            failed = recovered.failed,
+            max_attempts = config.max_attempts,
+            "jobs left running by the last process used up their attempts and end failed"
+        );
     }
     let engine = Arc::new(Engine::new());
     let seeded = crate::signs::seed(&store, &engine)?;

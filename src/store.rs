@@ -92,6 +92,15 @@ ALTER TABLE jobs ADD COLUMN warnings TEXT;
 "#,
 ];
 
+/// What [`Store::recover`] did with the jobs a crash left running.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Recovered {
+    /// Put back in the queue.
+    pub requeued: usize,
+    /// Ended `failed`: they had used up their attempts.
+    pub failed: usize,
+}
+
 /// A job's state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -669,21 +678,34 @@ impl Store {
         Ok(())
     }
 
-    /// At start: jobs left running by a crash run again, unless their cancellation was requested.
-    /// Returns how many were re-queued.
-    pub fn recover(&self) -> anyhow::Result<usize> {
+    /// At start: jobs left running by a crash run again, unless their cancellation was requested,
+    /// or a worker already started them `max_attempts` times: those end `failed` ("the worker died
+    /// while running this job"), so that a job that kills the process cannot kill every restart.
+    pub fn recover(&self, max_attempts: i64) -> anyhow::Result<Recovered> {
         let mut conn = self.conn()?;
         let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
         tx.execute(
             "UPDATE jobs SET status = 'cancelled', finished_at = ?1 WHERE status = 'running' AND cancel_requested = 1",
             [now()],
         )?;
-        let n = tx.execute(
+        let error = serde_json::json!({
+            "title": "the worker died while running this job",
+            "detail": format!(
+                "the process ended while this job ran, {max_attempts} time(s): it is not run again"
+            ),
+        })
+        .to_string();
+        let failed = tx.execute(
+            "UPDATE jobs SET status = 'failed', error = ?1, finished_at = ?2 \
+             WHERE status = 'running' AND attempts >= ?3",
+            params![error, now(), max_attempts],
+        )?;
+        let requeued = tx.execute(
             "UPDATE jobs SET status = 'queued', started_at = NULL, progress = NULL WHERE status = 'running'",
             [],
         )?;
         tx.commit()?;
-        Ok(n)
+        Ok(Recovered { requeued, failed })
     }
 
     pub fn cancel_job(&self, id: &str) -> anyhow::Result<Cancel> {
@@ -1059,11 +1081,56 @@ mod tests {
         drop(store);
         // "Crash": reopen; the running job goes back to the queue and is claimed first again.
         let store = Store::open(dir.path()).unwrap();
-        assert_eq!(store.recover().unwrap(), 1);
+        let requeued = Recovered {
+            requeued: 1,
+            failed: 0,
+        };
+        assert_eq!(store.recover(2).unwrap(), requeued);
         let again = store.claim_next().unwrap().unwrap();
         assert_eq!(again.id, ids[0]);
         assert_eq!(again.attempts, 2);
         assert_eq!(store.claim_next().unwrap().unwrap().id, ids[1]);
+    }
+
+    /// A job that was running at both of its allowed starts (it may be what kills the process)
+    /// ends failed at the next start, with the reason, instead of running a third time.
+    #[test]
+    fn a_job_that_died_with_its_worker_max_attempts_times_ends_failed() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        store.insert_demonstration(&demo("d"), "{}").unwrap();
+        let Created::New(job) = store.create_job(&new_job("d"), None, 10).unwrap() else {
+            panic!("created")
+        };
+        for attempt in 1..=2 {
+            let claimed = store.claim_next().unwrap().unwrap();
+            assert_eq!(
+                (claimed.id.as_str(), claimed.attempts),
+                (job.id.as_str(), attempt)
+            );
+            let want = if attempt < 2 {
+                Recovered {
+                    requeued: 1,
+                    failed: 0,
+                }
+            } else {
+                Recovered {
+                    requeued: 0,
+                    failed: 1,
+                }
+            };
+            assert_eq!(store.recover(2).unwrap(), want, "after attempt {attempt}");
+        }
+        assert!(
+            store.claim_next().unwrap().is_none(),
+            "not run a third time"
+        );
+        let row = store.get_job(&job.id).unwrap().unwrap();
+        assert_eq!(row.status, JobStatus::Failed);
+        assert!(row
+            .error
+            .unwrap()
+            .contains("the worker died while running this job"));
     }
 
     #[test]
