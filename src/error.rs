@@ -37,6 +37,9 @@ pub enum ApiError {
     InvalidDemonstration(DemoError),
     #[error("{0} not found")]
     NotFound(String),
+    /// The path exists, the method does not (the `Allow` header lists those that do).
+    #[error("{0} is not allowed here; see the Allow header for the methods that are")]
+    MethodNotAllowed(String),
     #[error("request body larger than the limit of {0} bytes")]
     PayloadTooLarge(usize),
     #[error("{0}")]
@@ -91,6 +94,7 @@ impl ApiError {
             BadRequest(_) | MalformedJson { .. } => StatusCode::BAD_REQUEST,
             InvalidBody { .. } | InvalidDemonstration(_) => StatusCode::UNPROCESSABLE_ENTITY,
             NotFound(_) => StatusCode::NOT_FOUND,
+            MethodNotAllowed(_) => StatusCode::METHOD_NOT_ALLOWED,
             PayloadTooLarge(_) => StatusCode::PAYLOAD_TOO_LARGE,
             UnsupportedMediaType(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
             NotAcceptable(_) => StatusCode::NOT_ACCEPTABLE,
@@ -111,6 +115,7 @@ impl ApiError {
             InvalidBody { .. } => "invalid-body",
             InvalidDemonstration(_) => "invalid-demonstration",
             NotFound(_) => "not-found",
+            MethodNotAllowed(_) => "method-not-allowed",
             PayloadTooLarge(_) => "payload-too-large",
             UnsupportedMediaType(_) => "unsupported-media-type",
             NotAcceptable(_) => "not-acceptable",
@@ -133,6 +138,7 @@ impl ApiError {
             InvalidBody { .. } => "Invalid request body",
             InvalidDemonstration(_) => "Invalid demonstration",
             NotFound(_) => "Not found",
+            MethodNotAllowed(_) => "Method not allowed",
             PayloadTooLarge(_) => "Payload too large",
             UnsupportedMediaType(_) => "Unsupported media type",
             NotAcceptable(_) => "Not acceptable",

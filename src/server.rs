@@ -43,6 +43,8 @@ pub fn app(state: AppState) -> Router {
     Router::new()
         .merge(plain.layer(timeout))
         .merge(streams)
+        // A known path with an unknown method: a problem document too (axum adds the Allow header).
+        .method_not_allowed_fallback(method_not_allowed)
         // The web page: files of `static/` at `/`; anything else is a problem document 404.
         .fallback_service(
             ServeDir::new(&config.static_dir).not_found_service(fallback.into_service()),
@@ -84,6 +86,10 @@ fn cors(origins: &[String]) -> CorsLayer {
 
 async fn fallback() -> ApiError {
     ApiError::NotFound("route".into())
+}
+
+async fn method_not_allowed(method: Method) -> ApiError {
+    ApiError::MethodNotAllowed(method.to_string())
 }
 
 /// Errors of the tower layers (timeout, load shedding) as problem documents.

@@ -61,3 +61,29 @@ async fn healthcheck_subcommand() {
     ];
     assert!(!healthcheck(closed).await, "nothing listening is unhealthy");
 }
+
+/// A known path with a method it does not have: 405 as a problem document, with the Allow header
+/// (it used to be an empty body).
+#[tokio::test]
+async fn a_wrong_method_is_a_problem_document_with_allow() {
+    let app = common::spawn_app().await;
+    // Sent around the harness's `send`, which checks every operation against openapi.yaml (a
+    // method the API does not have is not in it).
+    let r = app
+        .client
+        .patch(app.url("/v1/demonstrations"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 405);
+    let allow = r.headers()["allow"].to_str().unwrap().to_string();
+    assert!(allow.contains("GET") && allow.contains("POST"), "{allow}");
+    assert!(r.headers()["content-type"]
+        .to_str()
+        .unwrap()
+        .starts_with("application/problem+json"));
+    let p: serde_json::Value = r.json().await.unwrap();
+    assert_eq!(p["title"], "Method not allowed", "{p}");
+    assert_eq!(p["status"], 405, "{p}");
+    assert!(p["detail"].as_str().unwrap().contains("PATCH"), "{p}");
+}

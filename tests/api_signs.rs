@@ -157,6 +157,16 @@ async fn writes_need_the_right_key_and_deleted_builtins_stay_deleted() {
     assert_eq!(put.status, 200, "{}", put.text);
     let got = app.get("/v1/signs/wave-test").await.json();
     assert_eq!(got["meaning"], "changed meaning");
+    // The scheme name is case-insensitive (RFC 9110): `bearer` is `Bearer`.
+    let put = app
+        .send(
+            app.client
+                .put(app.url("/v1/signs/wave-test"))
+                .header("authorization", format!("bearer {key}"))
+                .json(&changed),
+        )
+        .await;
+    assert_eq!(put.status, 200, "{}", put.text);
     assert_eq!(app.get("/v1/signs?language=dgs").await.json()["total"], 1);
 
     // Bad entries say where.
