@@ -37,6 +37,35 @@ fn closest_wrists(demo: &Demonstration) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// The mirrored `motion` moved x1.3 towards the midline (its wrists cross), retargeted with the
+/// defaults and checked feasible within three rounds; with the base demonstration, for further
+/// checks. `None` when the shared data is absent.
+fn crossed_within_three_rounds(motion: &str) -> Option<(Demonstration, Similarity)> {
+    let shared = common::shared_with("data/mocap")?;
+    let base =
+        common::mirrored_mocap(&shared.join(format!("data/mocap/left_arm_{motion}_motion.csv")));
+    let demo = crossing(&base, 1.3);
+    let closest = closest_wrists(&demo);
+    assert!(
+        closest < 0.01,
+        "{motion}: the case must cross: wrists closest {closest} m"
+    );
+    let robot = Robot::builtin("yumi-inspire").unwrap();
+    let o = retarget(&robot, &demo, &Options::default(), &mut NoObserver).unwrap();
+    let sim = Similarity::of_outcome(&o).unwrap();
+    println!(
+        "{motion}: status {:?}, rounds {}, clearance {:.4} m, LRW Frechet {:.3} m",
+        o.status, o.rounds_used, o.feasibility.min_distance, sim.frechet.lrw
+    );
+    assert_eq!(o.status, Status::Feasible, "{motion}");
+    assert!(
+        o.feasibility.feasible && o.feasibility.collision_free,
+        "{motion}"
+    );
+    assert!(o.rounds_used <= 3, "{motion}: {} rounds", o.rounds_used);
+    Some((base, sim))
+}
+
 /// The mirrored push moved x1.3 towards the midline: the wrists come within 6 mm of each other and
 /// the left one ends up on the right of the right one. Warm-started from the previous round, the
 /// loop carried the first round's pass-through (one arm through the other within a segment) for 5
@@ -44,30 +73,14 @@ fn closest_wrists(demo: &Demonstration) -> f64 {
 /// feasible in 2.
 #[test]
 fn a_mirrored_capture_crossing_the_midline_ends_feasible_within_three_rounds() {
-    let Some(shared) = common::shared_with("data/mocap") else {
+    let Some((base, sim)) = crossed_within_three_rounds("push") else {
         return;
     };
-    let base = common::mirrored_mocap(&shared.join("data/mocap/left_arm_push_motion.csv"));
-    let demo = crossing(&base, 1.3);
-    let closest = closest_wrists(&demo);
-    assert!(
-        closest < 0.01,
-        "the case must cross: wrists closest {closest} m"
-    );
-    let robot = Robot::builtin("yumi-inspire").unwrap();
-    let o = retarget(&robot, &demo, &Options::default(), &mut NoObserver).unwrap();
-    let sim = Similarity::of_outcome(&o).unwrap();
-    println!(
-        "status {:?}, rounds {}, clearance {:.4} m, LRW Frechet {:.3} m",
-        o.status, o.rounds_used, o.feasibility.min_distance, sim.frechet.lrw
-    );
-    assert_eq!(o.status, Status::Feasible);
-    assert!(o.feasibility.feasible && o.feasibility.collision_free);
-    assert!(o.rounds_used <= 3, "{} rounds", o.rounds_used);
     // Kept apart no more than needed: the same push moved only until the mean paths meet (x1.0) is
     // feasible in round 1, before steps 2-3 move anything, so its LRW Frechet distance (0.50 m) is
     // what reach alone costs this motion; the crossed case, whose extra separation comes from the
     // loop, must not exceed it (it is 0.42 m; shifting LRW far, e.g. tripling step 2, would).
+    let robot = Robot::builtin("yumi-inspire").unwrap();
     let reach = retarget(
         &robot,
         &crossing(&base, 1.0),
@@ -90,24 +103,5 @@ fn a_mirrored_capture_crossing_the_midline_ends_feasible_within_three_rounds() {
 /// loop needed 6 rounds; with it, it is feasible within 3.
 #[test]
 fn a_mirrored_sweep_crossing_the_midline_ends_feasible_within_three_rounds() {
-    let Some(shared) = common::shared_with("data/mocap") else {
-        return;
-    };
-    let base = common::mirrored_mocap(&shared.join("data/mocap/left_arm_sweep_motion.csv"));
-    let demo = crossing(&base, 1.3);
-    let closest = closest_wrists(&demo);
-    assert!(
-        closest < 0.01,
-        "the case must cross: wrists closest {closest} m"
-    );
-    let robot = Robot::builtin("yumi-inspire").unwrap();
-    let o = retarget(&robot, &demo, &Options::default(), &mut NoObserver).unwrap();
-    let sim = Similarity::of_outcome(&o).unwrap();
-    println!(
-        "status {:?}, rounds {}, clearance {:.4} m, LRW Frechet {:.3} m",
-        o.status, o.rounds_used, o.feasibility.min_distance, sim.frechet.lrw
-    );
-    assert_eq!(o.status, Status::Feasible);
-    assert!(o.feasibility.feasible && o.feasibility.collision_free);
-    assert!(o.rounds_used <= 3, "{} rounds", o.rounds_used);
+    crossed_within_three_rounds("sweep");
 }
