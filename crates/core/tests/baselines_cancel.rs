@@ -44,3 +44,63 @@ fn a_stopped_baseline_ends_cancelled_not_failed() {
         );
     }
 }
+
+/// Says stop from its `after`-th question on.
+struct StopAfter {
+    after: usize,
+    asked: usize,
+}
+
+impl Observer for StopAfter {
+    fn should_stop(&mut self) -> bool {
+        self.asked += 1;
+        self.asked > self.after
+    }
+}
+
+/// A stop is honoured inside the baselines' solves, not only at their ends (issue #16: a long
+/// baseline job ignored cancel): the per-point IK asks before every path point and the affine fit
+/// before every LM iteration, so a stop asked for after a few questions leaves the rest undone.
+#[test]
+fn a_stop_is_honoured_within_a_path_point_or_an_lm_iteration() {
+    let robot = Robot::builtin("yumi-inspire").unwrap();
+    let demo = hello();
+    for method in [Method::PureIk, Method::PositionScaling, Method::Affine] {
+        let options = Options {
+            method,
+            points: 200,
+            ..Options::default()
+        };
+        let mut obs = StopAfter { after: 3, asked: 0 };
+        let out = retarget(&robot, &demo, &options, &mut obs).unwrap();
+        assert_eq!(out.status, Status::Cancelled, "{method:?}");
+        let report = &out.history[0];
+        match method {
+            // Three frames solved of 200.
+            Method::PureIk | Method::PositionScaling => assert!(
+                report
+                    .termination
+                    .starts_with("stopped after 3 of 200 path points"),
+                "{method:?}: {}",
+                report.termination
+            ),
+            // Three LM iterations of the first arm, then the second arm's first question stops it.
+            _ => assert!(
+                report.iterations == 3 && report.termination.contains("stopped"),
+                "{method:?}: {} iterations, {}",
+                report.iterations,
+                report.termination
+            ),
+        }
+        assert_eq!(
+            out.positions.len(),
+            200,
+            "{method:?}: every path point has a row"
+        );
+        assert!(
+            out.positions.iter().flatten().all(|v| v.is_finite()),
+            "{method:?}"
+        );
+        assert!(!out.feasibility.feasible, "{method:?}: not proven free");
+    }
+}

@@ -249,8 +249,13 @@ impl<'a> AffineProblem<'a> {
 
     /// Fits q0 and M from the start.
     pub fn solve(&self) -> AffineFit {
+        self.solve_until(&mut || false)
+    }
+
+    /// [`Self::solve`], asking `stop` before every LM iteration (see [`lm::minimise_until`]).
+    pub fn solve_until(&self, stop: &mut dyn FnMut() -> bool) -> AffineFit {
         let mut x = self.start();
-        let report = lm::minimise(&mut x, &self.settings.lm, |x, j| self.eval(x, j));
+        let report = lm::minimise_until(&mut x, &self.settings.lm, |x, j| self.eval(x, j), stop);
         let rows = (0..self.d.len()).map(|k| self.arm_q(&x, k)).collect();
         let mut m = SMatrix::<f64, 7, 7>::zeros();
         for i in 0..7 {

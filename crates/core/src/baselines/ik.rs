@@ -178,12 +178,41 @@ pub fn track(
     seed: &[f64],
     settings: &IkSettings,
 ) -> (Vec<Vec<f64>>, Vec<[IkReport; 2]>) {
+    let t = track_until(robot, targets, seed, settings, &mut || false);
+    (t.rows, t.reports)
+}
+
+/// What [`track_until`] did.
+#[derive(Debug, Clone)]
+pub struct Tracked {
+    /// One configuration per target; after a stop, the last one solved repeated to the end.
+    pub rows: Vec<Vec<f64>>,
+    /// One report per target solved (fewer than the targets after a stop).
+    pub reports: Vec<[IkReport; 2]>,
+    /// A stop request ended it before the last target.
+    pub stopped: bool,
+}
+
+/// [`track`], asking `stop` before every target: a stop ends it at once (the configurations
+/// solved so far, the last one held for the rest).
+pub fn track_until(
+    robot: &Robot,
+    targets: &[[ArmTarget; 2]],
+    seed: &[f64],
+    settings: &IkSettings,
+    stop: &mut dyn FnMut() -> bool,
+) -> Tracked {
     let mut st = robot.new_state();
     let mut jac = ArmJacobians::default();
     let mut q = seed.to_vec();
     let mut rows = Vec::with_capacity(targets.len());
     let mut reports = Vec::with_capacity(targets.len());
+    let mut stopped = false;
     for (n, t) in targets.iter().enumerate() {
+        if stop() {
+            stopped = true;
+            break;
+        }
         // The first frame may start far from the seed: give it more iterations.
         let s = if n == 0 {
             IkSettings {
@@ -198,5 +227,10 @@ pub fn track(
         rows.push(q.clone());
         reports.push([l, r]);
     }
-    (rows, reports)
+    rows.resize(targets.len(), q);
+    Tracked {
+        rows,
+        reports,
+        stopped,
+    }
 }

@@ -40,7 +40,21 @@ pub struct LmReport {
 
 /// Minimises 0.5 |r(x)|^2 from `x`. `eval(x, jac)` returns r(x) and, when `jac` is true, the Jacobian
 /// dr/dx. A non-finite residual counts as a rejected step (so no NaN is ever accepted).
-pub fn minimise<F>(x: &mut DVector<f64>, settings: &LmSettings, mut eval: F) -> LmReport
+pub fn minimise<F>(x: &mut DVector<f64>, settings: &LmSettings, eval: F) -> LmReport
+where
+    F: FnMut(&DVector<f64>, bool) -> (DVector<f64>, Option<DMatrix<f64>>),
+{
+    minimise_until(x, settings, eval, &mut || false)
+}
+
+/// [`minimise`], asking `stop` before every iteration: a stop ends it at once with the best `x`
+/// so far and the termination "stopped".
+pub fn minimise_until<F>(
+    x: &mut DVector<f64>,
+    settings: &LmSettings,
+    mut eval: F,
+    stop: &mut dyn FnMut() -> bool,
+) -> LmReport
 where
     F: FnMut(&DVector<f64>, bool) -> (DVector<f64>, Option<DMatrix<f64>>),
 {
@@ -63,6 +77,10 @@ where
     let mut termination = "iteration limit";
     let mut iterations = 0;
     while iterations < settings.max_iterations {
+        if stop() {
+            termination = "stopped";
+            break;
+        }
         iterations += 1;
         if g.amax() < 1e-14 {
             termination = "gradient vanished";

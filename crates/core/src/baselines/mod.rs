@@ -43,6 +43,8 @@ pub struct BaselineOutput {
     pub termination: String,
     /// Solver iterations in all.
     pub iterations: usize,
+    /// A stop request ended the solve early (the positions are what it had, held to the end).
+    pub stopped: bool,
 }
 
 /// Errors of a baseline (bad input only).
@@ -88,6 +90,18 @@ pub fn solve(
     input: &BaselineInput,
     hands: Option<&[[f64; 12]]>,
 ) -> Result<BaselineOutput, BaselineError> {
+    solve_until(robot, method, input, hands, &mut || false)
+}
+
+/// [`solve`], asking `stop` before every path point of the IK baselines and every iteration of
+/// the affine fit: a stop request is honoured within one IK frame or one LM iteration.
+pub fn solve_until(
+    robot: &Robot,
+    method: Method,
+    input: &BaselineInput,
+    hands: Option<&[[f64; 12]]>,
+    stop: &mut dyn FnMut() -> bool,
+) -> Result<BaselineOutput, BaselineError> {
     let n = input.reference.lw.len();
     check(&input.reference, "reference", n)?;
     check(&input.raw, "raw", n)?;
@@ -95,19 +109,14 @@ pub fn solve(
     let mut out = match method {
         Method::Dmp => return Err(BaselineError::NotABaseline("dmp")),
         Method::PureIk => {
-            let (rows, reports) = pure_ik::track(robot, &input.reference, &settings);
-            ik_output(
-                rows,
-                input.reference.clone(),
-                &reports,
-                settings.max_iterations,
-            )
+            let t = pure_ik::track_until(robot, &input.reference, &settings, stop);
+            ik_output(t, input.reference.clone(), settings.max_iterations)
         }
         Method::PositionScaling => {
             let (scaled, hl, rl) =
                 position_scaling::scale(robot, &input.reference, &input.raw, &input.shoulders);
-            let (rows, reports) = pure_ik::track(robot, &scaled, &settings);
-            let mut o = ik_output(rows, scaled, &reports, settings.max_iterations);
+            let t = pure_ik::track_until(robot, &scaled, &settings, stop);
+            let mut o = ik_output(t, scaled, settings.max_iterations);
             o.termination = format!(
                 "{}; upper arm x{:.3}/x{:.3}, forearm x{:.3}/x{:.3} (left/right)",
                 o.termination,
@@ -118,7 +127,7 @@ pub fn solve(
             );
             o
         }
-        Method::Affine => solve_affine(robot, input)?,
+        Method::Affine => solve_affine(robot, input, stop)?,
     };
     for (k, row) in out.positions.iter_mut().enumerate() {
         for (s, side) in Side::BOTH.into_iter().enumerate() {
@@ -133,24 +142,30 @@ pub fn solve(
     Ok(out)
 }
 
-fn ik_output(
-    rows: Vec<Vec<f64>>,
-    reference: ArmTrajectories,
-    reports: &[[ik::IkReport; 2]],
-    max_it: usize,
-) -> BaselineOutput {
+fn ik_output(t: ik::Tracked, reference: ArmTrajectories, max_it: usize) -> BaselineOutput {
+    let reports = &t.reports;
     let worst = |f: fn(&ik::IkReport) -> f64| reports.iter().flatten().map(f).fold(0.0, f64::max);
+    let stopped = if t.stopped {
+        format!(
+            "stopped after {} of {} path points; ",
+            reports.len(),
+            t.rows.len()
+        )
+    } else {
+        String::new()
+    };
     BaselineOutput {
-        positions: rows,
-        reference,
         termination: format!(
-            "nullspace IK per frame ({} iterations max): worst wrist {:.4} m / {:.4} rad, worst elbow {:.4} m",
+            "{stopped}nullspace IK per frame ({} iterations max): worst wrist {:.4} m / {:.4} rad, worst elbow {:.4} m",
             max_it,
             worst(|r| r.wrist_position_error),
             worst(|r| r.wrist_angle_error),
             worst(|r| r.elbow_error)
         ),
         iterations: reports.iter().flatten().map(|r| r.iterations).sum(),
+        positions: t.rows,
+        reference,
+        stopped: t.stopped,
     }
 }
 
@@ -164,7 +179,11 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-fn solve_affine(robot: &Robot, input: &BaselineInput) -> Result<BaselineOutput, BaselineError> {
+fn solve_affine(
+    robot: &Robot,
+    input: &BaselineInput,
+    stop: &mut dyn FnMut() -> bool,
+) -> Result<BaselineOutput, BaselineError> {
     // The robot's start: IK of the first path point from home.
     let first = pure_ik::targets(&input.reference);
     let (start_rows, _) = ik::track(robot, &first[..1], &robot.home(), &IkSettings::default());
@@ -174,6 +193,7 @@ fn solve_affine(robot: &Robot, input: &BaselineInput) -> Result<BaselineOutput, 
     let mut rows: Vec<Vec<f64>> = vec![q_start.clone(); input.reference.lw.len()];
     let mut notes = Vec::new();
     let mut iterations = 0;
+    let mut stopped = false;
     for (s, side) in Side::BOTH.into_iter().enumerate() {
         // Human joint angles by the 7-DOF fit.
         let (w_raw, hand, elbow) = arm(&input.raw, side);
@@ -220,8 +240,9 @@ fn solve_affine(robot: &Robot, input: &BaselineInput) -> Result<BaselineOutput, 
             &targets,
             affine::AffineSettings::default(),
         )
-        .solve();
+        .solve_until(stop);
         iterations += fit.report.iterations;
+        stopped |= fit.report.termination == "stopped";
         for (k, r) in fit.rows.iter().enumerate() {
             rows[k][range.clone()].copy_from_slice(r);
         }
@@ -235,6 +256,7 @@ fn solve_affine(robot: &Robot, input: &BaselineInput) -> Result<BaselineOutput, 
         reference: input.reference.clone(),
         termination: notes.join("; "),
         iterations,
+        stopped,
     })
 }
 

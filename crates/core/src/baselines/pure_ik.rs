@@ -40,3 +40,13 @@ pub fn track(
 ) -> (Vec<Vec<f64>>, Vec<[IkReport; 2]>) {
     ik::track(robot, &targets(reference), &robot.home(), settings)
 }
+
+/// [`track`], asking `stop` before every path point ([`ik::track_until`]).
+pub fn track_until(
+    robot: &Robot,
+    reference: &ArmTrajectories,
+    settings: &IkSettings,
+    stop: &mut dyn FnMut() -> bool,
+) -> ik::Tracked {
+    ik::track_until(robot, &targets(reference), &robot.home(), settings, stop)
+}

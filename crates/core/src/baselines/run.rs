@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use nalgebra::Vector3;
 
-use super::{solve, BaselineInput};
+use super::{solve_until, BaselineInput};
 use crate::demo::shoulder::{fill_missing_shoulders, SphereFitOptions};
 use crate::demo::validate::validate;
 use crate::demo::Demonstration;
@@ -91,15 +91,17 @@ pub fn run(
     });
     let t1 = Instant::now();
     let hands = hand_targets(robot, &demo, &raw)?;
-    let out = solve(robot, options.method, &input, Some(&hands))
-        .map_err(|e| RetargetError::Internal(e.to_string()))?;
+    let out = solve_until(robot, options.method, &input, Some(&hands), &mut || {
+        observer.should_stop()
+    })
+    .map_err(|e| RetargetError::Internal(e.to_string()))?;
     timings.insert(
         "joint_trajectory".to_string(),
         t1.elapsed().as_secs_f64() * 1e3,
     );
-    // A baseline's solve is one pass (per-frame IK, or one affine fit) without intermediate reports, so
-    // a stop request is honoured here, at its end: the run ends `cancelled` with what it computed.
-    let cancelled = observer.should_stop();
+    // The solve asked the observer before every IK frame and every affine iteration; a stop ends
+    // the run `cancelled` with what it had computed.
+    let cancelled = out.stopped || observer.should_stop();
     observer.progress(&Progress {
         round: 1,
         stage: Stage::JointTrajectory,
@@ -115,7 +117,13 @@ pub fn run(
         respect_velocity_limits(&raw.times, &flat, robot.dof(), robot.velocity_limits(), 1.0);
     timings.insert("timing".to_string(), t2.elapsed().as_secs_f64() * 1e3);
     let t3 = Instant::now();
-    let feasibility = assess(robot, &times, &flat);
+    // A cancelled run is checked at its path points only, as `dmp` does (a dense check could take
+    // long): not proven free, so not reported feasible.
+    let feasibility = if cancelled {
+        crate::retarget::dmp_method::assess_points_only(robot, &times, &flat)
+    } else {
+        assess(robot, &times, &flat)
+    };
     timings.insert("check".to_string(), t3.elapsed().as_secs_f64() * 1e3);
     observer.progress(&Progress {
         round: 1,

@@ -281,7 +281,7 @@ impl Control for RoundControl<'_> {
 /// the path points themselves. A trajectory not checked between its points is not proven free, so
 /// it is reported neither collision-free nor feasible; `colliding_segments` counts the segments with
 /// a colliding end point (a lower bound).
-fn assess_points_only(robot: &Robot, times: &[f64], x: &[f64]) -> super::Feasibility {
+pub(crate) fn assess_points_only(robot: &Robot, times: &[f64], x: &[f64]) -> super::Feasibility {
     let dof = robot.dof();
     let n = x.len() / dof;
     let mut colliding_point = vec![false; n];
