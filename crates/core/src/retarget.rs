@@ -528,6 +528,11 @@ pub fn retarget(
         }
     };
     outcome.warnings = demo.warnings;
+    // A cancelled run ends now: its similarity (Fréchet distances are O(n^2) in the path points)
+    // would delay the answer to the stop for a result nobody asked to compare.
+    if outcome.status == Status::Cancelled {
+        return Ok(outcome);
+    }
     // The similarity block (Fréchet distances, tracking errors, smoothness), the same for every method.
     let similarity = crate::metrics::Similarity::of_outcome(&outcome)
         .map_err(|e| RetargetError::Internal(format!("similarity: {e}")))?;

@@ -84,7 +84,7 @@ fn a_stop_is_honoured_within_a_path_point_or_an_lm_iteration() {
                 "{method:?}: {}",
                 report.termination
             ),
-            // Three LM iterations of the first arm, then the second arm's first question stops it.
+            // Three LM iterations of the first arm; the second arm is not fitted after the stop.
             _ => assert!(
                 report.iterations == 3 && report.termination.contains("stopped"),
                 "{method:?}: {} iterations, {}",

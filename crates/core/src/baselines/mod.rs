@@ -195,6 +195,11 @@ fn solve_affine(
     let mut iterations = 0;
     let mut stopped = false;
     for (s, side) in Side::BOTH.into_iter().enumerate() {
+        // A stop during the first arm's fit skips the second arm's (its human fit alone takes
+        // 0.2 s at 5000 points): that arm stays at the start.
+        if stopped {
+            break;
+        }
         // Human joint angles by the 7-DOF fit.
         let (w_raw, hand, elbow) = arm(&input.raw, side);
         let shoulder = input.shoulders[s];

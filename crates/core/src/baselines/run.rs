@@ -117,10 +117,10 @@ pub fn run(
         respect_velocity_limits(&raw.times, &flat, robot.dof(), robot.velocity_limits(), 1.0);
     timings.insert("timing".to_string(), t2.elapsed().as_secs_f64() * 1e3);
     let t3 = Instant::now();
-    // A cancelled run is checked at its path points only, as `dmp` does (a dense check could take
-    // long): not proven free, so not reported feasible.
+    // A cancelled run is not checked for collision, as `dmp`'s cut-short round: answering the stop
+    // comes first; not proven free, so not reported feasible.
     let feasibility = if cancelled {
-        crate::retarget::dmp_method::assess_points_only(robot, &times, &flat)
+        crate::retarget::dmp_method::assess_unchecked(robot, &times, &flat)
     } else {
         assess(robot, &times, &flat)
     };

@@ -19,7 +19,7 @@
 //!
 //! The observer is asked to stop after every LM trial and every dense-check segment; a stop ends
 //! the run at once with [`Status::Cancelled`] and the best round so far (the cut-short round is
-//! checked at its path points only and reported as not proven free). Per-stage times go to
+//! not checked for collision and is reported as not proven free). Per-stage times go to
 //! `timings_ms`, work counters to `counters`.
 
 use std::collections::BTreeMap;
@@ -277,25 +277,14 @@ impl Control for RoundControl<'_> {
     }
 }
 
-/// The verdict on a round cut short by a stop request: no dense check (that could take long), only
-/// the path points themselves. A trajectory not checked between its points is not proven free, so
-/// it is reported neither collision-free nor feasible; `colliding_segments` counts the segments with
-/// a colliding end point (a lower bound).
-pub(crate) fn assess_points_only(robot: &Robot, times: &[f64], x: &[f64]) -> super::Feasibility {
+/// The verdict on a run cut short by a stop request: its limits, but no collision check at all
+/// (answering the stop comes first: at 5000 path points even a check of the points alone took
+/// 7-19 s). A trajectory not checked is not proven free, so it is reported neither collision-free
+/// nor feasible; `checked_configurations` is 0, `min_distance` 0 and `min_distance_pair` empty
+/// (not measured).
+pub(crate) fn assess_unchecked(robot: &Robot, times: &[f64], x: &[f64]) -> super::Feasibility {
     let dof = robot.dof();
     let n = x.len() / dof;
-    let mut colliding_point = vec![false; n];
-    let (mut min_distance, mut pair, mut at) = (f64::INFINITY, None, 0.0);
-    for (k, q) in x.chunks_exact(dof).enumerate() {
-        let c = robot.check_path(q, crate::robot::verdict::DEFAULT_MAX_STEP);
-        if c.min_distance < min_distance {
-            min_distance = c.min_distance;
-            pair = c.min_pair;
-            at = k as f64;
-        }
-        colliding_point[k] = c.colliding_segments > 0;
-    }
-    let names = robot.link_names();
     let (lower, upper) = (robot.lower(), robot.upper());
     super::Feasibility {
         feasible: false,
@@ -308,14 +297,11 @@ pub(crate) fn assess_points_only(robot: &Robot, times: &[f64], x: &[f64]) -> sup
         geometry: robot.verdict_geometry(),
         first_collision: None,
         max_link_step: 0.0,
-        min_distance,
-        min_distance_pair: match pair {
-            Some((a, b)) => [names[a].clone(), names[b].clone()],
-            None => [String::new(), String::new()],
-        },
-        min_distance_at: at,
-        colliding_segments: colliding_point.windows(2).filter(|w| w[0] || w[1]).count(),
-        checked_configurations: n,
+        min_distance: 0.0,
+        min_distance_pair: [String::new(), String::new()],
+        min_distance_at: 0.0,
+        colliding_segments: 0,
+        checked_configurations: 0,
     }
 }
 
@@ -423,7 +409,7 @@ pub(super) fn run(
         let times =
             respect_velocity_limits(&paths.times, &sol.x, dof, robot.velocity_limits(), 1.0);
         let feasibility = if cut_short {
-            assess_points_only(robot, &times, &sol.x)
+            assess_unchecked(robot, &times, &sol.x)
         } else {
             assess(robot, &times, &sol.x)
         };
@@ -441,7 +427,7 @@ pub(super) fn run(
             within_position_limits: feasibility.within_position_limits,
             feasible: feasibility.feasible,
             termination: if cut_short {
-                "cancelled: the observer asked to stop (trajectory checked at the path points only)"
+                "cancelled: the observer asked to stop (trajectory not checked for collision)"
                     .to_string()
             } else {
                 sol.termination.as_str().to_string()
