@@ -265,8 +265,8 @@ paths:
       parameters:
         - name: q
           in: query
-          description: Case-insensitive text searched in slug, gloss, meaning and tags.
-          schema: { type: string }
+          description: Case-insensitive text searched in slug, gloss, meaning and tags (no control characters; a 400 otherwise).
+          schema: { type: string, maxLength: 200 }
         - name: language
           in: query
           schema: { type: string }
@@ -906,12 +906,12 @@ components:
       required: [gloss, language, meaning, provenance, demonstration]
       properties:
         slug: { type: string, pattern: '^[a-z0-9][a-z0-9-]{0,63}$', description: Required in POST; in PUT it must match the path. }
-        gloss: { type: string }
-        language: { type: string, description: 'e.g. ASL, DGS, CSL' }
-        meaning: { type: string }
+        gloss: { type: string, minLength: 1, maxLength: 64 }
+        language: { type: string, minLength: 1, maxLength: 32, description: 'e.g. ASL, DGS, CSL' }
+        meaning: { type: string, minLength: 1, maxLength: 1000 }
         tags: { type: array, items: { type: string } }
-        provenance: { type: string, description: 'synthetic (authored), mocap, video, ...' }
-        description: { type: string, description: How it was made and what it simplifies. }
+        provenance: { type: string, minLength: 1, maxLength: 1000, description: 'synthetic (authored), mocap, video, ...' }
+        description: { type: string, maxLength: 10000, description: How it was made and what it simplifies. }
         demonstration: { $ref: '#/components/schemas/Demonstration' }
 
     SignSummary:

@@ -59,6 +59,37 @@ pub struct SignDoc {
     pub demonstration: Demonstration,
 }
 
+/// Longest gloss (characters).
+pub const MAX_GLOSS: usize = 64;
+/// Longest language name.
+pub const MAX_LANGUAGE: usize = 32;
+/// Longest meaning or provenance.
+pub const MAX_TEXT: usize = 1000;
+/// Longest description.
+pub const MAX_DESCRIPTION: usize = 10_000;
+
+/// A text of at most `max` characters without control characters (a line break or tab allowed
+/// in the longer texts only).
+fn check_text(path: &str, v: &str, max: usize) -> Result<(), ApiError> {
+    let bad = |message: String| ApiError::InvalidBody {
+        path: path.into(),
+        message,
+        frame: None,
+    };
+    let n = v.chars().count();
+    if n > max {
+        return Err(bad(format!("{n} characters; at most {max} are accepted")));
+    }
+    let multiline = max > MAX_TEXT;
+    if let Some(c) = v
+        .chars()
+        .find(|c| c.is_control() && !(multiline && (*c == '\n' || *c == '\t')))
+    {
+        return Err(bad(format!("contains the control character {c:?}")));
+    }
+    Ok(())
+}
+
 /// Checks what the JSON shape does not: slug, non-empty texts, tags, and the demonstration itself
 /// (which it replaces by its normalised copy).
 pub fn check(doc: &mut SignDoc, engine: &Engine) -> Result<(), ApiError> {
@@ -77,15 +108,19 @@ pub fn check(doc: &mut SignDoc, engine: &Engine) -> Result<(), ApiError> {
         None => return Err(bad("slug", "missing")),
         _ => {}
     }
-    for (path, v) in [
-        ("gloss", &doc.gloss),
-        ("language", &doc.language),
-        ("meaning", &doc.meaning),
-        ("provenance", &doc.provenance),
+    for (path, v, max) in [
+        ("gloss", &doc.gloss, MAX_GLOSS),
+        ("language", &doc.language, MAX_LANGUAGE),
+        ("meaning", &doc.meaning, MAX_TEXT),
+        ("provenance", &doc.provenance, MAX_TEXT),
     ] {
         if v.trim().is_empty() {
             return Err(bad(path, "must not be empty"));
         }
+        check_text(path, v, max)?;
+    }
+    if let Some(d) = &doc.description {
+        check_text("description", d, MAX_DESCRIPTION)?;
     }
     for (i, t) in doc.tags.iter().enumerate() {
         if t.trim().is_empty() || t.len() > 64 {

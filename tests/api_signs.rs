@@ -61,6 +61,13 @@ async fn builtin_dictionary_browse_search_filter_page() {
     assert!(slugs(&found).len() < n);
     let none = app.get("/v1/signs?q=zzzz-no-such-sign").await.json();
     assert_eq!(none["total"], 0);
+    // A NUL ended SQLite's LIKE pattern, so `%00` matched every sign: control characters are
+    // refused, as are terms longer than any field.
+    let p = app.get("/v1/signs?q=%00").await.problem(400);
+    assert!(p["detail"].as_str().unwrap().contains("control"), "{p}");
+    app.get(&format!("/v1/signs?q={}", "x".repeat(201)))
+        .await
+        .problem(400);
 
     // Filter by tag and language.
     let tagged = app.get("/v1/signs?tag=two-handed&limit=100").await.json();
@@ -168,6 +175,27 @@ async fn writes_need_the_right_key_and_deleted_builtins_stay_deleted() {
         .await;
     assert_eq!(put.status, 200, "{}", put.text);
     assert_eq!(app.get("/v1/signs?language=dgs").await.json()["total"], 1);
+
+    // Texts have bounded lengths and no control characters.
+    for (field, value) in [
+        ("gloss", json!("G".repeat(100_000))),
+        ("meaning", json!("a\u{0}b")),
+        ("description", json!("d".repeat(10_001))),
+    ] {
+        let mut long = body.clone();
+        long["slug"] = json!("long-test");
+        long[field] = value;
+        let p = app
+            .send(
+                app.client
+                    .post(app.url("/v1/signs"))
+                    .bearer_auth(key)
+                    .json(&long),
+            )
+            .await
+            .problem(422);
+        assert_eq!(p["path"], field, "{p}");
+    }
 
     // Bad entries say where.
     let mut bad = body.clone();

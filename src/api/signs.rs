@@ -64,6 +64,22 @@ async fn list(
     AppQuery(q): AppQuery<ListQuery>,
 ) -> Result<Json<Value>, ApiError> {
     let paging = Paging::checked(q.limit, q.offset)?;
+    // A search term is text: a control character (SQLite's LIKE ends a pattern at NUL, so `%00`
+    // matched every sign) or a term longer than any field is refused.
+    for (name, v) in [("q", &q.q), ("language", &q.language), ("tag", &q.tag)] {
+        if let Some(v) = v {
+            if v.chars().any(char::is_control) {
+                return Err(ApiError::BadRequest(format!(
+                    "{name}: control characters are not allowed in a search term"
+                )));
+            }
+            if v.chars().count() > 200 {
+                return Err(ApiError::BadRequest(format!(
+                    "{name}: a search term has at most 200 characters"
+                )));
+            }
+        }
+    }
     let nonempty = |s: Option<String>| s.map(|t| t.trim().to_string()).filter(|t| !t.is_empty());
     let query = SignQuery {
         q: nonempty(q.q),
