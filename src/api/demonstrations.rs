@@ -44,15 +44,17 @@ pub fn summary(row: &DemoRow) -> Value {
     })
 }
 
-/// Parses a body by its content type: the native JSON, a mocap CSV, or a `.pose` file.
+/// Parses a body by its content type (the native JSON, a mocap CSV, or a `.pose` file) and
+/// validates it with the query's limits (a CSV's errors then name its lines).
 fn decode(
     state: &AppState,
     media: Option<&str>,
     query: &InputOptions,
     bytes: &[u8],
 ) -> Result<Demonstration, ApiError> {
+    let limits = query.validation_limits();
     match media {
-        Some(m) if is_json(m) => parse_json(bytes),
+        Some(m) if is_json(m) => Ok(state.engine.validate(&parse_json(bytes)?, &limits)?),
         Some("text/csv") => {
             let text = std::str::from_utf8(bytes).map_err(|e| ApiError::InvalidBody {
                 path: "$".into(),
@@ -62,7 +64,7 @@ fn decode(
             let opts = query
                 .mocap_options(Files::Refused)
                 .map_err(|e| ApiError::BadRequest(e.to_string()))?;
-            Ok(state.engine.import_csv(text, &opts, &query.validation_limits())?)
+            Ok(state.engine.import_csv(text, &opts, &limits)?)
         }
         Some("application/octet-stream" | "application/x-pose") => {
             if query.mirror {
@@ -71,14 +73,15 @@ fn decode(
                 ));
             }
             let opts = PoseImportOptions { name: query.name.clone(), ..PoseImportOptions::default() };
-            state.engine.import_pose(bytes, &opts).map_err(|e| {
+            let demo = state.engine.import_pose(bytes, &opts).map_err(|e| {
                 let frame = match &e {
                     PoseError::GapTooLong { start, .. } => Some(*start),
                     PoseError::NonFinite { frame, .. } => Some(*frame),
                     _ => None,
                 };
                 ApiError::InvalidBody { path: "$".into(), message: e.to_string(), frame }
-            })
+            })?;
+            Ok(state.engine.validate(&demo, &limits)?)
         }
         Some(m) => Err(ApiError::UnsupportedMediaType(format!(
             "cannot import {m}; send application/json (signmotion.demonstration/v1), text/csv (mocap) or \
@@ -94,9 +97,13 @@ pub fn store_demonstration(
     demo: &Demonstration,
     limits: &ValidationLimits,
 ) -> Result<DemoRow, ApiError> {
-    let demo = state.engine.validate(demo, limits)?;
-    let row = demo_row(&demo);
-    let body = serde_json::to_string(&demo).map_err(anyhow::Error::from)?;
+    store_validated(state, &state.engine.validate(demo, limits)?)
+}
+
+/// Stores a validated demonstration (blocking).
+fn store_validated(state: &AppState, demo: &Demonstration) -> Result<DemoRow, ApiError> {
+    let row = demo_row(demo);
+    let body = serde_json::to_string(demo).map_err(anyhow::Error::from)?;
     state.store.insert_demonstration(&row, &body)?;
     Ok(row)
 }
@@ -111,7 +118,7 @@ async fn create(
     let st = state.clone();
     let row = tokio::task::spawn_blocking(move || {
         let demo = decode(&st, media.as_deref(), &query, &bytes)?;
-        store_demonstration(&st, &demo, &query.validation_limits())
+        store_validated(&st, &demo)
     })
     .await
     .map_err(|e| anyhow::anyhow!("task failed: {e}"))??;

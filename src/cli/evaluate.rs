@@ -40,7 +40,7 @@ pub struct EvaluateArgs {
     #[arg(long, value_enum, default_value = "markdown")]
     pub format: Format,
     #[command(flatten)]
-    pub read: super::input::InputArgs,
+    pub read: crate::input::InputOptions,
     /// Robot model.
     #[arg(long, default_value = "yumi-inspire")]
     pub robot: String,
@@ -53,8 +53,11 @@ pub struct EvaluateArgs {
     pub ablation: bool,
 }
 
-/// The variants of `dmp` that `--ablation` compares: (label, what it changes in the defaults).
-pub const VARIANTS: [(&str, fn(&mut Options)); 3] = [
+/// A variant of `dmp`: its label, and what it changes in the default options.
+pub type Variant = (&'static str, fn(&mut Options));
+
+/// The variants of `dmp` that `--ablation` compares.
+pub const VARIANTS: [Variant; 3] = [
     ("dmp", |_| {}),
     // Collision handled in step 1 only: one round, whose dense passes raise the collision weight
     // until the trajectory is free (or the passes are spent).

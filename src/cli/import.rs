@@ -5,7 +5,8 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use super::input::{load, InputArgs};
+use super::input::load;
+use crate::input::InputOptions;
 
 /// Arguments of `import`.
 #[derive(Debug, clap::Args)]
@@ -17,7 +18,7 @@ pub struct ImportArgs {
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     #[command(flatten)]
-    pub read: InputArgs,
+    pub read: InputOptions,
 }
 
 /// Runs `import`.

@@ -9,11 +9,11 @@ use signmotion_core::demo::Demonstration;
 use signmotion_core::pose::{import_pose_with_report, PoseImportOptions};
 
 use crate::input::Files;
-pub use crate::input::InputOptions as InputArgs;
+use crate::input::InputOptions;
 
 /// Reads, converts and validates the demonstration in `path` (by its extension), with a one-line
 /// summary of what was read.
-pub fn load(path: &Path, args: &InputArgs) -> Result<(Demonstration, String), String> {
+pub fn load(path: &Path, args: &InputOptions) -> Result<(Demonstration, String), String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let text = || {
         std::str::from_utf8(&bytes).map_err(|e| format!("{}: not UTF-8 text: {e}", path.display()))

@@ -24,7 +24,7 @@ pub struct RetargetArgs {
     #[arg(long)]
     pub points: Option<usize>,
     #[command(flatten)]
-    pub read: super::input::InputArgs,
+    pub read: crate::input::InputOptions,
     /// Options as a JSON file (fields of the retarget options; command-line flags override it).
     #[arg(long)]
     pub options: Option<PathBuf>,
@@ -52,7 +52,7 @@ impl Observer for TerminalProgress {
 /// Reads a demonstration from a file in any supported format, chosen by the extension: `.json`
 /// (signmotion.demonstration/v1), `.csv` (mocap layout), `.pose` (MediaPipe Holistic, pose-format),
 /// with the input options ([`super::input::load`]).
-pub fn load_demonstration(path: &Path, read: &super::input::InputArgs) -> Result<Demonstration> {
+pub fn load_demonstration(path: &Path, read: &crate::input::InputOptions) -> Result<Demonstration> {
     super::input::load(path, read)
         .map(|(demo, _)| demo)
         .map_err(anyhow::Error::msg)

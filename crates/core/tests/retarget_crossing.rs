@@ -10,21 +10,6 @@ use signmotion_core::metrics::Similarity;
 use signmotion_core::retarget::{retarget, NoObserver, Options, Status};
 use signmotion_core::robot::Robot;
 
-/// The mirrored capture with both arms moved towards the midline by `scale` times the mean lateral
-/// position of the left wrist: at `scale` 1 the wrists' mean paths meet, beyond it they cross.
-fn crossing(demo: &Demonstration, scale: f64) -> Demonstration {
-    let n = demo.frames.len() as f64;
-    let dy = demo.frames.iter().map(|f| f.left.wrist[1]).sum::<f64>() / n;
-    let mut d = demo.clone();
-    for f in &mut d.frames {
-        f.left.wrist[1] -= scale * dy;
-        f.left.elbow[1] -= scale * dy;
-        f.right.wrist[1] += scale * dy;
-        f.right.elbow[1] += scale * dy;
-    }
-    d
-}
-
 fn closest_wrists(demo: &Demonstration) -> f64 {
     demo.frames
         .iter()
@@ -44,7 +29,7 @@ fn crossed_within_three_rounds(motion: &str) -> Option<(Demonstration, Similarit
     let shared = common::shared_with("data/mocap")?;
     let base =
         common::mirrored_mocap(&shared.join(format!("data/mocap/left_arm_{motion}_motion.csv")));
-    let demo = crossing(&base, 1.3);
+    let demo = common::crossing(&base, 1.3);
     let closest = closest_wrists(&demo);
     assert!(
         closest < 0.01,
@@ -83,7 +68,7 @@ fn a_mirrored_capture_crossing_the_midline_ends_feasible_within_three_rounds() {
     let robot = Robot::builtin("yumi-inspire").unwrap();
     let reach = retarget(
         &robot,
-        &crossing(&base, 1.0),
+        &common::crossing(&base, 1.0),
         &Options::default(),
         &mut NoObserver,
     )

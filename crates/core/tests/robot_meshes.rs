@@ -309,6 +309,12 @@ fn every_shared_input_retargets_collision_free_on_the_reference_meshes() {
             common::mirrored_mocap(&shared.join(format!("data/mocap/left_arm_{m}_motion.csv"))),
         ));
     }
+    // The hands-that-cross cases, whose rounds the loop's re-seeding and ratchet decide.
+    for m in ["push", "sweep"] {
+        let base =
+            common::mirrored_mocap(&shared.join(format!("data/mocap/left_arm_{m}_motion.csv")));
+        inputs.push((format!("{m} crossed x1.3"), common::crossing(&base, 1.3)));
+    }
     for p in ["sign_example_97f.pose", "sign_7bd6dd_91f.pose"] {
         let bytes = std::fs::read(shared.join("data/pose").join(p)).unwrap();
         inputs.push((

@@ -10,7 +10,6 @@ use nalgebra::Vector3;
 
 use super::{solve_until, BaselineInput};
 use crate::demo::shoulder::{fill_missing_shoulders, SphereFitOptions};
-use crate::demo::validate::validate;
 use crate::demo::Demonstration;
 use crate::math::quat_to_wxyz;
 use crate::optim::timing::respect_velocity_limits;
@@ -45,8 +44,9 @@ fn invalid(field: String, message: String) -> RetargetError {
     RetargetError::InvalidOptions { field, message }
 }
 
-/// Runs `options.method` (a baseline) on `demo`.
-pub fn run(
+/// Runs `options.method` (a baseline) on `demo`; [`crate::retarget::retarget`] has validated the
+/// options and the demonstration.
+pub(crate) fn run(
     robot: &Robot,
     demo: &Demonstration,
     options: &Options,
@@ -54,11 +54,10 @@ pub fn run(
 ) -> Result<Outcome, RetargetError> {
     let mut timings = BTreeMap::new();
     let t0 = Instant::now();
-    let demo = validate(demo, &options.validation_limits())?;
     // The same pre-processing as dmp: placement, shoulders (recorded or fitted), resampling, then the
     // wrist translation (kept separately: position scaling and the human-arm fit need the raw wrist).
     let mut placed =
-        preprocess::place(&demo, options.placement.as_ref(), &default_placement(robot))?;
+        preprocess::place(demo, options.placement.as_ref(), &default_placement(robot))?;
     fill_missing_shoulders(&mut placed, &SphereFitOptions::default());
     let raw = preprocess::resample(&preprocess::paths(&placed), options.points)
         .map_err(|e| invalid("points".into(), e.to_string()))?;
@@ -90,7 +89,7 @@ pub fn run(
         cost: 0.0,
     });
     let t1 = Instant::now();
-    let hands = hand_targets(robot, &demo, &raw)?;
+    let hands = hand_targets(robot, demo, &raw)?;
     let out = solve_until(robot, options.method, &input, Some(&hands), &mut || {
         observer.should_stop()
     })
@@ -120,7 +119,7 @@ pub fn run(
     // A cancelled run is not checked for collision, as `dmp`'s cut-short round: answering the stop
     // comes first; not proven free, so not reported feasible.
     let feasibility = if cancelled {
-        crate::retarget::dmp_method::assess_unchecked(robot, &times, &flat)
+        crate::retarget::assess::assess_unchecked(robot, &times, &flat)
     } else {
         assess(robot, &times, &flat)
     };

@@ -22,14 +22,7 @@ pub const LIMIT_TOLERANCE: f64 = 1e-9;
 /// ([`Robot::check_path`]); feasible = collision-free, every joint within its position limits and
 /// within its velocity limit.
 pub fn assess(robot: &Robot, times: &[f64], positions: &[f64]) -> Feasibility {
-    let dof = robot.dof();
-    let n = positions.len() / dof;
-    let (lower, upper) = (robot.lower(), robot.upper());
-    let within_position_limits = positions.iter().enumerate().all(|(i, v)| {
-        *v >= lower[i % dof] - LIMIT_TOLERANCE && *v <= upper[i % dof] + LIMIT_TOLERANCE
-    });
-    let within_velocity_limits = times.len() == n
-        && velocity_ratio(times, positions, dof, robot.velocity_limits()) <= 1.0 + 1e-9;
+    let (within_position_limits, within_velocity_limits) = limits(robot, times, positions);
     let check = robot.check_path(positions, verdict::DEFAULT_MAX_STEP);
     let names = robot.link_names();
     let pair_names = |p: Option<(usize, usize)>| match p {
@@ -60,6 +53,42 @@ pub fn assess(robot: &Robot, times: &[f64], positions: &[f64]) -> Feasibility {
         min_distance_at: check.min_at,
         colliding_segments: check.colliding_segments,
         checked_configurations: check.configurations,
+    }
+}
+
+/// Whether every joint stays within its position limits, and within its velocity limit at `times`.
+fn limits(robot: &Robot, times: &[f64], positions: &[f64]) -> (bool, bool) {
+    let dof = robot.dof();
+    let n = positions.len() / dof;
+    let (lower, upper) = (robot.lower(), robot.upper());
+    let position = positions.iter().enumerate().all(|(i, v)| {
+        *v >= lower[i % dof] - LIMIT_TOLERANCE && *v <= upper[i % dof] + LIMIT_TOLERANCE
+    });
+    let velocity = times.len() == n
+        && velocity_ratio(times, positions, dof, robot.velocity_limits()) <= 1.0 + 1e-9;
+    (position, velocity)
+}
+
+/// The verdict on a run cut short by a stop request (every method): its limits, but no collision
+/// check at all (answering the stop comes first: at 5000 path points even a check of the points
+/// alone took 7-19 s). A trajectory not checked is not proven free, so it is reported neither
+/// collision-free nor feasible; `checked_configurations` is 0, `min_distance` 0 and
+/// `min_distance_pair` empty (not measured).
+pub fn assess_unchecked(robot: &Robot, times: &[f64], positions: &[f64]) -> Feasibility {
+    let (within_position_limits, within_velocity_limits) = limits(robot, times, positions);
+    Feasibility {
+        feasible: false,
+        collision_free: false,
+        within_position_limits,
+        within_velocity_limits,
+        geometry: robot.verdict_geometry(),
+        first_collision: None,
+        max_link_step: 0.0,
+        min_distance: 0.0,
+        min_distance_pair: [String::new(), String::new()],
+        min_distance_at: 0.0,
+        colliding_segments: 0,
+        checked_configurations: 0,
     }
 }
 

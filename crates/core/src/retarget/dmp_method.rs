@@ -27,12 +27,12 @@ use std::time::Instant;
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::assess::{achieved_trajectories, assess, build_outcome, OutcomeParts, LIMIT_TOLERANCE};
+use super::assess::{achieved_trajectories, assess, assess_unchecked, build_outcome, OutcomeParts};
 use super::{
     ArmTrajectories, Method, Observer, Options, Outcome, Progress, RetargetError, RoundReport,
     Stage, Status,
 };
-use crate::demo::validate::{validate, DemoError};
+use crate::demo::validate::DemoError;
 use crate::demo::{Demonstration, Placement, Side};
 use crate::dmp::{optimise_starts_goals_keeping, shift_starts_goals, StartGoalOptions};
 use crate::dmp::{ArmPoints, DmpConfig, LeaderFollower, StartGoal};
@@ -40,7 +40,7 @@ use crate::math::quat_to_wxyz;
 use crate::optim::joint::{
     solve_joint_trajectory, Control, JointSettings, JointSolution, JointTargets, StepProfile,
 };
-use crate::optim::timing::{respect_velocity_limits, velocity_ratio};
+use crate::optim::timing::respect_velocity_limits;
 use crate::optim::track::ArmTarget;
 use crate::optim::{LmWorkspace, Termination};
 use crate::preprocess::{
@@ -277,34 +277,6 @@ impl Control for RoundControl<'_> {
     }
 }
 
-/// The verdict on a run cut short by a stop request: its limits, but no collision check at all
-/// (answering the stop comes first: at 5000 path points even a check of the points alone took
-/// 7-19 s). A trajectory not checked is not proven free, so it is reported neither collision-free
-/// nor feasible; `checked_configurations` is 0, `min_distance` 0 and `min_distance_pair` empty
-/// (not measured).
-pub(crate) fn assess_unchecked(robot: &Robot, times: &[f64], x: &[f64]) -> super::Feasibility {
-    let dof = robot.dof();
-    let n = x.len() / dof;
-    let (lower, upper) = (robot.lower(), robot.upper());
-    super::Feasibility {
-        feasible: false,
-        collision_free: false,
-        within_position_limits: x.iter().enumerate().all(|(i, v)| {
-            *v >= lower[i % dof] - LIMIT_TOLERANCE && *v <= upper[i % dof] + LIMIT_TOLERANCE
-        }),
-        within_velocity_limits: times.len() == n
-            && velocity_ratio(times, x, dof, robot.velocity_limits()) <= 1.0 + 1e-9,
-        geometry: robot.verdict_geometry(),
-        first_collision: None,
-        max_link_step: 0.0,
-        min_distance: 0.0,
-        min_distance_pair: [String::new(), String::new()],
-        min_distance_at: 0.0,
-        colliding_segments: 0,
-        checked_configurations: 0,
-    }
-}
-
 /// Order of rounds: feasible first, then fewer colliding segments, then within limits, then cost.
 fn better(a: &RoundReport, a_cost: f64, b: &RoundReport, b_cost: f64) -> bool {
     let key = |r: &RoundReport| (!r.feasible, r.colliding_segments, !r.within_position_limits);
@@ -322,13 +294,13 @@ struct Best {
     feasibility: super::Feasibility,
 }
 
+/// Runs the method on `demo`; [`super::retarget`] has validated the options and the demonstration.
 pub(super) fn run(
     robot: &Robot,
     demo: &Demonstration,
     opts: &Options,
     observer: &mut dyn Observer,
 ) -> Result<Outcome, RetargetError> {
-    opts.validate()?;
     let mut timings = BTreeMap::new();
     let t_all = Instant::now();
     let t = Instant::now();
@@ -338,16 +310,15 @@ pub(super) fn run(
         iteration: 0,
         cost: 0.0,
     });
-    let demo = validate(demo, &opts.validation_limits())?;
     let paths = preprocess(
-        &demo,
+        demo,
         opts.placement.as_ref(),
         &default_placement(robot),
         opts.points,
         &robot_hands(robot),
     )
     .map_err(preprocess_error)?;
-    let hands = hand_targets(robot, &demo, &paths)?;
+    let hands = hand_targets(robot, demo, &paths)?;
     timings.insert("preprocess".to_string(), ms(t));
 
     let t = Instant::now();

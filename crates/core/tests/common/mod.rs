@@ -1,5 +1,5 @@
 //! What the integration tests share: where the shared sample data is, a deterministic generator of
-//! random configurations, and the mirrored mocap demonstrations.
+//! random configurations, and the mirrored mocap demonstrations (also moved across the midline).
 #![allow(dead_code)]
 
 use std::path::PathBuf;
@@ -68,4 +68,22 @@ pub fn mirrored_mocap(path: &std::path::Path) -> signmotion_core::demo::Demonstr
     )
     .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
     .demo
+}
+
+/// The mirrored capture with both arms moved towards the midline by `scale` times the mean lateral
+/// position of the left wrist: at `scale` 1 the wrists' mean paths meet, beyond it they cross.
+pub fn crossing(
+    demo: &signmotion_core::demo::Demonstration,
+    scale: f64,
+) -> signmotion_core::demo::Demonstration {
+    let n = demo.frames.len() as f64;
+    let dy = demo.frames.iter().map(|f| f.left.wrist[1]).sum::<f64>() / n;
+    let mut d = demo.clone();
+    for f in &mut d.frames {
+        f.left.wrist[1] -= scale * dy;
+        f.left.elbow[1] -= scale * dy;
+        f.right.wrist[1] += scale * dy;
+        f.right.elbow[1] += scale * dy;
+    }
+    d
 }
