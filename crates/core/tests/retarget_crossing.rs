@@ -55,21 +55,26 @@ fn crossed_within_three_rounds(motion: &str) -> Option<(Demonstration, Similarit
 /// the left one ends up on the right of the right one. Warm-started from the previous round, the
 /// loop carried the first round's pass-through (one arm through the other within a segment) for 5
 /// rounds; re-seeded from per-point IK on the moved references after a colliding round, it is
-/// feasible in 2.
+/// feasible in 2 (3 since the potential measures an arm against itself on the meshes' pieces).
 #[test]
 fn a_mirrored_capture_crossing_the_midline_ends_feasible_within_three_rounds() {
     let Some((base, sim)) = crossed_within_three_rounds("push") else {
         return;
     };
-    // Kept apart no more than needed: the same push moved only until the mean paths meet (x1.0) is
-    // feasible in round 1, before steps 2-3 move anything, so its LRW Frechet distance (0.50 m) is
-    // what reach alone costs this motion; the crossed case, whose extra separation comes from the
-    // loop, must not exceed it (it is 0.42 m; shifting LRW far, e.g. tripling step 2, would).
+    // Kept apart no more than needed: the same push moved only until the mean paths meet (x1.0),
+    // solved by step 1 alone (one round: the references as the demonstration gives them, before
+    // steps 2-3 move anything), shows in its LRW Frechet distance (0.50 m on the proxies, 0.45 m on
+    // the pieces) what reach alone costs this motion; the crossed case, whose extra separation
+    // comes from the loop, must not exceed it (it is 0.35 m; shifting LRW far, e.g. tripling step
+    // 2, would).
     let robot = Robot::builtin("yumi-inspire").unwrap();
     let reach = retarget(
         &robot,
         &common::crossing(&base, 1.0),
-        &Options::default(),
+        &Options {
+            max_rounds: 1,
+            ..Options::default()
+        },
         &mut NoObserver,
     )
     .unwrap();

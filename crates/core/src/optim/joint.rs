@@ -10,7 +10,14 @@
 //! - hand joints tracked to their paper Eq. (8) targets (or the neutral pose): `w_h (q_h - q*_h)`;
 //! - collision, per point and per checked link pair closer than the safety margin:
 //!   `w_c (margin - d)` (a one-sided quadratic potential, smooth enough for Gauss-Newton: its
-//!   Jacobian is `-w_c dd/dq` from the robot's distance gradient);
+//!   Jacobian is `-w_c dd/dq` from the robot's distance gradient). `d` is what
+//!   [`Robot::potential_distance`] measures: for the pairs of one side of the robot (an arm and
+//!   its hand, an arm against the torso) the links' convex pieces, a lower bound of the meshes'
+//!   distance, with a per-pair margin for links that are structurally closer than the margin;
+//!   for the two arms against each other the proxies. On the proxies alone, which enclose whole
+//!   meshes, the potential held the wrists 26-103 mm from reachable targets (per-point IK on the
+//!   shared inputs: torso proxies within 1 cm of the shoulder links 5 cm away, link 5 against
+//!   link 7 locking the wrist joint);
 //! - dense collision between path points: after a solve, every segment is checked by the robot's
 //!   conservative segment check; where a segment comes closer than half the margin at an interior
 //!   point `s`, a collision residual at the interpolated configuration `(1-s) q_n + s q_{n+1}` is
@@ -30,7 +37,7 @@ use crate::optim::track::{arm_residuals, ArmTarget, TrackWeights};
 use crate::optim::{
     solve, LmOptions, LmReport, LmWorkspace, NormalEquations, Problem, Termination,
 };
-use crate::robot::{ArmJacobians, KinState, PairDistance, Robot};
+use crate::robot::{ArmJacobians, KinState, PairDistance, PairMemo, Robot};
 
 /// Weights of the step-1 residuals.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,8 +81,8 @@ pub struct JointSettings {
     /// Inner band of the limit penalty (rad), so the penalised optimum lies inside the limits.
     pub limit_band: f64,
     /// Solve/dense-check passes: each pass may add segment collision residuals, and a pass that
-    /// ends with a penetration (anywhere on the dense check) multiplies the collision weight by 4
-    /// for the next (a continuation: a strong potential from the start pulls the early iterations
+    /// ends with a collision of the meshes (the verdict, [`Robot::check_path`]) multiplies the
+    /// collision weight by 4 for the next (a continuation: a strong potential from the start pulls the early iterations
     /// into poor local minima of the tracking, a weak one may leave a penetration).
     pub dense_passes: usize,
     /// Whether the collision residuals are included at all (off for an initial guess by per-point
@@ -194,6 +201,9 @@ pub struct JointProblem<'a> {
     /// The pairs within the margin at each path point's cached configuration: a trial point's cost
     /// evaluation finds them, its linearisation (once accepted) reuses them.
     point_pds: Vec<Vec<PairDistance>>,
+    /// Per (path point or `points + sample`, pair): what the potential's last measure of the
+    /// pair there found ([`Robot::potential_distance`]).
+    memos: std::collections::HashMap<(usize, usize), PairMemo>,
 }
 
 impl<'a> JointProblem<'a> {
@@ -215,6 +225,7 @@ impl<'a> JointProblem<'a> {
             states: (0..targets.arms.len()).map(|_| robot.new_state()).collect(),
             cached: vec![f64::NAN; targets.arms.len() * dof],
             point_pds: vec![Vec::new(); targets.arms.len()],
+            memos: std::collections::HashMap::new(),
         }
     }
 
@@ -304,14 +315,14 @@ impl<'a> JointProblem<'a> {
                 }
             }
             for pd in &self.point_pds[k] {
-                let d = pd.distance + robot.pair_allowance(pd.pair);
-                if d >= margin {
+                let memo = self.memos.entry((k, pd.pair)).or_default();
+                let Some((pd, m)) = robot.potential_distance(st, q, pd, margin, memo) else {
                     continue;
-                }
-                let res = w.collision * (margin - d);
+                };
+                let res = w.collision * (m - pd.distance);
                 terms.collision += 0.5 * res * res;
                 if let Some(ne) = ne.as_deref_mut() {
-                    robot.distance_gradient(st, pd, &mut self.grad);
+                    robot.distance_gradient(st, &pd, &mut self.grad);
                     for g in self.grad.iter_mut() {
                         *g *= -w.collision;
                     }
@@ -339,14 +350,15 @@ impl<'a> JointProblem<'a> {
             self.profile.distance_queries += 1;
             self.profile.distance_ms += ms_since(td);
             for pd in &self.pds {
-                let d = pd.distance + robot.pair_allowance(pd.pair);
-                if d >= margin {
+                let memo = self.memos.entry((n + si, pd.pair)).or_default();
+                let Some((pd, m)) = robot.potential_distance(&self.st, &self.qs, pd, margin, memo)
+                else {
                     continue;
-                }
-                let res = w.collision * (margin - d);
+                };
+                let res = w.collision * (m - pd.distance);
                 terms.collision += 0.5 * res * res;
                 if let Some(ne) = ne.as_deref_mut() {
-                    robot.distance_gradient(&self.st, pd, &mut self.grad);
+                    robot.distance_gradient(&self.st, &pd, &mut self.grad);
                     for j in 0..dof {
                         self.ja[j] = -w.collision * (1.0 - s) * self.grad[j];
                         self.jb[j] = -w.collision * s * self.grad[j];
@@ -497,11 +509,14 @@ pub fn solve_joint_trajectory(
         let t = std::time::Instant::now();
         let checked = problem.add_segment_samples(&x, control);
         problem.profile.dense_ms += ms_since(t);
-        let Some((added, min_d)) = checked else {
+        let Some((added, _)) = checked else {
             termination = Termination::Cancelled;
             break;
         };
-        if min_d < 0.0 {
+        // The weight rises only for a collision of the meshes (the verdict's check): the
+        // proxies overlap where the meshes are centimetres apart, and a rise for those had
+        // traded the wrists' tracking for nothing.
+        if robot.check_path(&x, 0.0).colliding_segments > 0 {
             problem.settings.weights.collision *= 4.0;
         } else if added == 0 {
             break;

@@ -107,6 +107,16 @@ pub(crate) struct Geometry {
     /// of one arm start out touching; 0 for every other pair. The verdict never
     /// uses it (it tests such pairs on the meshes).
     pub pair_allowance: Vec<f64>,
+    /// Per checked pair: the optimisers' collision potential measures it on the links' convex
+    /// pieces ([`Robot::potential_distance`]) rather than on the proxies with the allowance: a
+    /// pair of fitted links on one side of the robot, not within one hand, whose pieces are
+    /// apart at the home pose. Filled with the allowance.
+    pub pair_on_pieces: Vec<bool>,
+    /// Per checked pair: the most margin the potential holds it to (m): half its pieces'
+    /// distance at the home pose for a pair closer there than [`ALLOWANCE_MARGIN`] (YuMi's link
+    /// 5 and link 7 are 3-4 mm apart across joint 6: a 1 cm margin held the wrist joint in a
+    /// band a third of what its meshes allow), infinite for every other pair.
+    pub pair_margin_cap: Vec<f64>,
     /// Per link: the exact shape that decides the verdict (the collision meshes, or the
     /// primitives themselves for a link the URDF describes by primitives), link frame.
     pub exact: Vec<Vec<(Isometry3<f64>, parry3d_f64::shape::SharedShape)>>,
@@ -546,6 +556,8 @@ impl Geometry {
             pair_kind,
             pair_common: vec![0; pair_plan.len()],
             pair_allowance: vec![0.0; pair_plan.len()],
+            pair_on_pieces: vec![false; pair_plan.len()],
+            pair_margin_cap: vec![f64::INFINITY; pair_plan.len()],
             pair_plan,
             pair_rsum,
             caps_model,
@@ -940,6 +952,22 @@ fn contact(
     ))
 }
 
+/// How much farther than its margin [`Robot::potential_distance`] measures a pair (m), so that
+/// a pair found apart can be skipped while the configuration moves less than that.
+pub const POTENTIAL_REACH: f64 = 0.002;
+
+/// What [`Robot::potential_distance`] remembers of one pair at one place (a path point, an
+/// interpolated configuration): the piece pairs that were closer than the margin plus
+/// [`POTENTIAL_REACH`] at configuration `at` (none measured yet while `at` is empty). While the
+/// links have moved relative to each other by at most that reach since, no other piece pair
+/// can be within the margin, and only these are measured.
+#[derive(Debug, Clone, Default)]
+pub struct PairMemo {
+    pub at: Vec<f64>,
+    /// The piece pairs with their distances at `at`, nearest first.
+    pub pieces: Vec<(u32, u32, f64)>,
+}
+
 /// The least distance [`Geometry::pair_allowance`] gives a near pair at the home pose (m): the
 /// optimisers' default collision margin, so that the home pose itself is not pushed.
 pub const ALLOWANCE_MARGIN: f64 = 0.01;
@@ -967,6 +995,138 @@ impl Robot {
             }
         }
         self.geom.pair_allowance = allowance;
+        // Which pairs the potential measures on their pieces, and the margins of the near ones.
+        let mut on_pieces = vec![false; self.geom.pairs.len()];
+        let mut cap = vec![f64::INFINITY; self.geom.pairs.len()];
+        self.distances(&st, ALLOWANCE_REACH, &mut pds);
+        for pd in &pds {
+            if !(self.geom.fitted[pd.a] && self.geom.fitted[pd.b])
+                || self.pair_within_hand(pd.pair)
+                || !self.pair_on_one_side(pd.pair)
+            {
+                continue;
+            }
+            let mut pieces = Vec::new();
+            self.piece_pairs_within(&st, pd.a, pd.b, ALLOWANCE_REACH, &mut pieces);
+            let d = self
+                .piece_pairs_distance(&st, pd, &pieces, 0.0, ALLOWANCE_REACH)
+                .map_or(ALLOWANCE_REACH, |r| r.distance);
+            if d <= 0.0 || self.geom.pieces[pd.a].is_empty() || self.geom.pieces[pd.b].is_empty() {
+                // Pieces that touch at home: the proxies and the allowance stay.
+                continue;
+            }
+            on_pieces[pd.pair] = true;
+            if d < ALLOWANCE_MARGIN {
+                cap[pd.pair] = 0.5 * d;
+            }
+        }
+        // Pairs whose proxies are farther than ALLOWANCE_REACH at home: their pieces are too.
+        for (p, &(a, b)) in self.geom.pairs.iter().enumerate() {
+            if self.geom.fitted[a]
+                && self.geom.fitted[b]
+                && !self.pair_within_hand(p)
+                && self.pair_on_one_side(p)
+                && !pds.iter().any(|pd| pd.pair == p)
+                && !self.geom.pieces[a].is_empty()
+                && !self.geom.pieces[b].is_empty()
+            {
+                on_pieces[p] = true;
+            }
+        }
+        self.geom.pair_on_pieces = on_pieces;
+        self.geom.pair_margin_cap = cap;
+    }
+
+    /// Whether checked pair `p` lies on one side of the robot: its links share a joint (an arm
+    /// and its own hand) or one of them is fixed to the base (the torso). The two arms against
+    /// each other stay on their proxies in the potential: measured on the pieces, the hands
+    /// that cross (the mirrored sweep moved x1.3 towards the midline) took 9 rounds and 110 s
+    /// where the proxies' clearance parts them in 1 round; the verdict is the meshes' anyway.
+    fn pair_on_one_side(&self, p: usize) -> bool {
+        let (a, b) = self.geom.pairs[p];
+        let fixed = |l: LinkId| self.chain_range[l].0 == self.chain_range[l].1;
+        self.geom.pair_common[p] > 0 || fixed(a) || fixed(b)
+    }
+
+    /// Whether only hand joints move checked pair `p`'s links relative to each other (two links
+    /// of one hand): such a pair stays on its proxies and allowance in the potential. Its
+    /// gradient moves fingers only, whose targets already stop at contact
+    /// ([`Robot::hand_within_contact`]), and a hand's palm and fingers are hundreds of convex
+    /// pieces: measured on them at every path point and iteration, they made step 1 about twice
+    /// as slow again without changing the wrists.
+    fn pair_within_hand(&self, p: usize) -> bool {
+        let (a, b) = self.geom.pairs[p];
+        let k = self.geom.pair_common[p];
+        let hands = [
+            self.hand_joints(crate::demo::Side::Left),
+            self.hand_joints(crate::demo::Side::Right),
+        ];
+        [a, b].iter().all(|&l| {
+            let (s, e) = self.chain_range[l];
+            self.chain[(s + k).min(e)..e]
+                .iter()
+                .all(|c| hands.iter().any(|h| h.contains(&c.var)))
+        })
+    }
+
+    /// How the optimisers' collision potential sees checked pair `pd` (a result of
+    /// [`Robot::distances`] with a cutoff of at least `margin`, after [`Robot::fk`]): the
+    /// distance it measures with its witnesses, and the margin it holds the pair to; `None` when
+    /// the pair is at least that margin away. A pair [`Robot::pair_on_pieces`] is measured on
+    /// its links' convex pieces (the larger of that and the proxies' distance, both lower bounds
+    /// of the meshes'; where pieces touch, the proxies' result, at most 0) and held to at most
+    /// its [`Geometry::pair_margin_cap`]; any other pair on its proxies plus its
+    /// [`Robot::pair_allowance`]. `q`: the configuration of `st`; `memo`: what the last query of
+    /// this pair at this place found (updated).
+    pub fn potential_distance(
+        &self,
+        st: &super::KinState,
+        q: &[f64],
+        pd: &PairDistance,
+        margin: f64,
+        memo: &mut PairMemo,
+    ) -> Option<(PairDistance, f64)> {
+        let p = pd.pair;
+        if !self.geom.pair_on_pieces[p] {
+            let d = pd.distance + self.geom.pair_allowance[p];
+            return (d < margin).then(|| {
+                (
+                    PairDistance {
+                        distance: d,
+                        ..pd.clone()
+                    },
+                    margin,
+                )
+            });
+        }
+        let m = margin.min(self.geom.pair_margin_cap[p]);
+        if pd.distance >= m {
+            return None;
+        }
+        let mut moved = if memo.at.len() == q.len() {
+            self.pair_motion_bound(p, pd.a, pd.b, &memo.at, q)
+        } else {
+            f64::INFINITY
+        };
+        if moved > POTENTIAL_REACH {
+            self.piece_pairs_within(st, pd.a, pd.b, m + POTENTIAL_REACH, &mut memo.pieces);
+            memo.at.clear();
+            memo.at.extend_from_slice(q);
+            moved = 0.0;
+        }
+        // Both are lower bounds of the meshes' distance: the larger is the tighter (the pieces
+        // are thickened where flat, so a tight proxy can be a little farther).
+        match self.piece_pairs_distance(st, pd, &memo.pieces, moved, m) {
+            Some(r) if r.distance >= pd.distance => Some((r, m)),
+            Some(_) => Some((pd.clone(), m)),
+            None => None,
+        }
+    }
+
+    /// Whether the optimisers' collision potential measures checked pair `p` on its links'
+    /// convex pieces ([`Geometry::pair_on_pieces`]).
+    pub fn pair_on_pieces(&self, p: usize) -> bool {
+        self.geom.pair_on_pieces[p]
     }
 
     /// What the optimisers add to checked pair `p`'s proxy distance (m; see

@@ -28,7 +28,7 @@ pub mod urdf;
 pub mod verdict;
 pub mod view;
 
-pub use collision::{PairDistance, PairKind, SegmentCheck};
+pub use collision::{PairDistance, PairKind, PairMemo, SegmentCheck};
 pub use config::RobotConfig;
 pub use error::RobotError;
 pub use kinematics::{ArmJacobians, KinState};

@@ -553,6 +553,13 @@ fn gjk_distance_below<P: SupportMap, Q: SupportMap>(
     }
 }
 
+/// Pieces `p` and `q`'s distance (`q` placed at `pq` in `p`'s frame) if below `limit`, else a
+/// value of at least `limit`; 0 where they touch. Their slack is taken off.
+fn piece_distance(pq: &Isometry3<f64>, p: &Piece, q: &Piece, limit: f64) -> f64 {
+    let dir = p.aabb.center() - pq * q.aabb.center();
+    (gjk_distance_below(pq, p, q, dir, limit + p.slack + q.slack) - p.slack - q.slack).max(0.0)
+}
+
 /// Triangle `i` of mesh `m`, its corners carried by `pose`.
 fn placed(m: &TriMesh, i: u32, pose: &Isometry3<f64>) -> [nalgebra::Point3<f64>; 3] {
     corners(m, i).map(|p| pose * p)
@@ -653,7 +660,14 @@ impl Robot {
     /// Bound on how much the distance between links `a` and `b` (checked pair `p`) can change
     /// between configurations `q0` and `q` (m): the joints both chains share move them rigidly
     /// together and are left out.
-    fn pair_motion_bound(&self, p: usize, a: LinkId, b: LinkId, q0: &[f64], q: &[f64]) -> f64 {
+    pub(crate) fn pair_motion_bound(
+        &self,
+        p: usize,
+        a: LinkId,
+        b: LinkId,
+        q0: &[f64],
+        q: &[f64],
+    ) -> f64 {
         let k = self.geom.pair_common[p];
         self.link_motion_bound(a, k, q0, q) + self.link_motion_bound(b, k, q0, q)
     }
@@ -733,6 +747,113 @@ impl Robot {
     }
 
     /// Whether either link's proxies are fitted to meshes (so its exact shape is the mesh).
+    /// The pairs of convex pieces of links `a` and `b` (after [`Robot::fk`]) closer than
+    /// `limit`, each with its distance (0 where they touch), nearest first: the only piece pairs that can come
+    /// within `limit - b` of each other while the links move relative to each other by at most
+    /// `b` (the list [`Robot::potential_distance`] keeps between its queries). Empty where either
+    /// link has no pieces.
+    pub(crate) fn piece_pairs_within(
+        &self,
+        st: &KinState,
+        a: LinkId,
+        b: LinkId,
+        limit: f64,
+        out: &mut Vec<(u32, u32, f64)>,
+    ) {
+        out.clear();
+        let (ga, gb) = (&self.geom.pieces[a], &self.geom.pieces[b]);
+        if ga.is_empty() || gb.is_empty() {
+            return;
+        }
+        let (pa, pb) = (&st.poses[a], &st.poses[b]);
+        let ab = pb.inv_mul(pa);
+        let ba = pa.inv_mul(pb);
+        let pairs = ga.bvh.leaf_pairs(&gb.bvh, |na, nb| {
+            aabb_distance(&na.aabb().transform_by(&ab), &nb.aabb()) < limit
+        });
+        for (i, j) in pairs {
+            let (p, q) = (&ga.list[i as usize], &gb.list[j as usize]);
+            if aabb_distance(&p.aabb.transform_by(&ab), &q.aabb) >= limit {
+                continue;
+            }
+            let d = piece_distance(&ba, p, q, limit);
+            if d < limit {
+                out.push((i, j, d));
+            }
+        }
+        out.sort_by(|x, y| x.2.total_cmp(&y.2));
+    }
+
+    /// Links `a` and `b`'s distance over the piece pairs `pairs` (after [`Robot::fk`]; as
+    /// [`Robot::piece_pairs_within`] gave them, by distance, at a configuration from which the
+    /// links have since moved relative to each other by at most `moved`), with
+    /// the witness points and normal of the closest two: a lower bound of the meshes' distance
+    /// (the pieces enclose the meshes' surfaces) that the fitted proxies, which enclose the
+    /// whole mesh, can underestimate by centimetres (YuMi's torso against the shoulder link:
+    /// proxies within 1 cm, meshes 5 cm apart). `None` where no pair is closer than `limit`;
+    /// a distance of at most 0 without witnesses where two pieces touch.
+    pub(crate) fn piece_pairs_distance(
+        &self,
+        st: &KinState,
+        pd: &PairDistance,
+        pairs: &[(u32, u32, f64)],
+        moved: f64,
+        limit: f64,
+    ) -> Option<PairDistance> {
+        use parry3d_f64::query::gjk::{self, CSOPoint, GJKResult, VoronoiSimplex};
+        let (ga, gb) = (&self.geom.pieces[pd.a], &self.geom.pieces[pd.b]);
+        let (pa, pb) = (&st.poses[pd.a], &st.poses[pd.b]);
+        let ba = pa.inv_mul(pb);
+        let mut best = (limit, None);
+        for &(i, j, then) in pairs {
+            if then - moved >= best.0 {
+                // This pair and every later one (farther then) cannot be closer now.
+                break;
+            }
+            let (p, q) = (&ga.list[i as usize], &gb.list[j as usize]);
+            let d = piece_distance(&ba, p, q, best.0);
+            if d <= 0.0 {
+                return Some(PairDistance {
+                    distance: pd.distance.min(0.0),
+                    ..pd.clone()
+                });
+            }
+            if d < best.0 {
+                best = (d, Some((i, j)));
+            }
+        }
+        let (i, j) = best.1?;
+        let (p, q) = (&ga.list[i as usize], &gb.list[j as usize]);
+        let dir = p.aabb.center() - ba * q.aabb.center();
+        let dir = nalgebra::Unit::try_new(dir, 1e-12).unwrap_or(nalgebra::Vector3::x_axis());
+        let mut simplex = VoronoiSimplex::new();
+        simplex.reset(CSOPoint::from_shapes(&ba, p, q, &dir));
+        let fallback = || PairDistance {
+            distance: pd.distance.min(0.0),
+            ..pd.clone()
+        };
+        match gjk::closest_points(&ba, p, q, f64::MAX, true, &mut simplex) {
+            GJKResult::ClosestPoints(x, y, _) => {
+                let (wa, wb) = (pa * x, pa * y);
+                let gap = wb - wa;
+                let len = gap.norm();
+                if len <= 1e-12 {
+                    return Some(fallback());
+                }
+                Some(PairDistance {
+                    pair: pd.pair,
+                    a: pd.a,
+                    b: pd.b,
+                    distance: len - p.slack - q.slack,
+                    point_a: wa.coords,
+                    point_b: wb.coords,
+                    normal: gap / len,
+                })
+            }
+            _ => Some(fallback()),
+        }
+    }
+
     pub(crate) fn pair_fitted(&self, a: LinkId, b: LinkId) -> bool {
         self.geom.fitted[a] || self.geom.fitted[b]
     }
