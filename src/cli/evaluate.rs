@@ -7,7 +7,9 @@
 //!
 //! `--ablation` compares variants of `dmp` instead of the methods (see [`VARIANTS`]): where the
 //! collision is handled (step 1 alone, the paper's loop of steps 2-3) changes how close the motion
-//! stays to the human's.
+//! stays to the human's. `--reach` (on with `--ablation`) adds a fourth table: per input, at how
+//! many path points the robot can reach the human's wrist poses at all ([`wrist_reach`]), each
+//! result's wrist error at those points, and by how much the robot falls short at the others.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -16,7 +18,10 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 use signmotion_core::metrics::Similarity;
-use signmotion_core::retarget::{retarget, Feasibility, Method, NoObserver, Options, Status};
+use signmotion_core::retarget::reach::{wrist_reach, Reach};
+use signmotion_core::retarget::{
+    retarget, ArmTrajectories, Feasibility, Method, NoObserver, Options, Status,
+};
 use signmotion_core::robot::Robot;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -51,6 +56,62 @@ pub struct EvaluateArgs {
     /// loop doing the moving) instead of the methods.
     #[arg(long)]
     pub ablation: bool,
+    /// Also measure, per input, where the robot can reach the human's wrist poses at all
+    /// (per-point IK clear of self-collision; about one retarget's time) and give each result's
+    /// wrist error where they are reachable. On with `--ablation`.
+    #[arg(long)]
+    pub reach: bool,
+}
+
+/// Where the robot reaches the human's wrists ([`wrist_reach`]), and a result's wrist error there.
+#[derive(Debug, Clone, Serialize)]
+pub struct ReachSummary {
+    /// Path points at which both wrist poses are reachable, of `points`.
+    pub reachable_points: usize,
+    pub points: usize,
+    /// The result's wrist position error against the human at the reachable points, both arms
+    /// pooled (m); `None` when no point is reachable.
+    pub wrist_mean_where_reachable: Option<f64>,
+    pub wrist_max_where_reachable: Option<f64>,
+    /// At the other points, how far the closest reachable wrist lies from the human's (m; the
+    /// farther arm's) and the angle (rad): by how much the robot cannot reach.
+    pub shortfall_mean: Option<f64>,
+    pub shortfall_max: Option<f64>,
+    pub shortfall_angle_max: Option<f64>,
+}
+
+impl ReachSummary {
+    fn of(reach: &Reach, achieved: &ArmTrajectories, human: &ArmTrajectories) -> ReachSummary {
+        let d = |a: &[f64; 3], b: &[f64; 3]| {
+            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+        };
+        let n = reach
+            .position
+            .len()
+            .min(achieved.lw.len())
+            .min(human.lw.len());
+        let (mut errs, mut short, mut short_angle) = (Vec::new(), Vec::new(), Vec::new());
+        for k in 0..n {
+            if reach.reachable(k) {
+                errs.push(d(&achieved.lw[k], &human.lw[k]));
+                errs.push(d(&achieved.rw[k], &human.rw[k]));
+            } else {
+                short.push(reach.position[k][0].max(reach.position[k][1]));
+                short_angle.push(reach.angle[k][0].max(reach.angle[k][1]));
+            }
+        }
+        let mean = |v: &[f64]| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
+        let max = |v: &[f64]| v.iter().copied().reduce(f64::max);
+        ReachSummary {
+            reachable_points: (0..n).filter(|&k| reach.reachable(k)).count(),
+            points: n,
+            wrist_mean_where_reachable: mean(&errs),
+            wrist_max_where_reachable: max(&errs),
+            shortfall_mean: mean(&short),
+            shortfall_max: max(&short),
+            shortfall_angle_max: max(&short_angle),
+        }
+    }
 }
 
 /// A variant of `dmp`: its label, and what it changes in the default options.
@@ -85,6 +146,9 @@ pub struct Record {
     pub time_ms: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
+    /// With `--reach`: where the robot reaches the human's wrists, and this result's error there.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reach: Option<ReachSummary>,
 }
 
 pub fn run(args: EvaluateArgs) -> ExitCode {
@@ -96,7 +160,10 @@ pub fn run(args: EvaluateArgs) -> ExitCode {
         }
     };
     let mut records = Vec::new();
+    let with_reach = args.reach || args.ablation;
     for path in &args.inputs {
+        // The input's reach, measured once (every method sees the same pre-processed human).
+        let mut reach: Option<Reach> = None;
         let demo = match super::retarget::load_demonstration(path, &args.read) {
             Ok(d) => d,
             Err(e) => {
@@ -143,8 +210,18 @@ pub fn run(args: EvaluateArgs) -> ExitCode {
             let started = Instant::now();
             let result = retarget(&robot, &demo, &options, &mut NoObserver);
             let time_ms = started.elapsed().as_secs_f64() * 1e3;
+            let summary = match &result {
+                Ok(o) if with_reach => {
+                    let r = reach.get_or_insert_with(|| {
+                        wrist_reach(&robot, &o.human, options.safety_margin)
+                    });
+                    Some(ReachSummary::of(r, &o.achieved, &o.human))
+                }
+                _ => None,
+            };
             records.push(match result {
                 Ok(outcome) => Record {
+                    reach: summary,
                     input: name.clone(),
                     method,
                     label: label.clone(),
@@ -170,6 +247,7 @@ pub fn run(args: EvaluateArgs) -> ExitCode {
                     similarity: None,
                     time_ms,
                     error: Some(e.to_string()),
+                    reach: None,
                 },
             });
             if args.format == Format::Markdown {
@@ -335,6 +413,33 @@ pub fn render_markdown(records: &[Record]) -> String {
         }
         out.push('\n');
     }
+    if records.iter().any(|r| r.reach.is_some()) {
+        out.push_str(
+            "\nWhere the robot can reach the human's wrists (per path point, both wrist poses within \
+             5 mm and 0.05 rad, found by IK on that point alone, clear of self-collision on the \
+             meshes): the result's wrist error at those points (mm), and at the others by how much \
+             the closest reachable wrist falls short (mm, the farther arm; angle in rad).\n\n\
+             | input | method | reachable points | wrist mean where reachable | wrist max where reachable | shortfall mean | shortfall max | shortfall angle max |\n\
+             |---|---|---|---|---|---|---|---|\n",
+        );
+        let mm = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.1}", v * 1e3));
+        for r in records {
+            let Some(x) = &r.reach else { continue };
+            out.push_str(&format!(
+                "| {} | {} | {}/{} | {} | {} | {} | {} | {} |\n",
+                r.input,
+                r.label,
+                x.reachable_points,
+                x.points,
+                mm(x.wrist_mean_where_reachable),
+                mm(x.wrist_max_where_reachable),
+                mm(x.shortfall_mean),
+                mm(x.shortfall_max),
+                x.shortfall_angle_max
+                    .map_or("-".to_string(), |v| format!("{v:.3}"))
+            ));
+        }
+    }
     for r in records.iter().filter(|r| r.error.is_some()) {
         out.push_str(&format!(
             "\n{} / {}: {}",
@@ -403,6 +508,7 @@ mod tests {
             }),
             time_ms: 12.0,
             error: None,
+            reach: None,
         }
     }
 
@@ -451,6 +557,43 @@ mod tests {
         assert!(
             dev.contains("| a | dmp | yes | 1 | 12.3 | 40.0 | 0.050 | 0.200 | 0.300 | 0.600 |"),
             "{dev}"
+        );
+        assert!(
+            !md.contains("Where the robot can reach"),
+            "no reach table without --reach"
+        );
+    }
+
+    #[test]
+    fn the_reach_table_gives_the_error_where_reachable_and_the_shortfall_elsewhere() {
+        // Three points: the first two reachable, the third 30 mm short.
+        let reach = Reach {
+            position: vec![[0.001, 0.002], [0.0, 0.004], [0.030, 0.010]],
+            angle: vec![[0.01, 0.0], [0.0, 0.02], [0.0, 0.07]],
+            clear: vec![true, true, true],
+        };
+        let human = ArmTrajectories {
+            lw: vec![[0.0; 3]; 3],
+            rw: vec![[0.0; 3]; 3],
+            le: vec![[0.0; 3]; 3],
+            re: vec![[0.0; 3]; 3],
+            lwo: vec![[1.0, 0.0, 0.0, 0.0]; 3],
+            rwo: vec![[1.0, 0.0, 0.0, 0.0]; 3],
+        };
+        let mut achieved = human.clone();
+        achieved.lw = vec![[0.010, 0.0, 0.0], [0.0, 0.020, 0.0], [0.5, 0.0, 0.0]];
+        achieved.rw = vec![[0.0, 0.0, 0.030], [0.0; 3], [0.5, 0.0, 0.0]];
+        let mut r = record("a", Method::Dmp, true, 0.3);
+        r.reach = Some(ReachSummary::of(&reach, &achieved, &human));
+        let md = render_markdown(&[r]);
+        let table = md
+            .split("Where the robot can reach")
+            .nth(1)
+            .expect("a reach table");
+        // Where reachable: 10, 30, 20, 0 mm (the third point's 500 mm left out).
+        assert!(
+            table.contains("| a | dmp | 2/3 | 15.0 | 30.0 | 30.0 | 30.0 | 0.070 |"),
+            "{table}"
         );
     }
 }

@@ -11,6 +11,7 @@
 
 pub mod assess;
 pub mod dmp_method;
+pub mod reach;
 
 use serde::{Deserialize, Serialize};
 
