@@ -191,11 +191,13 @@ fn tracked_points(robot: &Robot, x: &[f64]) -> ArmPoints {
     }
 }
 
-/// An initial guess by per-point IK: each path point solved alone (tracking, hands and limits, no
-/// collision term: collisions are the trajectory solve's job) from the previous point's solution,
-/// the first from the home pose. A guess that already tracks every point leaves the trajectory
-/// solve little to do; warm-starting each point from its predecessor keeps the redundancy's choice
-/// continuous along the path.
+/// An initial guess by per-point IK: each path point solved alone (tracking, hands, limits and the
+/// collision potential at the path point, no dense check: the segments between points are the
+/// trajectory solve's job) from the previous point's solution, the first from the home pose. A
+/// guess that already tracks every point leaves the trajectory solve little to do; warm-starting
+/// each point from its predecessor keeps the redundancy's choice continuous along the path. The
+/// potential stays in: without it the mirrored circle ended infeasible after 10 rounds (a guess
+/// through self-collision that the trajectory solve could not undo), and the run was no faster.
 fn initial_guess(
     robot: &Robot,
     targets: &JointTargets,
