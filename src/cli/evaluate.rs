@@ -82,9 +82,7 @@ pub struct ReachSummary {
 
 impl ReachSummary {
     fn of(reach: &Reach, achieved: &ArmTrajectories, human: &ArmTrajectories) -> ReachSummary {
-        let d = |a: &[f64; 3], b: &[f64; 3]| {
-            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-        };
+        let d = signmotion_core::metrics::euclidean;
         let n = reach
             .position
             .len()

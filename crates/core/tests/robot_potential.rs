@@ -4,7 +4,29 @@
 //! distance with a gradient that is the distance's derivative.
 mod common;
 
-use signmotion_core::robot::{PairMemo, Robot};
+use signmotion_core::robot::{KinState, PairDistance, PairMemo, Robot};
+
+/// Margin of the potential in these tests (m).
+const MARGIN: f64 = 0.05;
+
+/// At configuration `q` (posed into `st`): every pair the potential measures on its pieces and
+/// finds within `MARGIN`, as (the proxies' result, the potential's result, its margin).
+fn measured_on_pieces(
+    robot: &Robot,
+    q: &[f64],
+    st: &mut KinState,
+) -> Vec<(PairDistance, PairDistance, f64)> {
+    robot.fk(q, st);
+    let mut pds = Vec::new();
+    robot.distances(st, MARGIN, &mut pds);
+    pds.into_iter()
+        .filter(|pd| robot.pair_on_pieces(pd.pair))
+        .filter_map(|pd| {
+            let (r, m) = robot.potential_distance(st, q, &pd, MARGIN, &mut PairMemo::default())?;
+            Some((pd, r, m))
+        })
+        .collect()
+}
 
 /// The distance the potential measures for the pairs it measures on pieces lies between the
 /// proxies' (which enclose the meshes) and the meshes' own (the pieces enclose the meshes'
@@ -15,7 +37,6 @@ fn the_potential_distance_is_a_lower_bound_of_the_meshes_and_no_looser_than_the_
     let dof = robot.dof();
     let mut rng = common::Rng(0x9e37_79b9_7f4a_7c15);
     let mut st = robot.new_state();
-    let mut pds = Vec::new();
     let (mut measured, mut tighter) = (0, 0);
     for trial in 0..40 {
         let q = if trial == 0 {
@@ -24,17 +45,8 @@ fn the_potential_distance_is_a_lower_bound_of_the_meshes_and_no_looser_than_the_
             rng.arm_config(&robot)
         };
         assert_eq!(q.len(), dof);
-        robot.fk(&q, &mut st);
-        robot.distances(&st, 0.05, &mut pds);
-        for pd in &pds {
-            if !robot.pair_on_pieces(pd.pair) {
-                continue;
-            }
-            let mut memo = PairMemo::default();
-            let Some((r, m)) = robot.potential_distance(&st, &q, pd, 0.05, &mut memo) else {
-                continue;
-            };
-            assert!(m <= 0.05 && m > 0.0, "margin {m}");
+        for (pd, r, m) in measured_on_pieces(&robot, &q, &mut st) {
+            assert!(m <= MARGIN && m > 0.0, "margin {m}");
             // The meshes' distance if below the measure (plus a micrometre), else that.
             let mesh = robot.links_distance_below(&st, pd.a, pd.b, r.distance + 1e-6);
             let names = robot.link_names();
@@ -74,18 +86,12 @@ fn the_pieces_distance_gradient_matches_finite_differences() {
     let dof = robot.dof();
     let mut rng = common::Rng(0x2545_f491_4f6c_dd1d);
     let mut st = robot.new_state();
-    let mut pds = Vec::new();
     let mut grad = vec![0.0; dof];
     let distance_at = |q: &[f64], pair: usize| -> Option<f64> {
-        let mut st = robot.new_state();
-        robot.fk(q, &mut st);
-        let mut pds = Vec::new();
-        robot.distances(&st, 0.05, &mut pds);
-        let pd = pds.iter().find(|p| p.pair == pair)?;
-        let mut memo = PairMemo::default();
-        robot
-            .potential_distance(&st, q, pd, 0.05, &mut memo)
-            .map(|(r, _)| r.distance)
+        measured_on_pieces(&robot, q, &mut robot.new_state())
+            .into_iter()
+            .find(|(pd, _, _)| pd.pair == pair)
+            .map(|(_, r, _)| r.distance)
     };
     let mut checked = 0;
     for _ in 0..60 {
@@ -93,16 +99,7 @@ fn the_pieces_distance_gradient_matches_finite_differences() {
             break;
         }
         let q = rng.arm_config(&robot);
-        robot.fk(&q, &mut st);
-        robot.distances(&st, 0.05, &mut pds);
-        for pd in &pds {
-            if !robot.pair_on_pieces(pd.pair) {
-                continue;
-            }
-            let mut memo = PairMemo::default();
-            let Some((r, _)) = robot.potential_distance(&st, &q, pd, 0.05, &mut memo) else {
-                continue;
-            };
+        for (pd, r, _) in measured_on_pieces(&robot, &q, &mut st) {
             if r.distance < 1e-3 || r.distance > 0.045 || checked >= 12 {
                 continue;
             }

@@ -82,8 +82,9 @@ pub struct JointSettings {
     pub limit_band: f64,
     /// Solve/dense-check passes: each pass may add segment collision residuals, and a pass that
     /// ends with a collision of the meshes (the verdict, [`Robot::check_path`]) multiplies the
-    /// collision weight by 4 for the next (a continuation: a strong potential from the start pulls the early iterations
-    /// into poor local minima of the tracking, a weak one may leave a penetration).
+    /// collision weight by 4 for the next (a continuation: a strong potential from the start
+    /// pulls the early iterations into poor local minima of the tracking, a weak one may leave a
+    /// penetration).
     pub dense_passes: usize,
     /// Whether the collision residuals are included at all (off for an initial guess by per-point
     /// IK, where collisions are left to the trajectory solve; no dense check then either).
@@ -516,7 +517,11 @@ pub fn solve_joint_trajectory(
         // The weight rises only for a collision of the meshes (the verdict's check): the
         // proxies overlap where the meshes are centimetres apart, and a rise for those had
         // traded the wrists' tracking for nothing.
-        if robot.check_path(&x, 0.0).colliding_segments > 0 {
+        if robot
+            .check_path(&x, crate::robot::verdict::DEFAULT_MAX_STEP)
+            .colliding_segments
+            > 0
+        {
             problem.settings.weights.collision *= 4.0;
         } else if added == 0 {
             break;

@@ -995,42 +995,38 @@ impl Robot {
             }
         }
         self.geom.pair_allowance = allowance;
-        // Which pairs the potential measures on their pieces, and the margins of the near ones.
+        // Which pairs the potential measures on their pieces, and the margins of the near ones:
+        // of the eligible pairs, those whose pieces are apart at home (measured up to
+        // ALLOWANCE_REACH; a pair whose proxies are farther than that has its pieces farther too).
         let mut on_pieces = vec![false; self.geom.pairs.len()];
         let mut cap = vec![f64::INFINITY; self.geom.pairs.len()];
         self.distances(&st, ALLOWANCE_REACH, &mut pds);
-        for pd in &pds {
-            if !(self.geom.fitted[pd.a] && self.geom.fitted[pd.b])
-                || self.pair_within_hand(pd.pair)
-                || !self.pair_on_one_side(pd.pair)
-            {
+        let mut pieces = Vec::new();
+        for (p, &(a, b)) in self.geom.pairs.iter().enumerate() {
+            let eligible = self.geom.fitted[a]
+                && self.geom.fitted[b]
+                && !self.geom.pieces[a].is_empty()
+                && !self.geom.pieces[b].is_empty()
+                && self.pair_on_one_side(p)
+                && !self.pair_within_hand(p);
+            if !eligible {
                 continue;
             }
-            let mut pieces = Vec::new();
-            self.piece_pairs_within(&st, pd.a, pd.b, ALLOWANCE_REACH, &mut pieces);
-            let d = self
-                .piece_pairs_distance(&st, pd, &pieces, 0.0, ALLOWANCE_REACH)
-                .map_or(ALLOWANCE_REACH, |r| r.distance);
-            if d <= 0.0 || self.geom.pieces[pd.a].is_empty() || self.geom.pieces[pd.b].is_empty() {
+            let d = match pds.iter().find(|pd| pd.pair == p) {
+                None => ALLOWANCE_REACH,
+                Some(pd) => {
+                    self.piece_pairs_within(&st, a, b, ALLOWANCE_REACH, &mut pieces);
+                    self.piece_pairs_distance(&st, pd, &pieces, 0.0, ALLOWANCE_REACH)
+                        .map_or(ALLOWANCE_REACH, |r| r.distance)
+                }
+            };
+            if d <= 0.0 {
                 // Pieces that touch at home: the proxies and the allowance stay.
                 continue;
             }
-            on_pieces[pd.pair] = true;
+            on_pieces[p] = true;
             if d < ALLOWANCE_MARGIN {
-                cap[pd.pair] = 0.5 * d;
-            }
-        }
-        // Pairs whose proxies are farther than ALLOWANCE_REACH at home: their pieces are too.
-        for (p, &(a, b)) in self.geom.pairs.iter().enumerate() {
-            if self.geom.fitted[a]
-                && self.geom.fitted[b]
-                && !self.pair_within_hand(p)
-                && self.pair_on_one_side(p)
-                && !pds.iter().any(|pd| pd.pair == p)
-                && !self.geom.pieces[a].is_empty()
-                && !self.geom.pieces[b].is_empty()
-            {
-                on_pieces[p] = true;
+                cap[p] = 0.5 * d;
             }
         }
         self.geom.pair_on_pieces = on_pieces;

@@ -459,11 +459,8 @@ fn pieces_distance_below(
     let ab = pb.inv_mul(pa);
     let ba = pa.inv_mul(pb);
     // Two pieces' distance if below `limit`, else a value of at least `limit`.
-    let piece_distance_below = |i: usize, j: usize, limit: f64| {
-        let (p, q) = (&a.list[i], &b.list[j]);
-        let dir = p.aabb.center() - ba * q.aabb.center();
-        gjk_distance_below(&ba, p, q, dir, limit + p.slack + q.slack) - p.slack - q.slack
-    };
+    let piece_distance_below =
+        |i: usize, j: usize, limit: f64| piece_distance(&ba, &a.list[i], &b.list[j], limit);
     let best = std::cell::Cell::new(tau);
     let mut closest = None;
     if let Some((i, j)) =
@@ -746,7 +743,6 @@ impl Robot {
         d
     }
 
-    /// Whether either link's proxies are fitted to meshes (so its exact shape is the mesh).
     /// The pairs of convex pieces of links `a` and `b` (after [`Robot::fk`]) closer than
     /// `limit`, each with its distance (0 where they touch), nearest first: the only piece pairs that can come
     /// within `limit - b` of each other while the links move relative to each other by at most
@@ -804,6 +800,11 @@ impl Robot {
         let (ga, gb) = (&self.geom.pieces[pd.a], &self.geom.pieces[pd.b]);
         let (pa, pb) = (&st.poses[pd.a], &st.poses[pd.b]);
         let ba = pa.inv_mul(pb);
+        // Where pieces touch: the proxies' result, at most 0 (a direction out).
+        let touching = || PairDistance {
+            distance: pd.distance.min(0.0),
+            ..pd.clone()
+        };
         let mut best = (limit, None);
         for &(i, j, then) in pairs {
             if then - moved >= best.0 {
@@ -813,10 +814,7 @@ impl Robot {
             let (p, q) = (&ga.list[i as usize], &gb.list[j as usize]);
             let d = piece_distance(&ba, p, q, best.0);
             if d <= 0.0 {
-                return Some(PairDistance {
-                    distance: pd.distance.min(0.0),
-                    ..pd.clone()
-                });
+                return Some(touching());
             }
             if d < best.0 {
                 best = (d, Some((i, j)));
@@ -828,17 +826,13 @@ impl Robot {
         let dir = nalgebra::Unit::try_new(dir, 1e-12).unwrap_or(nalgebra::Vector3::x_axis());
         let mut simplex = VoronoiSimplex::new();
         simplex.reset(CSOPoint::from_shapes(&ba, p, q, &dir));
-        let fallback = || PairDistance {
-            distance: pd.distance.min(0.0),
-            ..pd.clone()
-        };
         match gjk::closest_points(&ba, p, q, f64::MAX, true, &mut simplex) {
             GJKResult::ClosestPoints(x, y, _) => {
                 let (wa, wb) = (pa * x, pa * y);
                 let gap = wb - wa;
                 let len = gap.norm();
                 if len <= 1e-12 {
-                    return Some(fallback());
+                    return Some(touching());
                 }
                 Some(PairDistance {
                     pair: pd.pair,
@@ -850,10 +844,11 @@ impl Robot {
                     normal: gap / len,
                 })
             }
-            _ => Some(fallback()),
+            _ => Some(touching()),
         }
     }
 
+    /// Whether either link's proxies are fitted to meshes (so its exact shape is the mesh).
     pub(crate) fn pair_fitted(&self, a: LinkId, b: LinkId) -> bool {
         self.geom.fitted[a] || self.geom.fitted[b]
     }
