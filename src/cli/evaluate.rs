@@ -18,6 +18,7 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 use signmotion_core::metrics::Similarity;
+use signmotion_core::optim::track::ElbowTerm;
 use signmotion_core::retarget::reach::{wrist_reach, Reach};
 use signmotion_core::retarget::{
     retarget, ArmTrajectories, Feasibility, Method, NoObserver, Options, Status,
@@ -53,7 +54,7 @@ pub struct EvaluateArgs {
     #[arg(long, default_value_t = 50)]
     pub points: usize,
     /// Compare the variants of `dmp` (defaults; collision handled by step 1 alone; the paper's
-    /// loop doing the moving) instead of the methods.
+    /// loop doing the moving; the elbow's direction; the wrist first) instead of the methods.
     #[arg(long)]
     pub ablation: bool,
     /// Also measure, per input, where the robot can reach the human's wrist poses at all
@@ -116,7 +117,7 @@ impl ReachSummary {
 pub type Variant = (&'static str, fn(&mut Options));
 
 /// The variants of `dmp` that `--ablation` compares.
-pub const VARIANTS: [Variant; 3] = [
+pub const VARIANTS: [Variant; 5] = [
     ("dmp", |_| {}),
     // Collision handled in step 1 only: one round, whose dense passes raise the collision weight
     // until the trajectory is free (or the passes are spent).
@@ -124,6 +125,18 @@ pub const VARIANTS: [Variant; 3] = [
     // The paper's loop doing the moving: one dense pass per round, so a collision left by step 1
     // is for steps 2 and 3 (the DMPs' starts and goals) to resolve in the next rounds.
     ("dmp/paper-loop", |o| o.joint.dense_passes = 1),
+    // The elbow's direction from the wrist tracked instead of its position (YuMi's forearm being
+    // longer than the human's, the position is out of reach with the wrist on target).
+    ("dmp/elbow-direction", |o| {
+        o.joint.elbow_term = ElbowTerm::Direction;
+    }),
+    // The wrist first: the elbow direction and the smoothness at a tenth of the defaults' weight
+    // relative to the wrist, so that they only pick among the arm's postures that keep the wrist.
+    ("dmp/wrist-first", |o| {
+        o.joint.elbow_term = ElbowTerm::Direction;
+        o.joint.elbow = 0.03;
+        o.joint.smoothness = 0.03;
+    }),
 ];
 
 /// One (input, method) result.

@@ -311,6 +311,13 @@ pub struct JointOptions {
     /// Elbow position, per metre. Default 0.1: a tenth of the wrist's, so the wrist takes priority
     /// and the elbow takes what the arm's redundancy leaves.
     pub elbow: f64,
+    /// What the elbow term measures: `position` (default), the distance from the reference
+    /// elbow (per metre), or `direction`, the wrist-to-elbow direction against the reference's
+    /// (the human's LEW/REW direction, not its length; per unit of the chord between the unit
+    /// directions, about per radian). YuMi's forearm is 1.4-1.6x the human's, so the human's
+    /// elbow position is 14-27 cm from anywhere the robot's elbow can be with its wrist on
+    /// target; its direction is not. `evaluate --ablation` compares them.
+    pub elbow_term: crate::optim::track::ElbowTerm,
     /// Hand joints to their targets, per radian. Default 0.3.
     pub hand: f64,
     /// Change between consecutive path points, per radian, at 50 path points (the authors'
@@ -343,6 +350,7 @@ impl Default for JointOptions {
             wrist_position: w.wrist_position,
             wrist_orientation: w.wrist_orientation,
             elbow: w.elbow,
+            elbow_term: w.elbow_term,
             hand: w.hand,
             smoothness: w.smoothness,
             limits: w.limits,
@@ -418,6 +426,7 @@ impl JointOptions {
                 wrist_position: self.wrist_position,
                 wrist_orientation: self.wrist_orientation,
                 elbow: self.elbow,
+                elbow_term: self.elbow_term,
                 hand: self.hand,
                 smoothness: self.smoothness * scale,
                 limits: self.limits,

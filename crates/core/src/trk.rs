@@ -11,7 +11,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::demo::Side;
 use crate::math::{project_so3, slerp_so3};
-use crate::optim::track::{arm_residuals, ArmTarget, TrackWeights};
+use crate::optim::track::{arm_residuals, ArmTarget, ElbowTerm, TrackWeights};
 use crate::optim::{solve, LmOptions, LmReport, LmWorkspace, NormalEquations, Problem};
 use crate::robot::{ArmJacobians, KinState, Robot};
 
@@ -179,6 +179,7 @@ const WEIGHTS: TrackWeights = TrackWeights {
     wrist_position: W_P,
     wrist_orientation: W_O,
     elbow: W_E,
+    elbow_term: ElbowTerm::Position,
 };
 
 impl<'a> TrkProblem<'a> {
@@ -267,6 +268,7 @@ impl<'a> TrkProblem<'a> {
             wrist_position: 1.0,
             wrist_orientation: 1.0,
             elbow: 1.0,
+            elbow_term: ElbowTerm::Position,
         };
         let mut sum = [0.0; 3];
         let mut r = [0.0; 9];

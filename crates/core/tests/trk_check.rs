@@ -8,7 +8,9 @@ use std::path::PathBuf;
 use nalgebra::{Matrix3, Vector3};
 use signmotion_core::demo::Side;
 use signmotion_core::math::exp_so3;
-use signmotion_core::optim::track::{arm_residuals, right_jacobian_inv, ArmTarget, TrackWeights};
+use signmotion_core::optim::track::{
+    arm_residuals, right_jacobian_inv, ArmTarget, ElbowTerm, TrackWeights,
+};
 use signmotion_core::optim::{NormalEquations, Problem};
 use signmotion_core::robot::{ArmJacobians, Robot};
 use signmotion_core::trk;
@@ -75,11 +77,6 @@ fn arm_residual_jacobians_match_finite_differences() {
     let robot = Robot::builtin("yumi-inspire").unwrap();
     let mut st = robot.new_state();
     let mut aj = ArmJacobians::default();
-    let w = TrackWeights {
-        wrist_position: 1.0,
-        wrist_orientation: 0.3,
-        elbow: 0.3,
-    };
     let mut q = robot.home();
     for (i, v) in q.iter_mut().enumerate() {
         *v += 0.1 * ((i as f64) * 1.3).sin();
@@ -89,7 +86,16 @@ fn arm_residual_jacobians_match_finite_differences() {
         rotation: exp_so3(&Vector3::new(0.4, -1.0, 2.0)),
         elbow: Vector3::new(0.1, 0.3, 0.25),
     };
-    for side in Side::BOTH {
+    for (side, elbow_term) in Side::BOTH
+        .into_iter()
+        .flat_map(|s| [(s, ElbowTerm::Position), (s, ElbowTerm::Direction)])
+    {
+        let w = TrackWeights {
+            wrist_position: 1.0,
+            wrist_orientation: 0.3,
+            elbow: 0.3,
+            elbow_term,
+        };
         let mut r = [0.0; 9];
         let mut j = [0.0; 63];
         robot.fk(&q, &mut st);
@@ -119,13 +125,53 @@ fn arm_residual_jacobians_match_finite_differences() {
                 let fd = (rp[row] - rm[row]) / (2.0 * h);
                 assert!(
                     (fd - j[row * 7 + c]).abs() < 1e-6,
-                    "{side:?} row {row} joint {c}: fd {fd} analytic {}",
+                    "{side:?} {elbow_term:?} row {row} joint {c}: fd {fd} analytic {}",
                     j[row * 7 + c]
                 );
             }
         }
     }
     let _ = Matrix3::<f64>::identity();
+}
+
+#[test]
+fn elbow_direction_term_ignores_the_forearm_length_and_sees_the_angle() {
+    // A target elbow on the robot's own wrist-to-elbow line, at twice the robot's forearm length,
+    // costs nothing in direction (the position term sees the length); tilted by 0.2 rad, the rows
+    // are the chord of that angle.
+    let robot = Robot::builtin("yumi-inspire").unwrap();
+    let mut st = robot.new_state();
+    let q = robot.home();
+    robot.fk(&q, &mut st);
+    for side in Side::BOTH {
+        let wrist = robot.wrist_pose(&st, side);
+        let p = wrist.translation.vector;
+        let v = robot.elbow_position(&st, side) - p;
+        let rotation = wrist.rotation.to_rotation_matrix().into_inner();
+        let target = |elbow| ArmTarget {
+            wrist: p,
+            rotation,
+            elbow,
+        };
+        let w = |elbow_term| TrackWeights {
+            wrist_position: 1.0,
+            wrist_orientation: 1.0,
+            elbow: 1.0,
+            elbow_term,
+        };
+        let elbow_rows = |t: &ArmTarget, term| {
+            let mut r = [0.0; 9];
+            arm_residuals(&robot, &st, side, t, &w(term), &mut r, None);
+            Vector3::new(r[6], r[7], r[8]).norm()
+        };
+        let far = target(p + 2.0 * v);
+        assert!(elbow_rows(&far, ElbowTerm::Direction) < 1e-12);
+        assert!((elbow_rows(&far, ElbowTerm::Position) - v.norm()).abs() < 1e-12);
+        let axis = v.cross(&Vector3::z()).normalize();
+        let tilted = target(p + exp_so3(&(axis * 0.2)) * v);
+        let chord = 2.0 * (0.1f64).sin();
+        assert!((elbow_rows(&tilted, ElbowTerm::Direction) - chord).abs() < 1e-12);
+    }
 }
 
 #[test]

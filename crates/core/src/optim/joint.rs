@@ -6,7 +6,9 @@
 //!
 //! Residuals (every one couples at most two consecutive path points, so the normal equations stay
 //! block-tridiagonal):
-//! - tracking, per point and arm: `w_p (p_W - p*_W)`, `w_o Log(R*_W^T R_W)`, `w_e (p_E - p*_E)`;
+//! - tracking, per point and arm: `w_p (p_W - p*_W)`, `w_o Log(R*_W^T R_W)`, `w_e (p_E - p*_E)`
+//!   or, with [`ElbowTerm::Direction`], the wrist-to-elbow direction against the reference's
+//!   (its LEW/REW direction, paper Eq. 3), which an arm of any length can meet;
 //! - hand joints tracked to their paper Eq. (8) targets (or the neutral pose): `w_h (q_h - q*_h)`;
 //! - collision, per point and per checked link pair closer than the safety margin:
 //!   `w_c (margin - d)` (a one-sided quadratic potential, smooth enough for Gauss-Newton: its
@@ -33,7 +35,7 @@
 //! the update would couple the whole trajectory's step through per-point pseudo-inverses.
 
 use crate::demo::Side;
-use crate::optim::track::{arm_residuals, ArmTarget, TrackWeights};
+use crate::optim::track::{arm_residuals, ArmTarget, ElbowTerm, TrackWeights};
 use crate::optim::{
     solve, LmOptions, LmReport, LmWorkspace, NormalEquations, Problem, Termination,
 };
@@ -46,8 +48,11 @@ pub struct JointWeights {
     pub wrist_position: f64,
     /// Wrist orientation (per radian).
     pub wrist_orientation: f64,
-    /// Elbow position (per metre); smaller than the wrist's: the wrist takes priority.
+    /// Elbow (per metre of position, or per unit of chord of the wrist-to-elbow direction;
+    /// [`ElbowTerm`]); smaller than the wrist's: the wrist takes priority.
     pub elbow: f64,
+    /// What the elbow term measures.
+    pub elbow_term: ElbowTerm,
     /// Hand joints to their targets (per radian).
     pub hand: f64,
     /// Differences between consecutive path points (per radian).
@@ -64,6 +69,7 @@ impl Default for JointWeights {
             wrist_position: 1.0,
             wrist_orientation: 0.3,
             elbow: 0.1,
+            elbow_term: ElbowTerm::Position,
             hand: 0.3,
             smoothness: 0.3,
             limits: 10.0,
@@ -250,6 +256,7 @@ impl<'a> JointProblem<'a> {
             wrist_position: w.wrist_position,
             wrist_orientation: w.wrist_orientation,
             elbow: w.elbow,
+            elbow_term: w.elbow_term,
         };
         let margin = self.settings.margin;
         let band = self.settings.limit_band;

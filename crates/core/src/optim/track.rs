@@ -18,12 +18,30 @@ pub struct ArmTarget {
     pub elbow: Vector3<f64>,
 }
 
+/// What the elbow rows of [`arm_residuals`] measure.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ElbowTerm {
+    /// The elbow's position against the target's: `w_e (p_E - e*)` (m). TRK-N's definition.
+    #[default]
+    Position,
+    /// The direction from the wrist to the elbow against the target's (its wrist to its elbow):
+    /// `w_e (u - u*)`, `u = (p_E - p_W) / |p_E - p_W|`, unit vectors, so the rows are the chord
+    /// of the angle between the directions (rad for small angles). What makes an arm's posture
+    /// read the same, and reachable by an arm of any length: YuMi's forearm is 1.4-1.6x the
+    /// human's, so the human's elbow *position* lies 14-27 cm from anywhere the robot's elbow can
+    /// be while its wrist is on target (#15).
+    Direction,
+}
+
 /// Weights of the three tracking terms.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackWeights {
     pub wrist_position: f64,
     pub wrist_orientation: f64,
     pub elbow: f64,
+    /// What the elbow rows measure.
+    pub elbow_term: ElbowTerm,
 }
 
 /// Inverse of the right Jacobian of SO(3) at the rotation vector `phi`:
@@ -44,7 +62,7 @@ pub fn right_jacobian_inv(phi: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// The 9 residuals of an arm (rows: wrist position 3, orientation 3, elbow 3):
-/// `w_p (p_W - p*)`, `w_o Log(R*^T R_W)`, `w_e (p_E - e*)`. With `jac = Some((scratch, out))`, also
+/// `w_p (p_W - p*)`, `w_o Log(R*^T R_W)`, and the elbow's term ([`ElbowTerm`]). With `jac = Some((scratch, out))`, also
 /// their Jacobian with respect to the arm's 7 joints (chain order), row-major 9 x 7 in `out`.
 /// `robot.fk` must have been run on `st`.
 pub fn arm_residuals(
@@ -63,7 +81,21 @@ pub fn arm_residuals(
     let dp = (p - target.wrist) * w.wrist_position;
     let phi = log_so3(&(target.rotation.transpose() * rot));
     let dr = phi * w.wrist_orientation;
-    let de = (e - target.elbow) * w.elbow;
+    // The elbow rows; for the direction, `v` is the robot's wrist-to-elbow vector, `u` its unit.
+    let v = e - p;
+    let (de, u) = match w.elbow_term {
+        ElbowTerm::Position => ((e - target.elbow) * w.elbow, Vector3::zeros()),
+        ElbowTerm::Direction => {
+            let want = target.elbow - target.wrist;
+            let u = v / v.norm();
+            if want.norm() > 1e-9 {
+                ((u - want / want.norm()) * w.elbow, u)
+            } else {
+                // No direction asked for (the target's elbow on its wrist): no elbow term.
+                (Vector3::zeros(), Vector3::zeros())
+            }
+        }
+    };
     for i in 0..3 {
         r[i] = dp[i];
         r[3 + i] = dr[i];
@@ -73,11 +105,20 @@ pub fn arm_residuals(
         robot.arm_jacobians(st, side, aj);
         // d Log(R*^T Exp(J_w dq) R) = Jr^{-1}(phi) R^T J_w dq.
         let jo = right_jacobian_inv(&phi) * rot.transpose() * aj.wrist_ang * w.wrist_orientation;
+        // d u = (I - u u^T) / |v| (J_E - J_W) dq; u = 0 marks the absent direction term.
+        let je = match w.elbow_term {
+            ElbowTerm::Position => aj.elbow_lin * w.elbow,
+            ElbowTerm::Direction => {
+                (Matrix3::identity() - u * u.transpose())
+                    * (w.elbow * u.norm() / v.norm())
+                    * (aj.elbow_lin - aj.wrist_lin)
+            }
+        };
         for c in 0..7 {
             for i in 0..3 {
                 out[i * 7 + c] = aj.wrist_lin[(i, c)] * w.wrist_position;
                 out[(3 + i) * 7 + c] = jo[(i, c)];
-                out[(6 + i) * 7 + c] = aj.elbow_lin[(i, c)] * w.elbow;
+                out[(6 + i) * 7 + c] = je[(i, c)];
             }
         }
     }
