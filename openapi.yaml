@@ -783,6 +783,7 @@ components:
         wrist_orientation: { type: number, minimum: 0, maximum: 1e6, description: Wrist orientation, per radian (default 0.3). }
         elbow: { type: number, minimum: 0, maximum: 1e6, description: "Elbow position, per metre (default 0.1: the wrist takes priority)." }
         elbow_term: { type: string, enum: [position, direction], description: "What the elbow term measures: position (default), the distance from the reference elbow, per metre; or direction, the wrist-to-elbow direction against the reference's (the human's, not its length), per unit of chord between the unit directions, about per radian." }
+        relative_wrists: { type: number, minimum: 0, maximum: 1e6, description: "The left wrist relative to the right (the reference's LRW), per metre, tracked besides each wrist's position, so that where a wrist cannot reach its target the hands keep their relative placement (default 0: off)." }
         hand: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: Hand joints to their targets, per radian (default 0.3). }
         smoothness: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: 'Change between consecutive path points, per radian, at 50 path points (default 0.3); scaled by sqrt(n (n - 1) / (50 * 49)) at n points, so that the same demonstration gives the same motion at any number of points.' }
         limits: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: Position-limit violation, per radian (default 10). }

@@ -54,7 +54,8 @@ pub struct EvaluateArgs {
     #[arg(long, default_value_t = 50)]
     pub points: usize,
     /// Compare the variants of `dmp` (defaults; collision handled by step 1 alone; the paper's
-    /// loop doing the moving; the elbow's direction; the wrist first) instead of the methods.
+    /// loop doing the moving; the elbow's direction; the wrist first, with and without the hands'
+    /// relative placement) instead of the methods.
     #[arg(long)]
     pub ablation: bool,
     /// Also measure, per input, where the robot can reach the human's wrist poses at all
@@ -117,7 +118,7 @@ impl ReachSummary {
 pub type Variant = (&'static str, fn(&mut Options));
 
 /// The variants of `dmp` that `--ablation` compares.
-pub const VARIANTS: [Variant; 5] = [
+pub const VARIANTS: [Variant; 6] = [
     ("dmp", |_| {}),
     // Collision handled in step 1 only: one round, whose dense passes raise the collision weight
     // until the trajectory is free (or the passes are spent).
@@ -136,6 +137,14 @@ pub const VARIANTS: [Variant; 5] = [
         o.joint.elbow_term = ElbowTerm::Direction;
         o.joint.elbow = 0.03;
         o.joint.smoothness = 0.03;
+    }),
+    // The wrist first with the hands' relative placement (LRW) tracked as well, as heavily as each
+    // wrist: where a wrist cannot reach, the other keeps the hands' relative position.
+    ("dmp/wrist-first+lrw", |o| {
+        o.joint.elbow_term = ElbowTerm::Direction;
+        o.joint.elbow = 0.03;
+        o.joint.smoothness = 0.03;
+        o.joint.relative_wrists = 1.0;
     }),
 ];
 

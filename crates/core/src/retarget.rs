@@ -318,6 +318,11 @@ pub struct JointOptions {
     /// elbow position is 14-27 cm from anywhere the robot's elbow can be with its wrist on
     /// target; its direction is not. `evaluate --ablation` compares them.
     pub elbow_term: crate::optim::track::ElbowTerm,
+    /// The left wrist relative to the right (the reference's LRW), per metre, tracked besides
+    /// each wrist's position: where a wrist cannot reach its target, the hands keep their
+    /// relative placement (what the paper's Table I measures by the LRW Frechet distance) rather
+    /// than each its own absolute target. Default 0 (off); `evaluate --ablation` compares it.
+    pub relative_wrists: f64,
     /// Hand joints to their targets, per radian. Default 0.3.
     pub hand: f64,
     /// Change between consecutive path points, per radian, at 50 path points (the authors'
@@ -351,6 +356,7 @@ impl Default for JointOptions {
             wrist_orientation: w.wrist_orientation,
             elbow: w.elbow,
             elbow_term: w.elbow_term,
+            relative_wrists: w.relative_wrists,
             hand: w.hand,
             smoothness: w.smoothness,
             limits: w.limits,
@@ -378,6 +384,7 @@ impl JointOptions {
             ("wrist_position", self.wrist_position, true),
             ("wrist_orientation", self.wrist_orientation, false),
             ("elbow", self.elbow, false),
+            ("relative_wrists", self.relative_wrists, false),
             ("hand", self.hand, true),
             ("smoothness", self.smoothness, true),
             ("limits", self.limits, true),
@@ -427,6 +434,7 @@ impl JointOptions {
                 wrist_orientation: self.wrist_orientation,
                 elbow: self.elbow,
                 elbow_term: self.elbow_term,
+                relative_wrists: self.relative_wrists,
                 hand: self.hand,
                 smoothness: self.smoothness * scale,
                 limits: self.limits,

@@ -1,16 +1,31 @@
-//! The step-1 problem's analytic gradient (tracking, hands, limits, smoothness, collision at path
-//! points and at interpolated configurations) against central finite differences of its cost.
+//! The step-1 problem's analytic gradient (tracking with either elbow term and the hands' relative
+//! placement, hands, limits, smoothness, collision at path points and at interpolated
+//! configurations) against central finite differences of its cost.
 
 use nalgebra::Vector3;
 use signmotion_core::demo::Side;
 use signmotion_core::math::exp_so3;
-use signmotion_core::optim::joint::{JointProblem, JointSettings, JointTargets};
-use signmotion_core::optim::track::ArmTarget;
+use signmotion_core::optim::joint::{JointProblem, JointSettings, JointTargets, JointWeights};
+use signmotion_core::optim::track::{ArmTarget, ElbowTerm};
 use signmotion_core::optim::{NormalEquations, Problem};
 use signmotion_core::robot::Robot;
 
 #[test]
 fn joint_problem_gradient_matches_finite_differences() {
+    gradient_matches_finite_differences(JointWeights::default());
+}
+
+#[test]
+fn joint_problem_gradient_matches_finite_differences_with_elbow_direction_and_lrw() {
+    gradient_matches_finite_differences(JointWeights {
+        elbow_term: ElbowTerm::Direction,
+        elbow: 0.3,
+        relative_wrists: 1.0,
+        ..JointWeights::default()
+    });
+}
+
+fn gradient_matches_finite_differences(weights: JointWeights) {
     let robot = Robot::builtin("yumi-inspire").unwrap();
     let dof = robot.dof();
     let n = 3;
@@ -50,6 +65,7 @@ fn joint_problem_gradient_matches_finite_differences() {
     let margin = 0.08;
     let settings = JointSettings {
         margin,
+        weights,
         ..JointSettings::default()
     };
     let mut p = JointProblem::new(&robot, &targets, settings);

@@ -9,6 +9,8 @@
 //! - tracking, per point and arm: `w_p (p_W - p*_W)`, `w_o Log(R*_W^T R_W)`, `w_e (p_E - p*_E)`
 //!   or, with [`ElbowTerm::Direction`], the wrist-to-elbow direction against the reference's
 //!   (its LEW/REW direction, paper Eq. 3), which an arm of any length can meet;
+//! - optionally the hands' relative placement, per point: `w_r ((p_LW - p_RW) - (p*_LW - p*_RW))`
+//!   (the reference's LRW, paper Eq. 3), over both arms' joints;
 //! - hand joints tracked to their paper Eq. (8) targets (or the neutral pose): `w_h (q_h - q*_h)`;
 //! - collision, per point and per checked link pair closer than the safety margin:
 //!   `w_c (margin - d)` (a one-sided quadratic potential, smooth enough for Gauss-Newton: its
@@ -53,6 +55,10 @@ pub struct JointWeights {
     pub elbow: f64,
     /// What the elbow term measures.
     pub elbow_term: ElbowTerm,
+    /// The left wrist's position relative to the right's (per metre): the leader-follower's LRW
+    /// (paper Eq. 3) tracked as such, so that where a wrist cannot reach its target the hands
+    /// keep their relative placement rather than each its own absolute target. 0 = off.
+    pub relative_wrists: f64,
     /// Hand joints to their targets (per radian).
     pub hand: f64,
     /// Differences between consecutive path points (per radian).
@@ -70,6 +76,7 @@ impl Default for JointWeights {
             wrist_orientation: 0.3,
             elbow: 0.1,
             elbow_term: ElbowTerm::Position,
+            relative_wrists: 0.0,
             hand: 0.3,
             smoothness: 0.3,
             limits: 10.0,
@@ -196,6 +203,8 @@ pub struct JointProblem<'a> {
     /// Per-problem scratch, reused by every evaluation.
     st: KinState,
     aj: ArmJacobians,
+    /// `[left, right]` wrist position Jacobians at the point being linearised (the LRW rows).
+    wrist_lin: [nalgebra::SMatrix<f64, 3, 7>; 2],
     pds: Vec<PairDistance>,
     grad: Vec<f64>,
     ja: Vec<f64>,
@@ -224,6 +233,7 @@ impl<'a> JointProblem<'a> {
             samples: Vec::new(),
             st: robot.new_state(),
             aj: ArmJacobians::default(),
+            wrist_lin: [nalgebra::SMatrix::zeros(); 2],
             pds: Vec::new(),
             grad: vec![0.0; dof],
             ja: vec![0.0; dof],
@@ -295,10 +305,30 @@ impl<'a> JointProblem<'a> {
                             Some((&mut self.aj, &mut jac)),
                         );
                         ne.add_unary(k, robot.arm_joints(side).start, 7, &r, &jac);
+                        self.wrist_lin[a] = self.aj.wrist_lin;
                     }
                     None => arm_residuals(robot, st, side, t, &tw, &mut r, None),
                 }
                 terms.tracking += 0.5 * r.iter().map(|v| v * v).sum::<f64>();
+            }
+            if w.relative_wrists > 0.0 {
+                // LRW: w_r ((p_LW - p_RW) - (p*_LW - p*_RW)), over both arms' joints (left arm
+                // then right arm, contiguous from 0).
+                let [tl, tr] = &self.targets.arms[k];
+                let rel = robot.wrist_pose(st, Side::Left).translation.vector
+                    - robot.wrist_pose(st, Side::Right).translation.vector;
+                let res = (rel - (tl.wrist - tr.wrist)) * w.relative_wrists;
+                terms.tracking += 0.5 * res.norm_squared();
+                if let Some(ne) = ne.as_deref_mut() {
+                    let mut j = [0.0; 42];
+                    for i in 0..3 {
+                        for c in 0..7 {
+                            j[i * 14 + c] = self.wrist_lin[0][(i, c)] * w.relative_wrists;
+                            j[i * 14 + 7 + c] = -self.wrist_lin[1][(i, c)] * w.relative_wrists;
+                        }
+                    }
+                    ne.add_unary(k, 0, 14, res.as_slice(), &j);
+                }
             }
             for h in 0..12 {
                 let j = hand0 + h;
