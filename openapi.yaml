@@ -8,8 +8,14 @@ info:
     trajectory; browse the built-in sign dictionary. Errors are `application/problem+json` (RFC 9457)
     documents whose `path` and `frame` members say where a body was wrong.
 
-    Writes to the sign dictionary need an API key (`Authorization: Bearer <key>` or `X-API-Key`); an
-    instance with no keys configured refuses them with 403.
+    API keys (`Authorization: Bearer <key>` or `X-API-Key`). When the instance has keys configured,
+    every write needs one (401 with `WWW-Authenticate: Bearer` otherwise): storing a demonstration,
+    queueing or cancelling a job, changing the dictionary; reads stay open to everyone. A
+    job belongs to the key that created it: another key may read it but not cancel it (403), and
+    a demonstration to the key that stored it. Rows created without a key (before keys were
+    configured) belong to no key, and any key may change them. With no keys configured, writes to
+    demonstrations and jobs are anonymous (a loopback-only instance) and the sign dictionary is
+    read-only (403).
   license:
     name: MIT OR Apache-2.0
 servers:
@@ -36,6 +42,7 @@ paths:
         conditioned the demonstration is stored with `warnings` saying what was assumed, unless
         `strict` asks for a refusal.
       operationId: createDemonstration
+      security: [{ bearer: [] }, { apiKey: [] }, {}]
       parameters:
         - name: name
           in: query
@@ -99,6 +106,7 @@ paths:
             application/json:
               schema: { $ref: '#/components/schemas/DemonstrationSummary' }
         '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
         '413': { $ref: '#/components/responses/PayloadTooLarge' }
         '415': { $ref: '#/components/responses/UnsupportedMediaType' }
         '422': { $ref: '#/components/responses/Unprocessable' }
@@ -142,6 +150,7 @@ paths:
         request returns the job the first one made (`Idempotent-Replayed: true`); the same key with a
         different body is 422.
       operationId: createJob
+      security: [{ bearer: [] }, { apiKey: [] }, {}]
       parameters:
         - name: Idempotency-Key
           in: header
@@ -160,6 +169,7 @@ paths:
             application/json:
               schema: { $ref: '#/components/schemas/Job' }
         '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
         '413': { $ref: '#/components/responses/PayloadTooLarge' }
         '415': { $ref: '#/components/responses/UnsupportedMediaType' }
         '422': { $ref: '#/components/responses/Unprocessable' }
@@ -200,8 +210,11 @@ paths:
     delete:
       tags: [jobs]
       summary: Cancel a job
-      description: A queued job is cancelled at once (200); a running one stops at its next check (202).
+      description: >-
+        A queued job is cancelled at once (200); a running one stops at its next check (202). Only
+        the key that created the job may (403 for another key).
       operationId: cancelJob
+      security: [{ bearer: [] }, { apiKey: [] }, {}]
       parameters:
         - $ref: '#/components/parameters/id'
       responses:
@@ -215,6 +228,8 @@ paths:
           content:
             application/json:
               schema: { $ref: '#/components/schemas/Job' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/NotOwner' }
         '404': { $ref: '#/components/responses/NotFound' }
         '409': { $ref: '#/components/responses/Conflict' }
 
@@ -563,6 +578,11 @@ components:
           schema: { $ref: '#/components/schemas/Problem' }
     Forbidden:
       description: This instance has no API keys configured, so the dictionary is read-only.
+      content:
+        application/problem+json:
+          schema: { $ref: '#/components/schemas/Problem' }
+    NotOwner:
+      description: Another API key created this resource; only that key may cancel or delete it.
       content:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }

@@ -51,6 +51,9 @@ pub enum ApiError {
     /// Missing or wrong API key.
     #[error("a valid API key is required (Authorization: Bearer <key> or X-API-Key)")]
     Unauthorized,
+    /// A key that may not change this resource: another key created it.
+    #[error("{0}")]
+    Forbidden(String),
     /// Writes to the dictionary on an instance with no API keys configured.
     #[error("this instance has no API keys configured, so the sign dictionary is read-only")]
     WritesDisabled,
@@ -100,7 +103,7 @@ impl ApiError {
             NotAcceptable(_) => StatusCode::NOT_ACCEPTABLE,
             Conflict(_) => StatusCode::CONFLICT,
             Unauthorized => StatusCode::UNAUTHORIZED,
-            WritesDisabled => StatusCode::FORBIDDEN,
+            Forbidden(_) | WritesDisabled => StatusCode::FORBIDDEN,
             QueueFull(_) | Overloaded | Timeout | Unavailable(_) => StatusCode::SERVICE_UNAVAILABLE,
             Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
         }
@@ -121,6 +124,7 @@ impl ApiError {
             NotAcceptable(_) => "not-acceptable",
             Conflict(_) => "conflict",
             Unauthorized => "unauthorized",
+            Forbidden(_) => "forbidden",
             WritesDisabled => "writes-disabled",
             QueueFull(_) => "queue-full",
             Overloaded => "overloaded",
@@ -144,6 +148,7 @@ impl ApiError {
             NotAcceptable(_) => "Not acceptable",
             Conflict(_) => "Conflict",
             Unauthorized => "Unauthorized",
+            Forbidden(_) => "Forbidden",
             WritesDisabled => "Writes disabled",
             QueueFull(_) => "Queue full",
             Overloaded => "Overloaded",

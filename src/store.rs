@@ -90,6 +90,14 @@ CREATE TABLE api_keys (
 ALTER TABLE demonstrations ADD COLUMN warnings TEXT;
 ALTER TABLE jobs ADD COLUMN warnings TEXT;
 "#,
+    r#"
+-- Who created a demonstration or a job: the owner id of the API key it was made with (the key's
+-- hex SHA-256, never the key). NULL for rows made without a key (an instance with no keys
+-- configured) or before this column existed: any key may change those.
+ALTER TABLE demonstrations ADD COLUMN owner TEXT;
+ALTER TABLE jobs ADD COLUMN owner TEXT;
+CREATE INDEX jobs_by_owner ON jobs(owner, status);
+"#,
 ];
 
 /// What [`Store::recover`] did with the jobs a crash left running.
@@ -189,11 +197,13 @@ pub struct JobRow {
     pub finished_at: Option<String>,
     /// Its demonstration's warnings (JSON list), when it has any.
     pub warnings: Option<String>,
+    /// The owner id of the key that created it (see [`may_change`]); `None` when made without one.
+    pub owner: Option<String>,
 }
 
 const JOB_COLUMNS: &str =
     "id, demonstration_id, robot, method, options, status, progress, error, outcome, \
-     cancel_requested, attempts, sign_slug, created_at, started_at, finished_at, warnings";
+     cancel_requested, attempts, sign_slug, created_at, started_at, finished_at, warnings, owner";
 
 fn job_from_row(r: &Row<'_>) -> rusqlite::Result<JobRow> {
     Ok(JobRow {
@@ -213,6 +223,7 @@ fn job_from_row(r: &Row<'_>) -> rusqlite::Result<JobRow> {
         started_at: r.get(13)?,
         finished_at: r.get(14)?,
         warnings: r.get(15)?,
+        owner: r.get(16)?,
     })
 }
 
@@ -224,6 +235,18 @@ pub struct NewJob {
     pub method: String,
     pub options: String,
     pub sign_slug: Option<String>,
+    /// The owner id of the key that asks for it (`None` without keys, and for a sign's trajectory).
+    pub owner: Option<String>,
+}
+
+/// Whether `caller` (a key's owner id; `None` on an instance without API keys, where every request
+/// may) may cancel or delete a row created by `owner`: only its owner may, except that a row no key
+/// owns (made without keys configured, or before rows had owners) any key may.
+pub fn may_change(owner: Option<&str>, caller: Option<&str>) -> bool {
+    match (owner, caller) {
+        (Some(o), Some(c)) => o == c,
+        _ => true,
+    }
 }
 
 /// The outcome of [`Store::create_job`].
@@ -247,6 +270,8 @@ pub enum Cancel {
     Requested(JobRow),
     /// It had already ended.
     Finished(JobRow),
+    /// Another key created it.
+    NotOwner(JobRow),
     NotFound,
 }
 
@@ -452,10 +477,16 @@ impl Store {
 
     // ---- demonstrations ----
 
-    pub fn insert_demonstration(&self, row: &DemoRow, body: &str) -> anyhow::Result<()> {
+    /// Stores an uploaded demonstration, made by the key with owner id `owner` (`None`: without a key).
+    pub fn insert_demonstration(
+        &self,
+        row: &DemoRow,
+        body: &str,
+        owner: Option<&str>,
+    ) -> anyhow::Result<()> {
         self.conn()?.execute(
-            "INSERT INTO demonstrations (id, name, source, frames, duration, created_at, body, warnings) \
-             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
+            "INSERT INTO demonstrations (id, name, source, frames, duration, created_at, body, warnings, owner) \
+             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
             params![
                 row.id,
                 row.name,
@@ -464,7 +495,8 @@ impl Store {
                 row.duration,
                 row.created_at,
                 body,
-                row.warnings
+                row.warnings,
+                owner
             ],
         )?;
         Ok(())
@@ -708,7 +740,8 @@ impl Store {
         Ok(Recovered { requeued, failed })
     }
 
-    pub fn cancel_job(&self, id: &str) -> anyhow::Result<Cancel> {
+    /// Cancels a job for `caller` (a key's owner id, `None` without keys; see [`may_change`]).
+    pub fn cancel_job(&self, id: &str, caller: Option<&str>) -> anyhow::Result<Cancel> {
         let mut conn = self.conn()?;
         let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
         let Some(row) = tx
@@ -721,6 +754,9 @@ impl Store {
         else {
             return Ok(Cancel::NotFound);
         };
+        if !may_change(row.owner.as_deref(), caller) {
+            return Ok(Cancel::NotOwner(row));
+        }
         let result = match row.status {
             JobStatus::Queued => {
                 tx.execute(
@@ -968,8 +1004,8 @@ fn insert_job(
     Ok(tx.query_row(
         &format!(
             "INSERT INTO jobs (id, demonstration_id, robot, method, options, status, idempotency_key, request_hash, \
-             sign_slug, created_at, warnings) VALUES (?1, ?2, ?3, ?4, ?5, 'queued', ?6, ?7, ?8, ?9, \
-             (SELECT warnings FROM demonstrations WHERE id = ?2)) RETURNING {JOB_COLUMNS}"
+             sign_slug, created_at, warnings, owner) VALUES (?1, ?2, ?3, ?4, ?5, 'queued', ?6, ?7, ?8, ?9, \
+             (SELECT warnings FROM demonstrations WHERE id = ?2), ?10) RETURNING {JOB_COLUMNS}"
         ),
         params![
             id,
@@ -980,7 +1016,8 @@ fn insert_job(
             idempotency.map(|i| i.0),
             idempotency.map(|i| i.1),
             job.sign_slug,
-            now()
+            now(),
+            job.owner
         ],
         job_from_row,
     )?)
@@ -1059,6 +1096,7 @@ mod tests {
             method: "dmp".into(),
             options: "{}".into(),
             sign_slug: None,
+            owner: None,
         }
     }
 
@@ -1066,7 +1104,7 @@ mod tests {
     fn queue_claims_in_order_and_recovers_after_a_crash() {
         let dir = tempfile::tempdir().unwrap();
         let store = Store::open(dir.path()).unwrap();
-        store.insert_demonstration(&demo("d"), "{}").unwrap();
+        store.insert_demonstration(&demo("d"), "{}", None).unwrap();
         let ids: Vec<String> = (0..3)
             .map(
                 |_| match store.create_job(&new_job("d"), None, 10).unwrap() {
@@ -1098,7 +1136,7 @@ mod tests {
     fn a_job_that_died_with_its_worker_max_attempts_times_ends_failed() {
         let dir = tempfile::tempdir().unwrap();
         let store = Store::open(dir.path()).unwrap();
-        store.insert_demonstration(&demo("d"), "{}").unwrap();
+        store.insert_demonstration(&demo("d"), "{}", None).unwrap();
         let Created::New(job) = store.create_job(&new_job("d"), None, 10).unwrap() else {
             panic!("created")
         };
@@ -1137,7 +1175,7 @@ mod tests {
     fn queue_size_and_idempotency() {
         let dir = tempfile::tempdir().unwrap();
         let store = Store::open(dir.path()).unwrap();
-        store.insert_demonstration(&demo("d"), "{}").unwrap();
+        store.insert_demonstration(&demo("d"), "{}", None).unwrap();
         let a = match store
             .create_job(&new_job("d"), Some(("k", "h1")), 2)
             .unwrap()
@@ -1165,6 +1203,57 @@ mod tests {
         assert!(matches!(
             store.create_job(&new_job("d"), None, 2).unwrap(),
             Created::QueueFull(2)
+        ));
+    }
+
+    /// A data folder from before rows had owners opens with its rows intact and ownerless: any key
+    /// may cancel their jobs; a job a key created only that key may.
+    #[test]
+    fn rows_from_before_owners_keep_working_and_only_the_owner_changes_an_owned_job() {
+        let dir = tempfile::tempdir().unwrap();
+        {
+            let conn = Connection::open(dir.path().join("signmotion.db")).unwrap();
+            for sql in &MIGRATIONS[..2] {
+                conn.execute_batch(sql).unwrap();
+            }
+            conn.pragma_update(None, "user_version", 2).unwrap();
+            conn.execute_batch(
+                "INSERT INTO demonstrations (id, frames, duration, created_at, body) \
+                 VALUES ('old', 2, 1.0, '2026-01-01T00:00:00.000Z', '{}'); \
+                 INSERT INTO jobs (id, demonstration_id, robot, method, options, status, created_at) \
+                 VALUES ('old-job', 'old', 'yumi-inspire', 'dmp', '{}', 'queued', '2026-01-01T00:00:00.000Z');",
+            )
+            .unwrap();
+        }
+        let store = Store::open(dir.path()).unwrap();
+        assert!(store.demonstration_exists("old").unwrap());
+        let old = store.get_job("old-job").unwrap().unwrap();
+        assert_eq!(old.owner, None);
+        assert!(matches!(
+            store.cancel_job("old-job", Some("key-a")).unwrap(),
+            Cancel::Cancelled(_)
+        ));
+
+        let owned = NewJob {
+            owner: Some("key-a".into()),
+            ..new_job("old")
+        };
+        let Created::New(job) = store.create_job(&owned, None, 10).unwrap() else {
+            panic!("created")
+        };
+        assert_eq!(job.owner.as_deref(), Some("key-a"));
+        assert!(matches!(
+            store.cancel_job(&job.id, Some("key-b")).unwrap(),
+            Cancel::NotOwner(_)
+        ));
+        assert_eq!(
+            store.get_job(&job.id).unwrap().unwrap().status,
+            JobStatus::Queued,
+            "another key's cancel changed nothing"
+        );
+        assert!(matches!(
+            store.cancel_job(&job.id, Some("key-a")).unwrap(),
+            Cancel::Cancelled(_)
         ));
     }
 

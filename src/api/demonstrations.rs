@@ -10,7 +10,7 @@ use signmotion_core::demo::validate::ValidationLimits;
 use signmotion_core::demo::Demonstration;
 use signmotion_core::pose::{PoseError, PoseImportOptions};
 
-use super::{content_type, is_json, AppQuery, AppState, Paging, RawBody};
+use super::{content_type, is_json, AppQuery, AppState, Caller, Paging, RawBody};
 use crate::error::{parse_json, ApiError};
 use crate::input::{Files, InputOptions};
 use crate::signs::demo_row;
@@ -91,25 +91,32 @@ fn decode(
     }
 }
 
-/// Validates and stores a parsed demonstration (blocking: call from the blocking pool).
+/// Validates and stores a parsed demonstration for the key with owner id `owner` (blocking: call
+/// from the blocking pool).
 pub fn store_demonstration(
     state: &AppState,
     demo: &Demonstration,
     limits: &ValidationLimits,
+    owner: Option<&str>,
 ) -> Result<DemoRow, ApiError> {
-    store_validated(state, &state.engine.validate(demo, limits)?)
+    store_validated(state, &state.engine.validate(demo, limits)?, owner)
 }
 
 /// Stores a validated demonstration (blocking).
-fn store_validated(state: &AppState, demo: &Demonstration) -> Result<DemoRow, ApiError> {
+fn store_validated(
+    state: &AppState,
+    demo: &Demonstration,
+    owner: Option<&str>,
+) -> Result<DemoRow, ApiError> {
     let row = demo_row(demo);
     let body = serde_json::to_string(demo).map_err(anyhow::Error::from)?;
-    state.store.insert_demonstration(&row, &body)?;
+    state.store.insert_demonstration(&row, &body, owner)?;
     Ok(row)
 }
 
 async fn create(
     State(state): State<AppState>,
+    Caller(owner): Caller,
     AppQuery(query): AppQuery<InputOptions>,
     headers: HeaderMap,
     RawBody(bytes): RawBody,
@@ -118,7 +125,7 @@ async fn create(
     let st = state.clone();
     let row = tokio::task::spawn_blocking(move || {
         let demo = decode(&st, media.as_deref(), &query, &bytes)?;
-        store_validated(&st, &demo)
+        store_validated(&st, &demo, owner.as_deref())
     })
     .await
     .map_err(|e| anyhow::anyhow!("task failed: {e}"))??;

@@ -18,7 +18,7 @@ use signmotion_core::demo::Demonstration;
 use signmotion_core::retarget::{Method, Options, RetargetError};
 use tokio::sync::broadcast::error::RecvError;
 
-use super::{negotiate, require_json, AppQuery, AppState, Format, Paging, RawBody};
+use super::{negotiate, require_json, AppQuery, AppState, Caller, Format, Paging, RawBody};
 use crate::engine::DEFAULT_ROBOT;
 use crate::error::{parse_json, ApiError};
 use crate::jobs::JobEvent;
@@ -99,6 +99,7 @@ pub fn accepted(row: &JobRow) -> Response {
 
 async fn create(
     State(state): State<AppState>,
+    Caller(owner): Caller,
     headers: HeaderMap,
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
@@ -167,15 +168,20 @@ async fn create(
                         return Ok(row);
                     }
                 }
-                super::demonstrations::store_demonstration(&st, demo, &options.validation_limits())
-                    .map_err(|e| match e {
-                        ApiError::InvalidDemonstration(mut d) => {
-                            d.path = format!("demonstration.{}", d.path);
-                            ApiError::InvalidDemonstration(d)
-                        }
-                        other => other,
-                    })?
-                    .id
+                super::demonstrations::store_demonstration(
+                    &st,
+                    demo,
+                    &options.validation_limits(),
+                    owner.as_deref(),
+                )
+                .map_err(|e| match e {
+                    ApiError::InvalidDemonstration(mut d) => {
+                        d.path = format!("demonstration.{}", d.path);
+                        ApiError::InvalidDemonstration(d)
+                    }
+                    other => other,
+                })?
+                .id
             }
             _ => {
                 return Err(ApiError::InvalidBody {
@@ -191,6 +197,7 @@ async fn create(
             method: options.method.as_str().to_string(),
             options: serde_json::to_string(&options).map_err(anyhow::Error::from)?,
             sign_slug: None,
+            owner,
         };
         Ok(st.store.create_job(
             &job,
@@ -276,9 +283,14 @@ async fn show(
 async fn cancel(
     State(state): State<AppState>,
     Path(id): Path<String>,
+    Caller(caller): Caller,
 ) -> Result<Response, ApiError> {
     let id2 = id.clone();
-    match state.store.call(move |s| Ok(s.cancel_job(&id2)?)).await? {
+    let outcome = state
+        .store
+        .call(move |s| Ok(s.cancel_job(&id2, caller.as_deref())?))
+        .await?;
+    match outcome {
         Cancel::Cancelled(row) => {
             state.jobs.announce(&row);
             Ok(Json(view(&row)).into_response())
@@ -291,6 +303,10 @@ async fn cancel(
             "job {} has already {}",
             row.id,
             row.status.as_str()
+        ))),
+        Cancel::NotOwner(row) => Err(ApiError::Forbidden(format!(
+            "job {} was created with another API key; only that key may cancel or delete it",
+            row.id
         ))),
         Cancel::NotFound => Err(ApiError::NotFound("job".into())),
     }

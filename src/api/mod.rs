@@ -35,7 +35,8 @@ pub struct AppState {
     pub engine: Arc<Engine>,
     pub metrics: Arc<Metrics>,
     pub config: Arc<Config>,
-    /// SHA-256 of the API keys allowed to write the dictionary (empty: the dictionary is read-only).
+    /// SHA-256 of the configured API keys: every write needs one of them (empty: writes to
+    /// demonstrations and jobs are anonymous, the dictionary is read-only).
     pub api_key_hashes: Arc<Vec<Vec<u8>>>,
     /// Becomes `true` when the server shuts down; event streams end on it.
     pub shutdown: watch::Receiver<bool>,
@@ -157,7 +158,8 @@ pub fn page<T: serde::Serialize>(items: Vec<T>, total: i64, paging: &Paging) -> 
     serde_json::json!({ "items": items, "total": total, "limit": paging.limit, "offset": paging.offset })
 }
 
-/// Proof that the request carries a configured API key (`Authorization: Bearer <key>` or `X-API-Key`).
+/// Proof that the request carries a configured API key (`Authorization: Bearer <key>` or `X-API-Key`):
+/// what writes to the sign dictionary need. With no keys configured the dictionary is read-only (403).
 pub struct ApiKey;
 
 impl FromRequestParts<AppState> for ApiKey {
@@ -166,30 +168,56 @@ impl FromRequestParts<AppState> for ApiKey {
         if state.api_key_hashes.is_empty() {
             return Err(ApiError::WritesDisabled);
         }
-        let presented = parts
-            .headers
-            .get(header::AUTHORIZATION)
-            .and_then(|v| v.to_str().ok())
-            // The scheme name is case-insensitive (RFC 9110, 11.1): `bearer KEY` is `Bearer KEY`.
-            .and_then(|v| v.trim_start().split_once(' '))
-            .filter(|(scheme, _)| scheme.eq_ignore_ascii_case("bearer"))
-            .map(|(_, key)| key)
-            .or_else(|| parts.headers.get("x-api-key").and_then(|v| v.to_str().ok()))
-            .ok_or(ApiError::Unauthorized)?;
-        let hash = hash_key(presented.trim());
-        // Constant time per comparison, and every stored hash compared.
-        let ok = state
-            .api_key_hashes
-            .iter()
-            .fold(subtle::Choice::from(0u8), |acc, h| {
-                acc | h.as_slice().ct_eq(&hash[..])
-            });
-        if bool::from(ok) {
-            Ok(ApiKey)
-        } else {
-            Err(ApiError::Unauthorized)
-        }
+        authenticate(parts, state).map(|_| ApiKey)
     }
+}
+
+/// Who makes a write to demonstrations and jobs. With API keys configured the request must carry one
+/// (401 otherwise) and the caller is that key's owner id; with none configured every request is
+/// anonymous, as on a loopback-only instance.
+pub struct Caller(pub Option<String>);
+
+impl FromRequestParts<AppState> for Caller {
+    type Rejection = ApiError;
+    async fn from_request_parts(parts: &mut Parts, state: &AppState) -> Result<Self, ApiError> {
+        if state.api_key_hashes.is_empty() {
+            return Ok(Caller(None));
+        }
+        authenticate(parts, state).map(|owner| Caller(Some(owner)))
+    }
+}
+
+/// Checks the request's key against the configured ones; its owner id when it is one of them.
+fn authenticate(parts: &Parts, state: &AppState) -> Result<String, ApiError> {
+    let presented = parts
+        .headers
+        .get(header::AUTHORIZATION)
+        .and_then(|v| v.to_str().ok())
+        // The scheme name is case-insensitive (RFC 9110, 11.1): `bearer KEY` is `Bearer KEY`.
+        .and_then(|v| v.trim_start().split_once(' '))
+        .filter(|(scheme, _)| scheme.eq_ignore_ascii_case("bearer"))
+        .map(|(_, key)| key)
+        .or_else(|| parts.headers.get("x-api-key").and_then(|v| v.to_str().ok()))
+        .ok_or(ApiError::Unauthorized)?;
+    let hash = hash_key(presented.trim());
+    // Constant time per comparison, and every stored hash compared.
+    let ok = state
+        .api_key_hashes
+        .iter()
+        .fold(subtle::Choice::from(0u8), |acc, h| {
+            acc | h.as_slice().ct_eq(&hash[..])
+        });
+    if bool::from(ok) {
+        Ok(owner_id(&hash))
+    } else {
+        Err(ApiError::Unauthorized)
+    }
+}
+
+/// The owner id stored with the demonstrations and jobs a key creates: the hex SHA-256 of the key
+/// (never the key itself; the `api_keys` table holds the same digest).
+pub fn owner_id(hash: &[u8; 32]) -> String {
+    hash.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 pub fn hash_key(key: &str) -> [u8; 32] {

@@ -245,6 +245,7 @@ async fn trajectory(
         method: method.as_str().to_string(),
         options: serde_json::to_string(&options).map_err(anyhow::Error::from)?,
         sign_slug: Some(sign.slug.clone()),
+        owner: None,
     };
     let queue_size = state.config.queue_size;
     let created = state

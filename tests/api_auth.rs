@@ -1,0 +1,174 @@
+//! A service a team shares: with API keys configured every write needs one (401 otherwise), reads
+//! stay open, and a job or a demonstration belongs to the key that created it: another key may read
+//! it but not cancel or delete it (403).
+
+mod common;
+
+use std::time::Duration;
+
+use common::{crossing_demo, demo, spawn_app_with, TestApp};
+use serde_json::{json, Value};
+
+const KEY_A: &str = "team-a-secret";
+const KEY_B: &str = "team-b-secret";
+
+async fn keyed_app() -> TestApp {
+    spawn_app_with(|c| c.api_keys = vec![KEY_A.into(), KEY_B.into()]).await
+}
+
+/// A request with `key` as bearer token (none when `None`).
+fn with_key(req: reqwest::RequestBuilder, key: Option<&str>) -> reqwest::RequestBuilder {
+    match key {
+        Some(k) => req.bearer_auth(k),
+        None => req,
+    }
+}
+
+async fn post_demo_as(app: &TestApp, key: &str, doc: &Value) -> String {
+    let r = app
+        .send(
+            app.client
+                .post(app.url("/v1/demonstrations"))
+                .bearer_auth(key)
+                .json(doc),
+        )
+        .await;
+    assert_eq!(r.status, 201, "{}", r.text);
+    r.json()["id"].as_str().unwrap().to_string()
+}
+
+async fn post_job_as(app: &TestApp, key: &str, body: &Value) -> Value {
+    let r = app
+        .send(
+            app.client
+                .post(app.url("/v1/jobs"))
+                .bearer_auth(key)
+                .json(body),
+        )
+        .await;
+    assert_eq!(r.status, 202, "{}", r.text);
+    r.json()
+}
+
+/// Asserts a 401 problem document with the `WWW-Authenticate` challenge.
+fn assert_unauthorized(r: &common::Resp) {
+    r.problem(401);
+    assert_eq!(r.header("www-authenticate"), Some("Bearer"), "{}", r.text);
+}
+
+#[tokio::test]
+async fn every_write_needs_a_key_when_keys_are_configured() {
+    let app = keyed_app().await;
+    for key in [None, Some("wrong-key")] {
+        let r = app
+            .send(with_key(
+                app.client
+                    .post(app.url("/v1/demonstrations"))
+                    .json(&demo(5)),
+                key,
+            ))
+            .await;
+        assert_unauthorized(&r);
+        // The CSV import is the same upload route: refused before its body is read.
+        let r = app
+            .send(with_key(
+                app.client
+                    .post(app.url("/v1/demonstrations?mirror=true"))
+                    .header("content-type", "text/csv")
+                    .body("t,x\n0,1\n"),
+                key,
+            ))
+            .await;
+        assert_unauthorized(&r);
+        let r = app
+            .send(with_key(
+                app.client
+                    .post(app.url("/v1/jobs"))
+                    .json(&json!({"demonstration": demo(5)})),
+                key,
+            ))
+            .await;
+        assert_unauthorized(&r);
+    }
+    let none = app.get("/v1/demonstrations").await.json();
+    assert_eq!(none["total"], 0, "no refused upload was stored: {none}");
+
+    // With a key: accepted; X-API-Key works as well as the bearer token.
+    let demo_id = post_demo_as(&app, KEY_A, &demo(5)).await;
+    let r = app
+        .send(
+            app.client
+                .post(app.url("/v1/jobs"))
+                .header("x-api-key", KEY_B)
+                .json(&json!({"demonstration_id": demo_id, "options": {"points": 10}})),
+        )
+        .await;
+    assert_eq!(
+        r.status, 202,
+        "another key may use a demonstration: {}",
+        r.text
+    );
+    let job_id = r.json()["id"].as_str().unwrap().to_string();
+
+    // Cancelling needs a key too.
+    for key in [None, Some("wrong-key")] {
+        let r = app
+            .send(with_key(
+                app.client.delete(app.url(&format!("/v1/jobs/{job_id}"))),
+                key,
+            ))
+            .await;
+        assert_unauthorized(&r);
+    }
+
+    // Reads stay open.
+    for path in [
+        format!("/v1/demonstrations/{demo_id}"),
+        "/v1/demonstrations".to_string(),
+        format!("/v1/jobs/{job_id}"),
+        "/v1/jobs".to_string(),
+    ] {
+        let r = app.get(&path).await;
+        assert_eq!(r.status, 200, "GET {path} without a key: {}", r.text);
+    }
+    let job = app.wait_job(&job_id, Duration::from_secs(120)).await;
+    assert_eq!(job["status"], "succeeded", "{job}");
+}
+
+#[tokio::test]
+async fn a_key_cannot_cancel_another_keys_job() {
+    let app = keyed_app().await;
+    // Seconds of work (as in api_jobs' cancel test), so the job is still queued or running when the
+    // cancels arrive; the ownership answer does not depend on it.
+    let demo_id = post_demo_as(&app, KEY_A, &crossing_demo(400)).await;
+    let job = post_job_as(
+        &app,
+        KEY_A,
+        &json!({"demonstration_id": demo_id, "options": {"points": 400, "max_rounds": 30,
+                 "joint": {"cost_tolerance": 1e-12, "max_iterations": 10000}}}),
+    )
+    .await;
+    let id = job["id"].as_str().unwrap();
+    let url = app.url(&format!("/v1/jobs/{id}"));
+
+    let p = app
+        .send(app.client.delete(&url).bearer_auth(KEY_B))
+        .await
+        .problem(403);
+    assert!(
+        p["detail"].as_str().unwrap().contains("another API key"),
+        "{p}"
+    );
+    let seen = app.get(&format!("/v1/jobs/{id}")).await.json();
+    assert_eq!(seen["cancel_requested"], false, "{seen}");
+    assert!(
+        ["queued", "running"].contains(&seen["status"].as_str().unwrap()),
+        "{seen}"
+    );
+
+    // Its own key may.
+    let c = app.send(app.client.delete(&url).bearer_auth(KEY_A)).await;
+    assert!([200, 202].contains(&c.status.as_u16()), "{}", c.text);
+    let done = app.wait_job(id, Duration::from_secs(60)).await;
+    assert_eq!(done["status"], "cancelled", "{done}");
+}
