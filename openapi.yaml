@@ -10,9 +10,9 @@ info:
 
     API keys (`Authorization: Bearer <key>` or `X-API-Key`). When the instance has keys configured,
     every write needs one (401 with `WWW-Authenticate: Bearer` otherwise): storing a demonstration,
-    queueing or cancelling a job, changing the dictionary; reads stay open to everyone. A
-    job belongs to the key that created it: another key may read it but not cancel it (403), and
-    a demonstration to the key that stored it. Rows created without a key (before keys were
+    deleting a demonstration, queueing, cancelling or deleting a job, changing the dictionary; reads stay open to everyone. A
+    demonstration and a job belong to the key that created them: another key may read and use
+    them but not cancel or delete them (403). Rows created without a key (before keys were
     configured) belong to no key, and any key may change them. With no keys configured, writes to
     demonstrations and jobs are anonymous (a loopback-only instance) and the sign dictionary is
     read-only (403).
@@ -140,6 +140,25 @@ paths:
             application/json:
               schema: { $ref: '#/components/schemas/DemonstrationDocument' }
         '404': { $ref: '#/components/responses/NotFound' }
+    delete:
+      tags: [demonstrations]
+      summary: Delete a demonstration
+      description: >-
+        The demonstration goes, and with it the finished jobs made from it (whichever key made
+        them) and their results: a job cannot outlive its input. Refused with 409 while a job
+        queued or running uses it (the detail names them: cancel them first) or while a sign of the
+        dictionary shows it (remove the sign instead). Deleted for good: a restart does not bring
+        it back.
+      operationId: deleteDemonstration
+      security: [{ bearer: [] }, { apiKey: [] }, {}]
+      parameters:
+        - $ref: '#/components/parameters/id'
+      responses:
+        '204': { description: Deleted. }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/NotOwner' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '409': { $ref: '#/components/responses/Conflict' }
 
   /v1/jobs:
     post:
@@ -209,10 +228,14 @@ paths:
         '404': { $ref: '#/components/responses/NotFound' }
     delete:
       tags: [jobs]
-      summary: Cancel a job
+      summary: Cancel a job, or delete a finished one
       description: >-
-        A queued job is cancelled at once (200); a running one stops at its next check (202). Only
-        the key that created the job may (403 for another key).
+        A queued job is cancelled at once (200); a running one stops at its next check (202); both
+        stay, `cancelled`, so that whoever follows them sees how they ended. A job that has ended
+        (succeeded, failed, cancelled) is deleted with its result (204): a second DELETE of a
+        cancelled job removes it. A job that holds a sign's cached trajectory is kept (409); it is
+        dropped when the sign is replaced or removed. Only the key that created the job may (403 for
+        another key). Deleted for good: a restart does not bring it back.
       operationId: cancelJob
       security: [{ bearer: [] }, { apiKey: [] }, {}]
       parameters:
@@ -223,6 +246,7 @@ paths:
           content:
             application/json:
               schema: { $ref: '#/components/schemas/Job' }
+        '204': { description: The finished job and its result are deleted. }
         '202':
           description: Cancellation requested; the job ends `cancelled` shortly.
           content:
@@ -597,7 +621,9 @@ components:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }
     Conflict:
-      description: The resource is not in a state that allows this (exists already, job not finished or failed).
+      description: >-
+        The resource is not in a state that allows this (exists already, job not finished or
+        failed, a demonstration in use by a job or a sign, a sign's cached trajectory).
       content:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }

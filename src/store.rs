@@ -259,19 +259,37 @@ pub enum Created {
     KeyReused,
     /// The queue holds this many jobs already.
     QueueFull(usize),
+    /// Its demonstration (this id) is not, or no longer, stored.
+    NoDemonstration(String),
 }
 
-/// The outcome of [`Store::cancel_job`].
+/// The outcome of [`Store::delete_job`].
 #[derive(Debug)]
-pub enum Cancel {
-    /// It was queued and is now cancelled.
+pub enum JobDeletion {
+    /// It was queued and is now cancelled (it stays, `cancelled`).
     Cancelled(JobRow),
     /// It is running; the worker stops it at its next check.
     Requested(JobRow),
-    /// It had already ended.
-    Finished(JobRow),
+    /// It had ended; it and its result are gone.
+    Removed,
+    /// It had ended, and it holds this sign's cached trajectory: kept.
+    SignTrajectory(String),
     /// Another key created it.
     NotOwner(JobRow),
+    NotFound,
+}
+
+/// The outcome of [`Store::delete_demonstration`].
+#[derive(Debug, PartialEq, Eq)]
+pub enum DemoDeletion {
+    /// It and the finished jobs made from it are gone.
+    Deleted,
+    /// Another key stored it.
+    NotOwner,
+    /// This sign of the dictionary shows it.
+    Sign(String),
+    /// These jobs, queued or running, use it (oldest first).
+    InUse(Vec<String>),
     NotFound,
 }
 
@@ -513,16 +531,6 @@ impl Store {
             .optional()?)
     }
 
-    pub fn demonstration_exists(&self, id: &str) -> anyhow::Result<bool> {
-        Ok(self
-            .conn()?
-            .query_row("SELECT 1 FROM demonstrations WHERE id = ?1", [id], |_| {
-                Ok(())
-            })
-            .optional()?
-            .is_some())
-    }
-
     /// Uploaded demonstrations (not the signs'), newest first.
     pub fn list_demonstrations(
         &self,
@@ -600,6 +608,9 @@ impl Store {
                 )?;
                 return Ok(Created::Existing(row));
             }
+        }
+        if !demonstration_in(&tx, &job.demonstration_id)? {
+            return Ok(Created::NoDemonstration(job.demonstration_id.clone()));
         }
         let queued = queued_count(&tx)?;
         if queued >= queue_size {
@@ -740,8 +751,10 @@ impl Store {
         Ok(Recovered { requeued, failed })
     }
 
-    /// Cancels a job for `caller` (a key's owner id, `None` without keys; see [`may_change`]).
-    pub fn cancel_job(&self, id: &str, caller: Option<&str>) -> anyhow::Result<Cancel> {
+    /// `DELETE /v1/jobs/{id}` for `caller` (a key's owner id, `None` without keys; see
+    /// [`may_change`]): a queued job is cancelled, a running one asked to stop, a finished one removed
+    /// with its result (unless it is a sign's cached trajectory).
+    pub fn delete_job(&self, id: &str, caller: Option<&str>) -> anyhow::Result<JobDeletion> {
         let mut conn = self.conn()?;
         let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
         let Some(row) = tx
@@ -752,10 +765,10 @@ impl Store {
             )
             .optional()?
         else {
-            return Ok(Cancel::NotFound);
+            return Ok(JobDeletion::NotFound);
         };
         if !may_change(row.owner.as_deref(), caller) {
-            return Ok(Cancel::NotOwner(row));
+            return Ok(JobDeletion::NotOwner(row));
         }
         let result = match row.status {
             JobStatus::Queued => {
@@ -768,19 +781,92 @@ impl Store {
                     [id],
                     job_from_row,
                 )?;
-                Cancel::Cancelled(row)
+                JobDeletion::Cancelled(row)
             }
             JobStatus::Running => {
                 tx.execute("UPDATE jobs SET cancel_requested = 1 WHERE id = ?1", [id])?;
-                Cancel::Requested(JobRow {
+                JobDeletion::Requested(JobRow {
                     cancel_requested: true,
                     ..row
                 })
             }
-            _ => Cancel::Finished(row),
+            JobStatus::Succeeded | JobStatus::Failed | JobStatus::Cancelled => {
+                let sign: Option<String> = tx
+                    .query_row(
+                        "SELECT slug FROM sign_trajectories WHERE job_id = ?1",
+                        [id],
+                        |r| r.get(0),
+                    )
+                    .optional()?;
+                match sign {
+                    Some(slug) => JobDeletion::SignTrajectory(slug),
+                    None => {
+                        tx.execute("DELETE FROM results WHERE job_id = ?1", [id])?;
+                        tx.execute("DELETE FROM jobs WHERE id = ?1", [id])?;
+                        JobDeletion::Removed
+                    }
+                }
+            }
         };
         tx.commit()?;
         Ok(result)
+    }
+
+    /// Deletes a demonstration for `caller` (see [`may_change`]) with the finished jobs made from it
+    /// and their results; refused while a sign shows it or a job queued or running uses it.
+    pub fn delete_demonstration(
+        &self,
+        id: &str,
+        caller: Option<&str>,
+    ) -> anyhow::Result<DemoDeletion> {
+        let mut conn = self.conn()?;
+        let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+        let Some(owner) = tx
+            .query_row(
+                "SELECT owner FROM demonstrations WHERE id = ?1",
+                [id],
+                |r| r.get::<_, Option<String>>(0),
+            )
+            .optional()?
+        else {
+            return Ok(DemoDeletion::NotFound);
+        };
+        if !may_change(owner.as_deref(), caller) {
+            return Ok(DemoDeletion::NotOwner);
+        }
+        let sign: Option<String> = tx
+            .query_row(
+                "SELECT slug FROM signs WHERE demonstration_id = ?1 ORDER BY slug LIMIT 1",
+                [id],
+                |r| r.get(0),
+            )
+            .optional()?;
+        if let Some(slug) = sign {
+            return Ok(DemoDeletion::Sign(slug));
+        }
+        let active: Vec<String> = tx
+            .prepare(
+                "SELECT id FROM jobs WHERE demonstration_id = ?1 AND status IN ('queued', 'running') \
+                 ORDER BY seq",
+            )?
+            .query_map([id], |r| r.get(0))?
+            .collect::<Result<_, _>>()?;
+        if !active.is_empty() {
+            return Ok(DemoDeletion::InUse(active));
+        }
+        let made_from = "(SELECT id FROM jobs WHERE demonstration_id = ?1)";
+        tx.execute(
+            &format!("DELETE FROM sign_trajectories WHERE job_id IN {made_from}"),
+            [id],
+        )?;
+        tx.execute(
+            &format!("DELETE FROM results WHERE job_id IN {made_from}"),
+            [id],
+        )?;
+        tx.execute("DELETE FROM jobs WHERE demonstration_id = ?1", [id])?;
+        tx.execute("DELETE FROM demonstrations WHERE id = ?1", [id])?;
+        tx.commit()?;
+        Ok(DemoDeletion::Deleted)
     }
 
     pub fn get_result(&self, job_id: &str) -> anyhow::Result<Option<String>> {
@@ -933,6 +1019,9 @@ impl Store {
                 return Ok(Created::Existing(row));
             }
         }
+        if !demonstration_in(&tx, &job.demonstration_id)? {
+            return Ok(Created::NoDemonstration(job.demonstration_id.clone()));
+        }
         let queued = queued_count(&tx)?;
         if queued >= queue_size {
             return Ok(Created::QueueFull(queued));
@@ -983,6 +1072,17 @@ fn demo_from_row(r: &Row<'_>) -> rusqlite::Result<DemoRow> {
         created_at: r.get(5)?,
         warnings: r.get(6)?,
     })
+}
+
+/// Whether the demonstration is stored (checked in the transaction that creates a job on it, so a
+/// demonstration deleted meanwhile is an answer, not a foreign-key failure).
+fn demonstration_in(tx: &rusqlite::Transaction<'_>, id: &str) -> rusqlite::Result<bool> {
+    Ok(tx
+        .query_row("SELECT 1 FROM demonstrations WHERE id = ?1", [id], |_| {
+            Ok(())
+        })
+        .optional()?
+        .is_some())
 }
 
 /// Jobs waiting for a worker: the bound that makes a full queue answer 503.
@@ -1226,12 +1326,12 @@ mod tests {
             .unwrap();
         }
         let store = Store::open(dir.path()).unwrap();
-        assert!(store.demonstration_exists("old").unwrap());
+        assert!(store.get_demonstration("old").unwrap().is_some());
         let old = store.get_job("old-job").unwrap().unwrap();
         assert_eq!(old.owner, None);
         assert!(matches!(
-            store.cancel_job("old-job", Some("key-a")).unwrap(),
-            Cancel::Cancelled(_)
+            store.delete_job("old-job", Some("key-a")).unwrap(),
+            JobDeletion::Cancelled(_)
         ));
 
         let owned = NewJob {
@@ -1243,8 +1343,8 @@ mod tests {
         };
         assert_eq!(job.owner.as_deref(), Some("key-a"));
         assert!(matches!(
-            store.cancel_job(&job.id, Some("key-b")).unwrap(),
-            Cancel::NotOwner(_)
+            store.delete_job(&job.id, Some("key-b")).unwrap(),
+            JobDeletion::NotOwner(_)
         ));
         assert_eq!(
             store.get_job(&job.id).unwrap().unwrap().status,
@@ -1252,8 +1352,8 @@ mod tests {
             "another key's cancel changed nothing"
         );
         assert!(matches!(
-            store.cancel_job(&job.id, Some("key-a")).unwrap(),
-            Cancel::Cancelled(_)
+            store.delete_job(&job.id, Some("key-a")).unwrap(),
+            JobDeletion::Cancelled(_)
         ));
     }
 

@@ -172,3 +172,38 @@ async fn a_key_cannot_cancel_another_keys_job() {
     let done = app.wait_job(id, Duration::from_secs(60)).await;
     assert_eq!(done["status"], "cancelled", "{done}");
 }
+
+/// Another key may not delete a demonstration or a finished job either; their own key may.
+#[tokio::test]
+async fn another_key_cannot_delete_a_demonstration_or_a_finished_job() {
+    let app = keyed_app().await;
+    let demo_id = post_demo_as(&app, KEY_A, &demo(8)).await;
+    let job = post_job_as(
+        &app,
+        KEY_A,
+        &json!({"demonstration_id": demo_id, "options": {"points": 10}}),
+    )
+    .await;
+    let job_id = job["id"].as_str().unwrap();
+    let done = app.wait_job(job_id, Duration::from_secs(120)).await;
+    assert_eq!(done["status"], "succeeded", "{done}");
+
+    let job_url = app.url(&format!("/v1/jobs/{job_id}"));
+    let demo_url = app.url(&format!("/v1/demonstrations/{demo_id}"));
+    for url in [&job_url, &demo_url] {
+        app.send(app.client.delete(url).bearer_auth(KEY_B))
+            .await
+            .problem(403);
+        assert_unauthorized(&app.send(app.client.delete(url)).await);
+        assert_eq!(
+            app.send(app.client.get(url)).await.status,
+            200,
+            "{url} still there"
+        );
+    }
+    for url in [&job_url, &demo_url] {
+        let d = app.send(app.client.delete(url).bearer_auth(KEY_A)).await;
+        assert_eq!(d.status, 204, "{url}: {}", d.text);
+        app.send(app.client.get(url)).await.problem(404);
+    }
+}

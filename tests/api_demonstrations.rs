@@ -2,7 +2,9 @@
 
 mod common;
 
-use common::{demo, spawn_app, spawn_app_with};
+use std::time::Duration;
+
+use common::{crossing_demo, demo, spawn_app, spawn_app_with, TestApp};
 use serde_json::json;
 
 #[tokio::test]
@@ -119,4 +121,101 @@ async fn invalid_demonstrations_say_where() {
         .await
         .problem(422);
     assert_eq!(p["path"], "frames");
+}
+
+async fn post_demo(app: &TestApp, doc: &serde_json::Value) -> String {
+    let r = app.post_json("/v1/demonstrations", doc).await;
+    assert_eq!(r.status, 201, "{}", r.text);
+    r.json()["id"].as_str().unwrap().to_string()
+}
+
+async fn post_job(app: &TestApp, body: &serde_json::Value) -> String {
+    let r = app.post_json("/v1/jobs", body).await;
+    assert_eq!(r.status, 202, "{}", r.text);
+    r.json()["id"].as_str().unwrap().to_string()
+}
+
+/// A demonstration is deleted with the finished jobs made from it, not while a job queued or running
+/// uses it (409 naming the job) nor while a sign shows it; what was deleted stays deleted after a
+/// restart on the same SQLite file.
+#[tokio::test]
+async fn deleted_demonstrations_and_their_jobs_stay_deleted_after_a_restart() {
+    let mut app = spawn_app().await;
+    let keep = post_demo(&app, &demo(5)).await;
+    let gone = post_demo(&app, &demo(12)).await;
+    let finished = post_job(
+        &app,
+        &json!({"demonstration_id": gone, "options": {"points": 10}}),
+    )
+    .await;
+    let job = app.wait_job(&finished, Duration::from_secs(120)).await;
+    assert_eq!(job["status"], "succeeded", "{job}");
+
+    // Seconds of work on the one worker, so that a job on `gone` waits in the queue.
+    let blocker_demo = post_demo(&app, &crossing_demo(400)).await;
+    let blocker = post_job(
+        &app,
+        &json!({"demonstration_id": blocker_demo, "options": {"points": 400, "max_rounds": 30,
+                 "joint": {"cost_tolerance": 1e-12, "max_iterations": 10000}}}),
+    )
+    .await;
+    let waiting = post_job(&app, &json!({"demonstration_id": gone})).await;
+    let delete = |id: &str| {
+        app.client
+            .delete(app.url(&format!("/v1/demonstrations/{id}")))
+    };
+    let p = app.send(delete(&gone)).await.problem(409);
+    assert!(
+        p["detail"].as_str().unwrap().contains(&waiting),
+        "names the job: {p}"
+    );
+    assert_eq!(
+        app.get(&format!("/v1/demonstrations/{gone}")).await.status,
+        200,
+        "still there"
+    );
+
+    for id in [&waiting, &blocker] {
+        let c = app
+            .send(app.client.delete(app.url(&format!("/v1/jobs/{id}"))))
+            .await;
+        assert!([200, 202].contains(&c.status.as_u16()), "{}", c.text);
+        let j = app.wait_job(id, Duration::from_secs(60)).await;
+        assert_eq!(j["status"], "cancelled", "{j}");
+    }
+    let d = app.send(delete(&gone)).await;
+    assert_eq!(d.status, 204, "{}", d.text);
+    app.get(&format!("/v1/demonstrations/{gone}"))
+        .await
+        .problem(404);
+    for id in [&finished, &waiting] {
+        app.get(&format!("/v1/jobs/{id}")).await.problem(404);
+    }
+    app.get(&format!("/v1/jobs/{finished}/trajectory"))
+        .await
+        .problem(404);
+    app.send(delete(&gone)).await.problem(404);
+
+    // A sign's demonstration goes with its sign, not on its own.
+    let hello = app.get("/v1/signs/hello").await.json();
+    let p = app
+        .send(delete(hello["demonstration_id"].as_str().unwrap()))
+        .await
+        .problem(409);
+    assert!(p["detail"].as_str().unwrap().contains("sign hello"), "{p}");
+
+    app.restart(|_| {}).await;
+    app.get(&format!("/v1/demonstrations/{gone}"))
+        .await
+        .problem(404);
+    app.get(&format!("/v1/jobs/{finished}")).await.problem(404);
+    assert_eq!(
+        app.get(&format!("/v1/demonstrations/{keep}")).await.status,
+        200
+    );
+    let demos = app.get("/v1/demonstrations").await.json();
+    assert_eq!(demos["total"], 2, "keep and the blocker's: {demos}");
+    let jobs = app.get("/v1/jobs").await.json();
+    assert_eq!(jobs["total"], 1, "the blocker's job only: {jobs}");
+    assert_eq!(jobs["items"][0]["id"], blocker.as_str());
 }

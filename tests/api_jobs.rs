@@ -327,9 +327,20 @@ async fn cancelled_jobs_end_cancelled_queued_or_running() {
     app.get(&format!("/v1/jobs/{rid}/trajectory"))
         .await
         .problem(409);
+    // A finished job is removed by a DELETE, with its result.
+    let d = app
+        .send(app.client.delete(app.url(&format!("/v1/jobs/{rid}"))))
+        .await;
+    assert_eq!(d.status, 204, "{}", d.text);
+    app.get(&format!("/v1/jobs/{rid}")).await.problem(404);
     app.send(app.client.delete(app.url(&format!("/v1/jobs/{rid}"))))
         .await
-        .problem(409);
+        .problem(404);
+    assert_eq!(
+        app.get("/v1/jobs").await.json()["total"],
+        1,
+        "the other job stays"
+    );
 }
 
 #[tokio::test]

@@ -299,6 +299,15 @@ async fn sign_trajectory_is_computed_once_then_served_from_the_store() {
         .await;
     assert_eq!(csv.status, 200);
     assert!(csv.text.starts_with("time,"));
+    // Its job holds the cached trajectory: not deleted by a DELETE of the job.
+    let p = app
+        .send(
+            app.client
+                .delete(app.url(&format!("/v1/jobs/{}", job["id"].as_str().unwrap()))),
+        )
+        .await
+        .problem(409);
+    assert!(p["detail"].as_str().unwrap().contains("sign more"), "{p}");
     // Served from the store: no new job.
     let jobs_after = app.get("/metrics").await.text;
     assert!(

@@ -1,4 +1,4 @@
-//! `/v1/demonstrations`: store a demonstration, get one, list them.
+//! `/v1/demonstrations`: store a demonstration, get one, list them, delete one.
 
 use axum::extract::{Path, State};
 use axum::http::{header, HeaderMap, StatusCode};
@@ -14,12 +14,12 @@ use super::{content_type, is_json, AppQuery, AppState, Caller, Paging, RawBody};
 use crate::error::{parse_json, ApiError};
 use crate::input::{Files, InputOptions};
 use crate::signs::demo_row;
-use crate::store::DemoRow;
+use crate::store::{DemoDeletion, DemoRow};
 
 pub fn router() -> Router<AppState> {
     Router::new()
         .route("/v1/demonstrations", get(list).post(create))
-        .route("/v1/demonstrations/{id}", get(show))
+        .route("/v1/demonstrations/{id}", get(show).delete(remove))
 }
 
 /// A stored list of warnings as JSON (an empty list when there are none).
@@ -147,6 +147,40 @@ async fn show(State(state): State<AppState>, Path(id): Path<String>) -> Result<R
     let mut doc = summary(&row);
     doc["demonstration"] = serde_json::from_str(&body).map_err(anyhow::Error::from)?;
     Ok(Json(doc).into_response())
+}
+
+/// `DELETE /v1/demonstrations/{id}`: the demonstration and the finished jobs made from it go; refused
+/// (409) while a job queued or running uses it, or a sign shows it.
+async fn remove(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Caller(caller): Caller,
+) -> Result<StatusCode, ApiError> {
+    let id2 = id.clone();
+    let outcome = state
+        .store
+        .call(move |s| Ok(s.delete_demonstration(&id2, caller.as_deref())?))
+        .await?;
+    match outcome {
+        DemoDeletion::Deleted => Ok(StatusCode::NO_CONTENT),
+        DemoDeletion::NotOwner => Err(ApiError::Forbidden(format!(
+            "demonstration {id} was stored with another API key; only that key may delete it"
+        ))),
+        DemoDeletion::Sign(slug) => Err(ApiError::Conflict(format!(
+            "demonstration {id} is the motion of sign {slug}; DELETE /v1/signs/{slug} removes the sign"
+        ))),
+        DemoDeletion::InUse(jobs) => {
+            let shown: Vec<&str> = jobs.iter().take(5).map(String::as_str).collect();
+            Err(ApiError::Conflict(format!(
+                "demonstration {id} is used by {} job(s) queued or running ({}{}); cancel them \
+                 first (DELETE /v1/jobs/{{id}})",
+                jobs.len(),
+                shown.join(", "),
+                if jobs.len() > shown.len() { ", ..." } else { "" }
+            )))
+        }
+        DemoDeletion::NotFound => Err(ApiError::NotFound("demonstration".into())),
+    }
 }
 
 async fn list(

@@ -22,12 +22,12 @@ use super::{negotiate, require_json, AppQuery, AppState, Caller, Format, Paging,
 use crate::engine::DEFAULT_ROBOT;
 use crate::error::{parse_json, ApiError};
 use crate::jobs::JobEvent;
-use crate::store::{Cancel, Created, JobRow, JobStatus, NewJob};
+use crate::store::{Created, JobDeletion, JobRow, JobStatus, NewJob};
 
 pub fn router() -> Router<AppState> {
     Router::new()
         .route("/v1/jobs", get(list).post(create))
-        .route("/v1/jobs/{id}", get(show).delete(cancel))
+        .route("/v1/jobs/{id}", get(show).delete(delete))
         .route("/v1/jobs/{id}/trajectory", get(trajectory))
 }
 
@@ -151,16 +151,7 @@ async fn create(
             other => ApiError::from(anyhow::anyhow!("{other}")),
         })?;
         let demonstration_id = match (&req.demonstration_id, &req.demonstration) {
-            (Some(id), None) => {
-                if !st.store.demonstration_exists(id)? {
-                    return Err(ApiError::InvalidBody {
-                        path: "demonstration_id".into(),
-                        message: format!("no demonstration {id}"),
-                        frame: None,
-                    });
-                }
-                id.clone()
-            }
+            (Some(id), None) => id.clone(),
             (None, Some(demo)) => {
                 // A retry of a request already accepted must not store its demonstration again.
                 if let Some(k) = &key {
@@ -224,6 +215,11 @@ async fn create(
             frame: None,
         }),
         Created::QueueFull(n) => Err(ApiError::QueueFull(n)),
+        Created::NoDemonstration(id) => Err(ApiError::InvalidBody {
+            path: "demonstration_id".into(),
+            message: format!("no demonstration {id}"),
+            frame: None,
+        }),
     }
 }
 
@@ -280,7 +276,9 @@ async fn show(
     Ok(Json(view(&get_job(&state, id).await?)))
 }
 
-async fn cancel(
+/// `DELETE /v1/jobs/{id}`: cancels a queued or running job (as it always did: the job stays,
+/// `cancelled`, so its followers see how it ended), removes a finished one with its result.
+async fn delete(
     State(state): State<AppState>,
     Path(id): Path<String>,
     Caller(caller): Caller,
@@ -288,27 +286,27 @@ async fn cancel(
     let id2 = id.clone();
     let outcome = state
         .store
-        .call(move |s| Ok(s.cancel_job(&id2, caller.as_deref())?))
+        .call(move |s| Ok(s.delete_job(&id2, caller.as_deref())?))
         .await?;
     match outcome {
-        Cancel::Cancelled(row) => {
+        JobDeletion::Cancelled(row) => {
             state.jobs.announce(&row);
             Ok(Json(view(&row)).into_response())
         }
-        Cancel::Requested(row) => {
+        JobDeletion::Requested(row) => {
             state.jobs.cancel(&id);
             Ok((StatusCode::ACCEPTED, Json(view(&row))).into_response())
         }
-        Cancel::Finished(row) => Err(ApiError::Conflict(format!(
-            "job {} has already {}",
-            row.id,
-            row.status.as_str()
+        JobDeletion::Removed => Ok(StatusCode::NO_CONTENT.into_response()),
+        JobDeletion::SignTrajectory(slug) => Err(ApiError::Conflict(format!(
+            "job {id} holds the cached trajectory of sign {slug}; it is dropped when the sign is \
+             replaced or removed"
         ))),
-        Cancel::NotOwner(row) => Err(ApiError::Forbidden(format!(
+        JobDeletion::NotOwner(row) => Err(ApiError::Forbidden(format!(
             "job {} was created with another API key; only that key may cancel or delete it",
             row.id
         ))),
-        Cancel::NotFound => Err(ApiError::NotFound("job".into())),
+        JobDeletion::NotFound => Err(ApiError::NotFound("job".into())),
     }
 }
 

@@ -263,6 +263,8 @@ async fn trajectory(
         Created::Existing(row) if !row.status.is_terminal() => Ok(accepted(&row)),
         Created::Existing(row) => Err(not_ready(&row)),
         Created::QueueFull(n) => Err(ApiError::QueueFull(n)),
+        // The sign was removed while its job was being made.
+        Created::NoDemonstration(_) => Err(ApiError::NotFound("sign".into())),
         Created::KeyReused => Err(ApiError::Internal(anyhow::anyhow!(
             "unexpected idempotency result"
         ))),
