@@ -41,6 +41,9 @@ STOPSIGNAL SIGTERM
 WORKDIR /data
 USER signmotion:signmotion
 ENTRYPOINT ["signmotion"]
+# Listening on 0.0.0.0 without an API key is refused at start: give keys
+# (`docker run -e SIGNMOTION_API_KEYS=KEY1,KEY2`, or SIGNMOTION_API_KEYS_FILE with a mounted file), or
+# `-e SIGNMOTION_ALLOW_ANONYMOUS=1` to serve without keys on purpose.
 CMD ["serve", "--addr", "0.0.0.0:8080", "--data", "/data"]
 
 # ---------------------------------------------------------------------------- prebuilt binary

@@ -5,9 +5,12 @@
 #   2. builds a minimal Debian base image with debootstrap + `docker import` (cached between runs);
 #   3. builds the release binary on the host and the image from the Dockerfile's `prebuilt` target,
 #      with the local base passed as RUNTIME_IMAGE;
-#   4. starts the container with a named volume on /data and waits for its HEALTHCHECK to say healthy;
-#   5. runs one job through the API with curl: POST a demonstration from assets/signs, POST a job,
-#      poll it until it is done, GET the trajectory (JSON and CSV);
+#   4. checks that the image refuses to start without an API key (it listens on 0.0.0.0), then
+#      starts the container with a key (SIGNMOTION_API_KEYS) and a named volume on /data and waits
+#      for its HEALTHCHECK to say healthy;
+#   5. runs one job through the API with curl: a write without the key is refused (401), then with
+#      it: POST a demonstration from assets/signs, POST a job, poll it until it is done, GET the
+#      trajectory (JSON and CSV);
 #   6. stops the container (SIGTERM; checks that it exits by itself, not killed after the grace
 #      period), starts it again and checks the demonstration, the job and the same trajectory are
 #      still served from the volume;
@@ -28,7 +31,8 @@
 # Environment: SUITE (Debian release of the base; default: this host's, so the host-built binary's
 # glibc matches), BASE_IMAGE, IMAGE, PORT (host port, default 18080), SIGN (dictionary entry to
 # retarget, default "more"), SIGNMOTION_BIN (use this binary instead of building one),
-# JOB_TIMEOUT (s, default 900), HEALTH_TIMEOUT (s, default 90).
+# JOB_TIMEOUT (s, default 900), HEALTH_TIMEOUT (s, default 90), API_KEY (the container's key;
+# default a fresh one per run).
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -58,6 +62,7 @@ PORT=${PORT:-18080}
 SIGN=${SIGN:-more}
 JOB_TIMEOUT=${JOB_TIMEOUT:-900}
 HEALTH_TIMEOUT=${HEALTH_TIMEOUT:-90}
+API_KEY=${API_KEY:-container-test-$$-$RANDOM}
 URL=http://127.0.0.1:$PORT
 WORK=$(mktemp -d /tmp/signmotion-ct.XXXXXX)
 DOCKERD_PID=
@@ -260,10 +265,20 @@ wait_healthy() {
   done
 }
 
+# Without a key the image's 0.0.0.0 listener is refused at start, with a message saying what to do.
+set +e
+refused=$(docker run --rm "$IMAGE" 2>&1)
+refused_code=$?
+set -e
+[ "$refused_code" != 0 ] || fail "the image started without an API key"
+grep -q -- "--allow-anonymous" <<<"$refused" || fail "no hint in the refusal: $refused"
+log "without a key: refused (exit $refused_code): $(grep -o 'refusing to listen on [^:]*:[0-9]* without an API key' <<<"$refused")"
+
 docker volume create "$VOLUME" >/dev/null
-docker run -d --name "$NAME" -p "127.0.0.1:$PORT:8080" -v "$VOLUME:/data" "$IMAGE" >/dev/null
+docker run -d --name "$NAME" -p "127.0.0.1:$PORT:8080" -v "$VOLUME:/data" \
+  -e "SIGNMOTION_API_KEYS=$API_KEY" "$IMAGE" >/dev/null
 wait_healthy
-lap "start container, wait healthy"
+lap "refused without a key; start with one, wait healthy"
 
 # ------------------------------------------------------------------------------ 5. one job via the API
 # request METHOD PATH [curl args...]: body in $WORK/body, headers in $WORK/headers, prints the status.
@@ -289,13 +304,17 @@ python3 -c 'import json, sys; json.dump(json.load(open(sys.argv[1]))["demonstrat
   "$sign_file" "$WORK/demo.json"
 
 code=$(request POST /v1/demonstrations -H 'Content-Type: application/json' --data-binary "@$WORK/demo.json")
+expect 401 "$code" "POST /v1/demonstrations without the key"
+code=$(request POST /v1/demonstrations -H "Authorization: Bearer $API_KEY" \
+  -H 'Content-Type: application/json' --data-binary "@$WORK/demo.json")
 expect 201 "$code" "POST /v1/demonstrations"
 DEMO_ID=$(location_id)
 if [ "$NO_JOB" = 1 ]; then
   log "demonstration $DEMO_ID ($SIGN); job steps SKIPPED (--no-job)"
   lap "POST demonstration"
 else
-  code=$(request POST /v1/jobs -H 'Content-Type: application/json' --data-binary "{\"demonstration_id\": \"$DEMO_ID\"}")
+  code=$(request POST /v1/jobs -H "Authorization: Bearer $API_KEY" -H 'Content-Type: application/json' \
+    --data-binary "{\"demonstration_id\": \"$DEMO_ID\"}")
   expect 202 "$code" "POST /v1/jobs"
   JOB_ID=$(location_id)
   log "demonstration $DEMO_ID ($SIGN), job $JOB_ID"

@@ -27,6 +27,14 @@ pub struct Config {
     /// File with one API key per line (blank lines and lines starting with `#` ignored).
     #[arg(long, env = "SIGNMOTION_API_KEYS_FILE")]
     pub api_keys_file: Option<PathBuf>,
+    /// Serve without API keys on an address beyond loopback, on purpose: without it such a start is
+    /// refused, since anyone who reaches the port could store data and queue or cancel jobs.
+    #[arg(
+        long,
+        env = "SIGNMOTION_ALLOW_ANONYMOUS",
+        value_parser = clap::builder::BoolishValueParser::new()
+    )]
+    pub allow_anonymous: bool,
     /// Origins allowed by CORS (comma-separated; `*` for any). None = no CORS headers.
     #[arg(
         long = "cors-origin",
@@ -61,6 +69,7 @@ impl Config {
             body_limit: 16 * 1024 * 1024,
             api_keys: Vec::new(),
             api_keys_file: None,
+            allow_anonymous: false,
             cors_origins: Vec::new(),
             request_timeout: 30,
             max_attempts: 2,
@@ -95,5 +104,50 @@ impl Config {
         }
         keys.retain(|k| !k.is_empty());
         Ok(keys)
+    }
+
+    /// Refuses to serve anonymously beyond loopback: with no API key configured, an address that is
+    /// not a loopback one needs `--allow-anonymous`.
+    pub fn check_exposure(&self, keys: &[String]) -> anyhow::Result<()> {
+        if keys.is_empty() && !self.addr.ip().is_loopback() && !self.allow_anonymous {
+            anyhow::bail!(
+                "refusing to listen on {} without an API key: anyone who can reach it could store \
+                 data and queue or cancel jobs. Configure keys (--api-key, SIGNMOTION_API_KEYS or \
+                 --api-keys-file), listen on a loopback address (--addr 127.0.0.1:8080), or pass \
+                 --allow-anonymous (SIGNMOTION_ALLOW_ANONYMOUS=1) to serve without keys on purpose",
+                self.addr
+            );
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(addr: &str, allow_anonymous: bool) -> Config {
+        Config {
+            addr: addr.parse().unwrap(),
+            allow_anonymous,
+            ..Config::for_data(PathBuf::from("unused"))
+        }
+    }
+
+    #[test]
+    fn anonymous_serving_beyond_loopback_needs_to_be_asked_for() {
+        let key = ["k".to_string()];
+        for addr in ["127.0.0.1:8080", "127.0.0.2:0", "[::1]:8080"] {
+            assert!(at(addr, false).check_exposure(&[]).is_ok(), "{addr}");
+        }
+        for addr in ["0.0.0.0:8080", "[::]:8080", "192.168.1.10:8080"] {
+            let e = at(addr, false).check_exposure(&[]).unwrap_err().to_string();
+            assert!(e.contains(addr) && e.contains("--allow-anonymous"), "{e}");
+            assert!(at(addr, true).check_exposure(&[]).is_ok(), "{addr} allowed");
+            assert!(
+                at(addr, false).check_exposure(&key).is_ok(),
+                "{addr} with a key"
+            );
+        }
     }
 }

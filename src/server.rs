@@ -176,8 +176,14 @@ pub struct Server {
 }
 
 impl Server {
-    /// Binds, opens the state and starts serving in the background.
+    /// Binds, opens the state and starts serving in the background. Serving without API keys beyond
+    /// loopback is refused before anything else unless asked for ([`Config::check_exposure`]).
     pub async fn start(config: Config) -> anyhow::Result<Server> {
+        let keys = config.all_api_keys()?;
+        config.check_exposure(&keys)?;
+        if keys.is_empty() && !config.addr.ip().is_loopback() {
+            tracing::warn!(addr = %config.addr, "serving without API keys beyond loopback (--allow-anonymous)");
+        }
         let (tx, rx) = watch::channel(false);
         let listener = tokio::net::TcpListener::bind(config.addr).await?;
         let addr = listener.local_addr()?;

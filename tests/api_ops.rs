@@ -2,6 +2,10 @@
 
 mod common;
 
+use std::io::{BufRead, BufReader};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
 use common::{demo, spawn_app};
 
 #[tokio::test]
@@ -86,4 +90,81 @@ async fn a_wrong_method_is_a_problem_document_with_allow() {
     assert_eq!(p["title"], "Method not allowed", "{p}");
     assert_eq!(p["status"], 405, "{p}");
     assert!(p["detail"].as_str().unwrap().contains("PATCH"), "{p}");
+}
+
+/// The real binary with `args` after `serve --data DIR` and `env`, without any `SIGNMOTION_*`
+/// variable of the test's own environment.
+fn serve_command(data: &std::path::Path, args: &[&str], env: &[(&str, &str)]) -> Command {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_signmotion"));
+    cmd.args(["serve", "--data"]).arg(data).args(args);
+    for (k, _) in std::env::vars() {
+        if k.starts_with("SIGNMOTION_") {
+            cmd.env_remove(k);
+        }
+    }
+    cmd.envs(env.iter().copied()).env("RUST_LOG", "warn");
+    cmd
+}
+
+/// A container listens on 0.0.0.0: without an API key that start is refused with a message saying
+/// what to do, unless the operator asks for anonymous serving (flag or variable) or gives a key.
+#[tokio::test]
+async fn anonymous_serving_beyond_loopback_is_refused_unless_asked_for() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut refused = serve_command(dir.path(), &["--addr", "0.0.0.0:0"], &[])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let status = loop {
+        if let Some(s) = refused.try_wait().unwrap() {
+            break s;
+        }
+        if Instant::now() > deadline {
+            refused.kill().unwrap();
+            panic!("a start without a key on 0.0.0.0 did not end within 30 s");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let out = refused.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!status.success(), "refused: {stderr}");
+    assert!(
+        stderr.contains("refusing to listen on 0.0.0.0:0 without an API key")
+            && stderr.contains("--allow-anonymous"),
+        "{stderr}"
+    );
+    assert!(out.stdout.is_empty(), "never listened");
+
+    for (args, env) in [
+        (
+            vec!["--addr", "0.0.0.0:0"],
+            vec![("SIGNMOTION_ALLOW_ANONYMOUS", "1")],
+        ),
+        (vec!["--addr", "0.0.0.0:0", "--allow-anonymous"], vec![]),
+        (
+            vec!["--addr", "0.0.0.0:0"],
+            vec![("SIGNMOTION_API_KEYS", "k1")],
+        ),
+    ] {
+        let mut child = serve_command(dir.path(), &args, &env)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut line)
+            .unwrap();
+        let port = line
+            .trim()
+            .strip_prefix("listening on http://0.0.0.0:")
+            .unwrap_or_else(|| panic!("{args:?} {env:?}: {line:?}"))
+            .to_string();
+        let ready = reqwest::get(format!("http://127.0.0.1:{port}/readyz")).await;
+        child.kill().unwrap();
+        child.wait().unwrap();
+        assert_eq!(ready.unwrap().status(), 200, "{args:?} {env:?}");
+    }
 }
