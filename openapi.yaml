@@ -167,7 +167,9 @@ paths:
       description: |
         Give exactly one of `demonstration_id` and `demonstration`. With an `Idempotency-Key`, a retried
         request returns the job the first one made (`Idempotent-Replayed: true`); the same key with a
-        different body is 422.
+        different body is 422. A key may have `--max-jobs-per-key` jobs queued or running at once
+        (default 100); one more is 429 with Retry-After. Jobs made without a key (an instance with
+        no keys configured) are bounded by the queue size alone (503 when it is full).
       operationId: createJob
       security: [{ bearer: [] }, { apiKey: [] }, {}]
       parameters:
@@ -192,6 +194,7 @@ paths:
         '413': { $ref: '#/components/responses/PayloadTooLarge' }
         '415': { $ref: '#/components/responses/UnsupportedMediaType' }
         '422': { $ref: '#/components/responses/Unprocessable' }
+        '429': { $ref: '#/components/responses/QuotaExceeded' }
         '503': { $ref: '#/components/responses/Unavailable' }
     get:
       tags: [jobs]
@@ -639,6 +642,13 @@ components:
           schema: { $ref: '#/components/schemas/Problem' }
     Unprocessable:
       description: Well-formed but invalid; `path` (and `frame`) say where.
+      content:
+        application/problem+json:
+          schema: { $ref: '#/components/schemas/Problem' }
+    QuotaExceeded:
+      description: The API key has as many jobs queued or running as its quota allows (`--max-jobs-per-key`).
+      headers:
+        Retry-After: { $ref: '#/components/headers/RetryAfter' }
       content:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }

@@ -18,6 +18,15 @@ pub struct Config {
     /// Largest number of queued jobs; beyond it `POST /v1/jobs` answers 503 with Retry-After.
     #[arg(long, env = "SIGNMOTION_QUEUE_SIZE", default_value_t = 256)]
     pub queue_size: usize,
+    /// Jobs one API key may have queued or running at once; beyond it `POST /v1/jobs` answers 429
+    /// with Retry-After (jobs made without a key are bounded by the queue size alone).
+    #[arg(
+        long,
+        env = "SIGNMOTION_MAX_JOBS_PER_KEY",
+        default_value_t = 100,
+        value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..)
+    )]
+    pub max_jobs_per_key: usize,
     /// Largest request body in bytes (larger ones get 413).
     #[arg(long, env = "SIGNMOTION_BODY_LIMIT", default_value_t = 16 * 1024 * 1024)]
     pub body_limit: usize,
@@ -66,6 +75,7 @@ impl Config {
             data,
             workers: None,
             queue_size: 256,
+            max_jobs_per_key: 100,
             body_limit: 16 * 1024 * 1024,
             api_keys: Vec::new(),
             api_keys_file: None,

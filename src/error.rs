@@ -57,6 +57,11 @@ pub enum ApiError {
     /// Writes to the dictionary on an instance with no API keys configured.
     #[error("this instance has no API keys configured, so the sign dictionary is read-only")]
     WritesDisabled,
+    /// The key has this many jobs queued or running already: its quota.
+    #[error(
+        "this API key has {0} jobs queued or running, its quota (--max-jobs-per-key); retry when one has ended"
+    )]
+    QuotaExceeded(usize),
     /// The job queue is full.
     #[error("the job queue is full ({0} jobs waiting); retry later")]
     QueueFull(usize),
@@ -104,6 +109,7 @@ impl ApiError {
             Conflict(_) => StatusCode::CONFLICT,
             Unauthorized => StatusCode::UNAUTHORIZED,
             Forbidden(_) | WritesDisabled => StatusCode::FORBIDDEN,
+            QuotaExceeded(_) => StatusCode::TOO_MANY_REQUESTS,
             QueueFull(_) | Overloaded | Timeout | Unavailable(_) => StatusCode::SERVICE_UNAVAILABLE,
             Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
         }
@@ -126,6 +132,7 @@ impl ApiError {
             Unauthorized => "unauthorized",
             Forbidden(_) => "forbidden",
             WritesDisabled => "writes-disabled",
+            QuotaExceeded(_) => "quota-exceeded",
             QueueFull(_) => "queue-full",
             Overloaded => "overloaded",
             Timeout => "timeout",
@@ -150,6 +157,7 @@ impl ApiError {
             Unauthorized => "Unauthorized",
             Forbidden(_) => "Forbidden",
             WritesDisabled => "Writes disabled",
+            QuotaExceeded(_) => "Quota exceeded",
             QueueFull(_) => "Queue full",
             Overloaded => "Overloaded",
             Timeout => "Timeout",
@@ -207,6 +215,9 @@ impl IntoResponse for ApiError {
         match &self {
             ApiError::QueueFull(_) => {
                 headers.insert(header::RETRY_AFTER, HeaderValue::from_static("5"));
+            }
+            ApiError::QuotaExceeded(_) => {
+                headers.insert(header::RETRY_AFTER, HeaderValue::from_static("10"));
             }
             ApiError::Overloaded | ApiError::Unavailable(_) | ApiError::Timeout => {
                 headers.insert(header::RETRY_AFTER, HeaderValue::from_static("1"));

@@ -259,6 +259,8 @@ pub enum Created {
     KeyReused,
     /// The queue holds this many jobs already.
     QueueFull(usize),
+    /// The job's owner has this many jobs queued or running already.
+    QuotaExceeded(usize),
     /// Its demonstration (this id) is not, or no longer, stored.
     NoDemonstration(String),
 }
@@ -579,13 +581,15 @@ impl Store {
         Ok((rows, total))
     }
 
-    /// Creates a queued job unless the queue is full or the idempotency key was used before.
-    /// `idempotency` is `(key, hash of the request)`.
+    /// Creates a queued job unless the idempotency key was used before, the job's owner has
+    /// `per_owner` jobs queued or running already, or the queue is full. `idempotency` is
+    /// `(key, hash of the request)`.
     pub fn create_job(
         &self,
         job: &NewJob,
         idempotency: Option<(&str, &str)>,
         queue_size: usize,
+        per_owner: usize,
     ) -> anyhow::Result<Created> {
         let mut conn = self.conn()?;
         let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
@@ -611,6 +615,16 @@ impl Store {
         }
         if !demonstration_in(&tx, &job.demonstration_id)? {
             return Ok(Created::NoDemonstration(job.demonstration_id.clone()));
+        }
+        if let Some(owner) = &job.owner {
+            let active: i64 = tx.query_row(
+                "SELECT COUNT(*) FROM jobs WHERE owner = ?1 AND status IN ('queued', 'running')",
+                [owner],
+                |r| r.get(0),
+            )?;
+            if active as usize >= per_owner {
+                return Ok(Created::QuotaExceeded(active as usize));
+            }
         }
         let queued = queued_count(&tx)?;
         if queued >= queue_size {
@@ -1207,7 +1221,7 @@ mod tests {
         store.insert_demonstration(&demo("d"), "{}", None).unwrap();
         let ids: Vec<String> = (0..3)
             .map(
-                |_| match store.create_job(&new_job("d"), None, 10).unwrap() {
+                |_| match store.create_job(&new_job("d"), None, 10, 10).unwrap() {
                     Created::New(j) => j.id,
                     other => panic!("{other:?}"),
                 },
@@ -1237,7 +1251,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let store = Store::open(dir.path()).unwrap();
         store.insert_demonstration(&demo("d"), "{}", None).unwrap();
-        let Created::New(job) = store.create_job(&new_job("d"), None, 10).unwrap() else {
+        let Created::New(job) = store.create_job(&new_job("d"), None, 10, 10).unwrap() else {
             panic!("created")
         };
         for attempt in 1..=2 {
@@ -1277,14 +1291,14 @@ mod tests {
         let store = Store::open(dir.path()).unwrap();
         store.insert_demonstration(&demo("d"), "{}", None).unwrap();
         let a = match store
-            .create_job(&new_job("d"), Some(("k", "h1")), 2)
+            .create_job(&new_job("d"), Some(("k", "h1")), 2, 2)
             .unwrap()
         {
             Created::New(j) => j,
             other => panic!("{other:?}"),
         };
         match store
-            .create_job(&new_job("d"), Some(("k", "h1")), 2)
+            .create_job(&new_job("d"), Some(("k", "h1")), 2, 2)
             .unwrap()
         {
             Created::Existing(j) => assert_eq!(j.id, a.id),
@@ -1292,16 +1306,16 @@ mod tests {
         }
         assert!(matches!(
             store
-                .create_job(&new_job("d"), Some(("k", "h2")), 2)
+                .create_job(&new_job("d"), Some(("k", "h2")), 2, 2)
                 .unwrap(),
             Created::KeyReused
         ));
         assert!(matches!(
-            store.create_job(&new_job("d"), None, 2).unwrap(),
+            store.create_job(&new_job("d"), None, 2, 2).unwrap(),
             Created::New(_)
         ));
         assert!(matches!(
-            store.create_job(&new_job("d"), None, 2).unwrap(),
+            store.create_job(&new_job("d"), None, 2, 2).unwrap(),
             Created::QueueFull(2)
         ));
     }
@@ -1338,7 +1352,7 @@ mod tests {
             owner: Some("key-a".into()),
             ..new_job("old")
         };
-        let Created::New(job) = store.create_job(&owned, None, 10).unwrap() else {
+        let Created::New(job) = store.create_job(&owned, None, 10, 10).unwrap() else {
             panic!("created")
         };
         assert_eq!(job.owner.as_deref(), Some("key-a"));

@@ -207,3 +207,55 @@ async fn another_key_cannot_delete_a_demonstration_or_a_finished_job() {
         app.send(app.client.get(url)).await.problem(404);
     }
 }
+
+/// A key with `--max-jobs-per-key` jobs queued or running gets 429 with Retry-After for one more;
+/// another key is not held back by it, and a slot freed (a cancel) is a slot to use again.
+#[tokio::test]
+async fn a_key_over_its_job_quota_gets_429_with_retry_after() {
+    let app = spawn_app_with(|c| {
+        c.api_keys = vec![KEY_A.into(), KEY_B.into()];
+        c.max_jobs_per_key = 2;
+    })
+    .await;
+    // The first job is seconds of work on the one worker: the second waits behind it.
+    let long_demo = post_demo_as(&app, KEY_A, &crossing_demo(400)).await;
+    let long = json!({"demonstration_id": long_demo, "options": {"points": 400, "max_rounds": 30,
+                      "joint": {"cost_tolerance": 1e-12, "max_iterations": 10000}}});
+    post_job_as(&app, KEY_A, &long).await;
+    let second = post_job_as(&app, KEY_A, &long).await;
+    let third = app
+        .send(
+            app.client
+                .post(app.url("/v1/jobs"))
+                .bearer_auth(KEY_A)
+                .json(&long),
+        )
+        .await;
+    let p = third.problem(429);
+    assert!(p["detail"].as_str().unwrap().contains("quota"), "{p}");
+    assert_eq!(third.header("retry-after"), Some("10"));
+    let jobs = app.get("/v1/jobs").await.json();
+    assert_eq!(jobs["total"], 2, "the refused job was not created: {jobs}");
+
+    // Another key's quota is its own.
+    post_job_as(&app, KEY_B, &long).await;
+
+    // A freed slot can be used again.
+    let second_id = second["id"].as_str().unwrap();
+    let c = app
+        .send(
+            app.client
+                .delete(app.url(&format!("/v1/jobs/{second_id}")))
+                .bearer_auth(KEY_A),
+        )
+        .await;
+    assert!([200, 202].contains(&c.status.as_u16()), "{}", c.text);
+    app.wait_status(
+        second_id,
+        &["cancelled"],
+        &["queued", "running"],
+        Duration::from_secs(60),
+    )
+    .await;
+    post_job_as(&app, KEY_A, &long).await;
+}

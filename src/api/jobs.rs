@@ -194,6 +194,7 @@ async fn create(
             &job,
             key.as_deref().map(|k| (k, hash.as_str())),
             st.config.queue_size,
+            st.config.max_jobs_per_key,
         )?)
     })
     .await
@@ -215,6 +216,7 @@ async fn create(
             frame: None,
         }),
         Created::QueueFull(n) => Err(ApiError::QueueFull(n)),
+        Created::QuotaExceeded(n) => Err(ApiError::QuotaExceeded(n)),
         Created::NoDemonstration(id) => Err(ApiError::InvalidBody {
             path: "demonstration_id".into(),
             message: format!("no demonstration {id}"),

@@ -265,8 +265,8 @@ async fn trajectory(
         Created::QueueFull(n) => Err(ApiError::QueueFull(n)),
         // The sign was removed while its job was being made.
         Created::NoDemonstration(_) => Err(ApiError::NotFound("sign".into())),
-        Created::KeyReused => Err(ApiError::Internal(anyhow::anyhow!(
-            "unexpected idempotency result"
+        Created::KeyReused | Created::QuotaExceeded(_) => Err(ApiError::Internal(anyhow::anyhow!(
+            "unexpected result for a sign's job (it has neither an idempotency key nor an owner)"
         ))),
     }
 }
