@@ -891,6 +891,9 @@ components:
             - { $ref: '#/components/schemas/Progress' }
             - { type: 'null' }
         error:
+          description: >-
+            Why it failed; `title` is `Time budget exceeded` for a job stopped because a run took
+            longer than the service's `--job-timeout` (default 900 s).
           oneOf:
             - { $ref: '#/components/schemas/JobError' }
             - { type: 'null' }

@@ -57,6 +57,10 @@ pub struct Config {
     /// Requests handled at once; beyond it requests are shed with 503 instead of queueing.
     #[arg(long, env = "SIGNMOTION_MAX_CONCURRENCY", default_value_t = 512)]
     pub max_concurrency: usize,
+    /// Wall-clock budget of a job's run, in seconds: a job still running after it is stopped (as a
+    /// cancel stops it) and ends `failed`, saying it exceeded its time budget.
+    #[arg(long, env = "SIGNMOTION_JOB_TIMEOUT", default_value_t = 900, value_parser = clap::value_parser!(u64).range(1..))]
+    pub job_timeout: u64,
     /// Folder of the web page served at `/` (HTML, CSS, ES modules; see `static/`).
     #[arg(long = "static", env = "SIGNMOTION_STATIC", default_value = "static")]
     pub static_dir: PathBuf,
@@ -82,6 +86,7 @@ impl Config {
             allow_anonymous: false,
             cors_origins: Vec::new(),
             request_timeout: 30,
+            job_timeout: 900,
             max_attempts: 2,
             max_concurrency: 512,
             static_dir: PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/static")),

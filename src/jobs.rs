@@ -5,7 +5,8 @@
 //! at the queue every few seconds. Each running job has a cancel flag; the core's [`Observer`] reports
 //! progress (broadcast to event-stream subscribers, and written to the store at most every 200 ms) and
 //! asks the flag between iterations. On shutdown every running job is asked to stop and is put back in
-//! the queue, to run again at the next start.
+//! the queue, to run again at the next start. A job still running when its wall-clock budget
+//! (`--job-timeout`) is spent is stopped the same way, by the observer, and ends `failed`.
 
 use std::collections::HashMap;
 use std::panic::AssertUnwindSafe;
@@ -49,6 +50,8 @@ struct Shared {
     store: Arc<Store>,
     engine: Arc<Engine>,
     metrics: Arc<Metrics>,
+    /// How long one run of a job may take before it is stopped and fails.
+    job_timeout: Duration,
     /// Wake-up generation counter; bumped on every new job.
     wake: Mutex<u64>,
     cond: Condvar,
@@ -67,18 +70,20 @@ pub struct Jobs {
 }
 
 impl Jobs {
-    /// Starts `workers` threads.
+    /// Starts `workers` threads; a run of a job may take `job_timeout`.
     pub fn start(
         store: Arc<Store>,
         engine: Arc<Engine>,
         metrics: Arc<Metrics>,
         workers: usize,
+        job_timeout: Duration,
     ) -> Jobs {
         let (events, _) = broadcast::channel(1024);
         let shared = Arc::new(Shared {
             store,
             engine,
             metrics,
+            job_timeout,
             wake: Mutex::new(0),
             cond: Condvar::new(),
             shutdown: AtomicBool::new(false),
@@ -226,6 +231,10 @@ struct JobObserver<'a> {
     shared: &'a Shared,
     /// Set by `DELETE /v1/jobs/{id}` or by shutdown.
     cancel: Arc<AtomicBool>,
+    /// When the run's time budget is spent.
+    deadline: Instant,
+    /// Whether the run was asked to stop because its budget was spent (not by a cancel).
+    timed_out: bool,
     /// When progress was last written to the store, or the job started: progress is written at most
     /// every 200 ms, so a job shorter than that commits only twice (claimed, finished).
     last_write: Instant,
@@ -267,7 +276,13 @@ impl Observer for JobObserver<'_> {
     }
 
     fn should_stop(&mut self) -> bool {
-        self.cancel.load(Ordering::SeqCst)
+        if self.cancel.load(Ordering::SeqCst) {
+            return true;
+        }
+        if Instant::now() >= self.deadline {
+            self.timed_out = true;
+        }
+        self.timed_out
     }
 }
 
@@ -307,6 +322,8 @@ fn run(s: &Shared, job: JobRow) {
         id: id.clone(),
         shared: s,
         cancel: cancel.clone(),
+        deadline: started + s.job_timeout,
+        timed_out: false,
         last_write: started,
         unwritten: None,
     };
@@ -338,13 +355,9 @@ fn run(s: &Shared, job: JobRow) {
         .ok()
         .flatten()
         .is_some_and(|j| j.cancel_requested);
+    let stopped = matches!(&result, Ok(outcome) if outcome.status == Status::Cancelled);
     let stored = match result {
-        Ok(outcome) if outcome.status == Status::Cancelled && !cancelled_by_user => {
-            // Stopped by shutdown: run again at the next start.
-            tracing::info!(job = %id, "job interrupted by shutdown; re-queued");
-            s.store.requeue(&job.id).map(|_| JobStatus::Queued)
-        }
-        Ok(outcome) if outcome.status == Status::Cancelled => s
+        Ok(_) if stopped && cancelled_by_user => s
             .store
             .finish_job(
                 &job.id,
@@ -354,6 +367,32 @@ fn run(s: &Shared, job: JobRow) {
                 },
             )
             .map(|_| JobStatus::Cancelled),
+        Ok(_) if stopped && obs.timed_out => {
+            let budget = s.job_timeout.as_secs();
+            tracing::warn!(job = %id, budget, "job stopped: it exceeded its time budget");
+            let doc = json!({
+                "title": "Time budget exceeded",
+                "detail": format!(
+                    "the job exceeded its time budget of {budget} s (--job-timeout) and was stopped"
+                ),
+            })
+            .to_string();
+            s.store
+                .finish_job(
+                    &job.id,
+                    &JobEnd {
+                        error_json: Some(&doc),
+                        progress_json,
+                        ..JobEnd::new(JobStatus::Failed)
+                    },
+                )
+                .map(|_| JobStatus::Failed)
+        }
+        Ok(_) if stopped => {
+            // Stopped by shutdown: run again at the next start.
+            tracing::info!(job = %id, "job interrupted by shutdown; re-queued");
+            s.store.requeue(&job.id).map(|_| JobStatus::Queued)
+        }
         Ok(outcome) => store_outcome(s, &job.id, &outcome, progress_json),
         Err(e) => {
             if let RetargetError::Internal(msg) = &e {

@@ -154,6 +154,7 @@ pub fn open_state(config: Config, shutdown: watch::Receiver<bool>) -> anyhow::Re
         engine.clone(),
         metrics.clone(),
         config.worker_count(),
+        Duration::from_secs(config.job_timeout),
     );
     Ok(AppState {
         store,

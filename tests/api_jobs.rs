@@ -505,3 +505,42 @@ async fn out_of_bounds_options_are_refused_at_the_door() {
     let jobs = app.get("/v1/jobs").await.json();
     assert_eq!(jobs["total"], 0, "no job was created: {jobs}");
 }
+
+/// A job still running when its wall-clock budget (`--job-timeout`) is spent is stopped through the
+/// observer, as a cancel stops it, and ends failed saying why; it is not re-queued.
+#[tokio::test]
+async fn a_job_over_its_time_budget_ends_failed_saying_so() {
+    let app = spawn_app_with(|c| c.job_timeout = 1).await;
+    // Seconds of dmp work (400 path points to a tight tolerance) against a 1 s budget.
+    let demo_id = post_demo_doc(&app, &crossing_demo(400)).await;
+    let job = post_job(
+        &app,
+        &json!({"demonstration_id": demo_id, "method": "dmp", "options": LONG_OPTIONS.clone()}),
+    )
+    .await;
+    let id = job["id"].as_str().unwrap();
+    let done = app.wait_job(id, Duration::from_secs(60)).await;
+    assert_eq!(done["status"], "failed", "{done}");
+    assert_eq!(done["error"]["title"], "Time budget exceeded", "{done}");
+    assert!(
+        done["error"]["detail"]
+            .as_str()
+            .unwrap()
+            .contains("exceeded its time budget of 1 s"),
+        "{done}"
+    );
+    assert_eq!(done["cancel_requested"], false);
+    assert_eq!(done["attempts"], 1, "not run again: {done}");
+    let p = app
+        .get(&format!("/v1/jobs/{id}/trajectory"))
+        .await
+        .problem(409);
+    assert!(p["detail"].as_str().unwrap().contains("time budget"), "{p}");
+    let metrics = app.get("/metrics").await.text;
+    assert!(
+        metrics.contains(
+            "signmotion_retarget_duration_seconds_count{method=\"dmp\",result=\"failed\"} 1"
+        ),
+        "{metrics}"
+    );
+}
