@@ -617,13 +617,9 @@ impl Store {
             return Ok(Created::NoDemonstration(job.demonstration_id.clone()));
         }
         if let Some(owner) = &job.owner {
-            let active: i64 = tx.query_row(
-                "SELECT COUNT(*) FROM jobs WHERE owner = ?1 AND status IN ('queued', 'running')",
-                [owner],
-                |r| r.get(0),
-            )?;
-            if active as usize >= per_owner {
-                return Ok(Created::QuotaExceeded(active as usize));
+            let active = active_jobs_of(&tx, owner)?;
+            if active >= per_owner {
+                return Ok(Created::QuotaExceeded(active));
             }
         }
         let queued = queued_count(&tx)?;
@@ -633,6 +629,11 @@ impl Store {
         let row = insert_job(&tx, job, idempotency)?;
         tx.commit()?;
         Ok(Created::New(row))
+    }
+
+    /// Jobs queued or running that the key with owner id `owner` created (its quota's use).
+    pub fn active_jobs(&self, owner: &str) -> anyhow::Result<usize> {
+        Ok(active_jobs_of(&*self.conn()?, owner)?)
     }
 
     /// A job made before with this `Idempotency-Key`: the same job when the request hash matches.
@@ -1097,6 +1098,16 @@ fn demonstration_in(tx: &rusqlite::Transaction<'_>, id: &str) -> rusqlite::Resul
         })
         .optional()?
         .is_some())
+}
+
+/// Jobs queued or running created by the key with owner id `owner`.
+fn active_jobs_of(conn: &Connection, owner: &str) -> rusqlite::Result<usize> {
+    let n: i64 = conn.query_row(
+        "SELECT COUNT(*) FROM jobs WHERE owner = ?1 AND status IN ('queued', 'running')",
+        [owner],
+        |r| r.get(0),
+    )?;
+    Ok(n as usize)
 }
 
 /// Jobs waiting for a worker: the bound that makes a full queue answer 503.

@@ -234,8 +234,23 @@ async fn a_key_over_its_job_quota_gets_429_with_retry_after() {
     let p = third.problem(429);
     assert!(p["detail"].as_str().unwrap().contains("quota"), "{p}");
     assert_eq!(third.header("retry-after"), Some("10"));
+    // With its demonstration inline: refused too, and the demonstration is not stored.
+    let inline = app
+        .send(
+            app.client
+                .post(app.url("/v1/jobs"))
+                .bearer_auth(KEY_A)
+                .json(&json!({"demonstration": demo(5)})),
+        )
+        .await;
+    inline.problem(429);
     let jobs = app.get("/v1/jobs").await.json();
-    assert_eq!(jobs["total"], 2, "the refused job was not created: {jobs}");
+    assert_eq!(
+        jobs["total"], 2,
+        "the refused jobs were not created: {jobs}"
+    );
+    let demos = app.get("/v1/demonstrations").await.json();
+    assert_eq!(demos["total"], 1, "no demonstration left behind: {demos}");
 
     // Another key's quota is its own.
     post_job_as(&app, KEY_B, &long).await;

@@ -159,6 +159,14 @@ async fn create(
                         return Ok(row);
                     }
                 }
+                // A job over its key's quota must not leave its demonstration behind (the
+                // transaction that creates the job checks the quota again).
+                if let Some(o) = &owner {
+                    let active = st.store.active_jobs(o)?;
+                    if active >= st.config.max_jobs_per_key {
+                        return Err(ApiError::QuotaExceeded(active));
+                    }
+                }
                 super::demonstrations::store_demonstration(
                     &st,
                     demo,
