@@ -167,7 +167,7 @@ paths:
       description: |
         Give exactly one of `demonstration_id` and `demonstration`. With an `Idempotency-Key`, a retried
         request returns the job the first one made (`Idempotent-Replayed: true`); the same key with a
-        different body is 422. A key may have `--max-jobs-per-key` jobs queued or running at once
+        different body is 422. Each API key has its own Idempotency-Keys. A key may have `--max-jobs-per-key` jobs queued or running at once
         (default 100); one more is 429 with Retry-After. Jobs made without a key (an instance with
         no keys configured) are bounded by the queue size alone (503 when it is full).
       operationId: createJob

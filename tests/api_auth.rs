@@ -274,3 +274,30 @@ async fn a_key_over_its_job_quota_gets_429_with_retry_after() {
     .await;
     post_job_as(&app, KEY_A, &long).await;
 }
+
+/// An Idempotency-Key is the key's own: another key sending the same one makes its own job (it
+/// used to get the first key's job, which it could then not cancel); a retry by the same key
+/// gets the job it made.
+#[tokio::test]
+async fn idempotency_keys_are_per_api_key() {
+    let app = keyed_app().await;
+    let body = json!({"demonstration": demo(6), "options": {"points": 10}});
+    let send = |key: &str| {
+        app.send(
+            app.client
+                .post(app.url("/v1/jobs"))
+                .bearer_auth(key)
+                .header("idempotency-key", "nightly-1")
+                .json(&body),
+        )
+    };
+    let a = send(KEY_A).await;
+    assert_eq!(a.status, 202, "{}", a.text);
+    let b = send(KEY_B).await;
+    assert_eq!(b.status, 202, "{}", b.text);
+    assert_eq!(b.header("idempotent-replayed"), None);
+    assert_ne!(b.json()["id"], a.json()["id"], "another key's job");
+    let again = send(KEY_A).await;
+    assert_eq!(again.header("idempotent-replayed"), Some("true"));
+    assert_eq!(again.json()["id"], a.json()["id"]);
+}

@@ -115,7 +115,11 @@ async fn create(
                     "Idempotency-Key must be 1-255 characters".into(),
                 ));
             }
-            Some(k.to_string())
+            // Each API key has its own Idempotency-Keys: another key's same key is another request.
+            Some(match &owner {
+                Some(o) => format!("{o}:{k}"),
+                None => k.to_string(),
+            })
         }
         None => None,
     };
