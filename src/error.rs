@@ -48,9 +48,9 @@ pub enum ApiError {
     NotAcceptable(String),
     #[error("{0}")]
     Conflict(String),
-    /// Missing or wrong API key.
-    #[error("a valid API key is required (Authorization: Bearer <key> or X-API-Key)")]
-    Unauthorized,
+    /// Missing or wrong API key: which of the two.
+    #[error("{0}")]
+    Unauthorized(&'static str),
     /// A key that may not change this resource: another key created it.
     #[error("{0}")]
     Forbidden(String),
@@ -107,7 +107,7 @@ impl ApiError {
             UnsupportedMediaType(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
             NotAcceptable(_) => StatusCode::NOT_ACCEPTABLE,
             Conflict(_) => StatusCode::CONFLICT,
-            Unauthorized => StatusCode::UNAUTHORIZED,
+            Unauthorized(_) => StatusCode::UNAUTHORIZED,
             Forbidden(_) | WritesDisabled => StatusCode::FORBIDDEN,
             QuotaExceeded(_) => StatusCode::TOO_MANY_REQUESTS,
             QueueFull(_) | Overloaded | Timeout | Unavailable(_) => StatusCode::SERVICE_UNAVAILABLE,
@@ -129,7 +129,7 @@ impl ApiError {
             UnsupportedMediaType(_) => "unsupported-media-type",
             NotAcceptable(_) => "not-acceptable",
             Conflict(_) => "conflict",
-            Unauthorized => "unauthorized",
+            Unauthorized(_) => "unauthorized",
             Forbidden(_) => "forbidden",
             WritesDisabled => "writes-disabled",
             QuotaExceeded(_) => "quota-exceeded",
@@ -154,7 +154,7 @@ impl ApiError {
             UnsupportedMediaType(_) => "Unsupported media type",
             NotAcceptable(_) => "Not acceptable",
             Conflict(_) => "Conflict",
-            Unauthorized => "Unauthorized",
+            Unauthorized(_) => "Unauthorized",
             Forbidden(_) => "Forbidden",
             WritesDisabled => "Writes disabled",
             QuotaExceeded(_) => "Quota exceeded",
@@ -222,7 +222,7 @@ impl IntoResponse for ApiError {
             ApiError::Overloaded | ApiError::Unavailable(_) | ApiError::Timeout => {
                 headers.insert(header::RETRY_AFTER, HeaderValue::from_static("1"));
             }
-            ApiError::Unauthorized => {
+            ApiError::Unauthorized(_) => {
                 headers.insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
             }
             _ => {}

@@ -56,6 +56,17 @@ fn assert_unauthorized(r: &common::Resp) {
     assert_eq!(r.header("www-authenticate"), Some("Bearer"), "{}", r.text);
 }
 
+/// The detail of a 401 says whether the key was missing or wrong.
+fn assert_unauthorized_saying(r: &common::Resp, key: Option<&str>) {
+    assert_unauthorized(r);
+    let detail = r.json()["detail"].as_str().unwrap().to_string();
+    let want = match key {
+        None => "needs an API key",
+        Some(_) => "not one of this instance's keys",
+    };
+    assert!(detail.contains(want), "{key:?}: {detail}");
+}
+
 #[tokio::test]
 async fn every_write_needs_a_key_when_keys_are_configured() {
     let app = keyed_app().await;
@@ -68,7 +79,7 @@ async fn every_write_needs_a_key_when_keys_are_configured() {
                 key,
             ))
             .await;
-        assert_unauthorized(&r);
+        assert_unauthorized_saying(&r, key);
         // The CSV import is the same upload route: refused before its body is read.
         let r = app
             .send(with_key(

@@ -198,7 +198,9 @@ fn authenticate(parts: &Parts, state: &AppState) -> Result<String, ApiError> {
         .filter(|(scheme, _)| scheme.eq_ignore_ascii_case("bearer"))
         .map(|(_, key)| key)
         .or_else(|| parts.headers.get("x-api-key").and_then(|v| v.to_str().ok()))
-        .ok_or(ApiError::Unauthorized)?;
+        .ok_or(ApiError::Unauthorized(
+            "this instance needs an API key for writes: send Authorization: Bearer <key> or X-API-Key",
+        ))?;
     let hash = hash_key(presented.trim());
     // Constant time per comparison, and every stored hash compared.
     let ok = state
@@ -210,7 +212,9 @@ fn authenticate(parts: &Parts, state: &AppState) -> Result<String, ApiError> {
     if bool::from(ok) {
         Ok(owner_id(&hash))
     } else {
-        Err(ApiError::Unauthorized)
+        Err(ApiError::Unauthorized(
+            "the API key given is not one of this instance's keys",
+        ))
     }
 }
 
