@@ -9,13 +9,13 @@ info:
     documents whose `path` and `frame` members say where a body was wrong.
 
     API keys (`Authorization: Bearer <key>` or `X-API-Key`). When the instance has keys configured,
-    every write needs one (401 with `WWW-Authenticate: Bearer` otherwise): storing a demonstration,
-    deleting a demonstration, queueing, cancelling or deleting a job, changing the dictionary; reads stay open to everyone. A
-    demonstration and a job belong to the key that created them: another key may read and use
-    them but not cancel or delete them (403). Rows created without a key (before keys were
+    every write needs one (401 with `WWW-Authenticate: Bearer` otherwise): storing or deleting a
+    demonstration, queueing, cancelling or deleting a job, changing the dictionary; reads stay open
+    to everyone. A demonstration and a job belong to the key that created them: another key may
+    read and use them but not cancel or delete them (403). Rows created without a key (before keys were
     configured) belong to no key, and any key may change them. With no keys configured, writes to
-    demonstrations and jobs are anonymous (a loopback-only instance) and the sign dictionary is
-    read-only (403).
+    demonstrations and jobs are anonymous and the sign dictionary is read-only (403); such an
+    instance listens on loopback only, unless its operator started it with `--allow-anonymous`.
   license:
     name: MIT OR Apache-2.0
 servers:
