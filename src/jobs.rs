@@ -366,7 +366,7 @@ fn run(s: &Shared, job: JobRow) {
                     ..JobEnd::new(JobStatus::Cancelled)
                 },
             )
-            .map(|_| JobStatus::Cancelled),
+            .map(Some),
         Ok(_) if stopped && obs.timed_out => {
             let budget = s.job_timeout.as_secs();
             tracing::warn!(job = %id, budget, "job stopped: it exceeded its time budget");
@@ -386,14 +386,14 @@ fn run(s: &Shared, job: JobRow) {
                         ..JobEnd::new(JobStatus::Failed)
                     },
                 )
-                .map(|_| JobStatus::Failed)
+                .map(Some)
         }
         Ok(_) if stopped => {
             // Stopped by shutdown: run again at the next start.
             tracing::info!(job = %id, "job interrupted by shutdown; re-queued");
-            s.store.requeue(&job.id).map(|_| JobStatus::Queued)
+            s.store.requeue(&job.id)
         }
-        Ok(outcome) => store_outcome(s, &job.id, &outcome, progress_json),
+        Ok(outcome) => store_outcome(s, &job.id, &outcome, progress_json).map(Some),
         Err(e) => {
             if let RetargetError::Internal(msg) = &e {
                 tracing::error!(job = %id, error = %msg, "job failed with an internal error");
@@ -408,24 +408,27 @@ fn run(s: &Shared, job: JobRow) {
                         ..JobEnd::new(JobStatus::Failed)
                     },
                 )
-                .map(|_| JobStatus::Failed)
+                .map(Some)
         }
     };
+    // The row as it was stored (not read again: a finished job may be deleted at once, and its
+    // followers must still hear how it ended).
     match stored {
-        Ok(status) => {
+        Ok(row) => {
+            let status = row.as_ref().map_or(JobStatus::Queued, |r| r.status);
             if status != JobStatus::Queued {
                 s.metrics
                     .record_retarget(&job.method, status.as_str(), seconds);
             }
             tracing::info!(job = %id, status = status.as_str(), seconds, "job ended");
+            if let Some(row) = row {
+                let _ = s.events.send(JobEvent::Status {
+                    job: id,
+                    row: Box::new(row),
+                });
+            }
         }
         Err(e) => tracing::error!(job = %id, error = ?e, "cannot store the end of a job"),
-    }
-    if let Ok(Some(row)) = s.store.get_job(&job.id) {
-        let _ = s.events.send(JobEvent::Status {
-            job: id,
-            row: Box::new(row),
-        });
     }
 }
 
@@ -453,7 +456,7 @@ fn store_outcome(
     id: &str,
     outcome: &Outcome,
     progress_json: Option<&str>,
-) -> anyhow::Result<JobStatus> {
+) -> anyhow::Result<JobRow> {
     let body = serde_json::to_string(outcome)?;
     let verdict = match outcome.status {
         Status::Feasible => "feasible",
@@ -467,6 +470,5 @@ fn store_outcome(
             progress_json,
             ..JobEnd::new(JobStatus::Succeeded)
         },
-    )?;
-    Ok(JobStatus::Succeeded)
+    )
 }

@@ -697,7 +697,8 @@ impl Store {
 
     /// Ends a running job in one transaction: its status, its result document when there is one, and
     /// its last progress report when the run's throttled progress writes had not stored it yet.
-    pub fn finish_job(&self, id: &str, end: &JobEnd<'_>) -> anyhow::Result<()> {
+    /// Returns the job as it ended (what its followers are told).
+    pub fn finish_job(&self, id: &str, end: &JobEnd<'_>) -> anyhow::Result<JobRow> {
         let JobEnd {
             status,
             outcome,
@@ -719,21 +720,32 @@ impl Store {
                 params![id, p],
             )?;
         }
-        tx.execute(
-            "UPDATE jobs SET status = ?2, outcome = ?3, error = ?4, finished_at = ?5 WHERE id = ?1",
+        let row = tx.query_row(
+            &format!(
+                "UPDATE jobs SET status = ?2, outcome = ?3, error = ?4, finished_at = ?5 WHERE id = ?1 \
+                 RETURNING {JOB_COLUMNS}"
+            ),
             params![id, status.as_str(), outcome, error_json, now()],
+            job_from_row,
         )?;
         tx.commit()?;
-        Ok(())
+        Ok(row)
     }
 
     /// Puts a running job back in the queue (shutdown while it ran).
-    pub fn requeue(&self, id: &str) -> anyhow::Result<()> {
-        self.conn()?.execute(
-            "UPDATE jobs SET status = 'queued', started_at = NULL, progress = NULL WHERE id = ?1 AND status = 'running'",
-            [id],
-        )?;
-        Ok(())
+    /// Returns the job back in the queue (`None` when it was not running).
+    pub fn requeue(&self, id: &str) -> anyhow::Result<Option<JobRow>> {
+        Ok(self
+            .conn()?
+            .query_row(
+                &format!(
+                    "UPDATE jobs SET status = 'queued', started_at = NULL, progress = NULL \
+                     WHERE id = ?1 AND status = 'running' RETURNING {JOB_COLUMNS}"
+                ),
+                [id],
+                job_from_row,
+            )
+            .optional()?)
     }
 
     /// At start: jobs left running by a crash run again, unless their cancellation was requested,
