@@ -282,7 +282,7 @@ pub enum JobDeletion {
 }
 
 /// The outcome of [`Store::delete_demonstration`].
-#[derive(Debug, PartialEq, Eq)]
+#[derive(Debug)]
 pub enum DemoDeletion {
     /// It and the finished jobs made from it are gone.
     Deleted,
@@ -732,8 +732,8 @@ impl Store {
         Ok(row)
     }
 
-    /// Puts a running job back in the queue (shutdown while it ran).
-    /// Returns the job back in the queue (`None` when it was not running).
+    /// Puts a running job back in the queue (shutdown while it ran); returns it as queued (`None`
+    /// when it was not running).
     pub fn requeue(&self, id: &str) -> anyhow::Result<Option<JobRow>> {
         Ok(self
             .conn()?
