@@ -8,8 +8,14 @@ info:
     trajectory; browse the built-in sign dictionary. Errors are `application/problem+json` (RFC 9457)
     documents whose `path` and `frame` members say where a body was wrong.
 
-    Writes to the sign dictionary need an API key (`Authorization: Bearer <key>` or `X-API-Key`); an
-    instance with no keys configured refuses them with 403.
+    API keys (`Authorization: Bearer <key>` or `X-API-Key`). When the instance has keys configured,
+    every write needs one (401 with `WWW-Authenticate: Bearer` otherwise): storing or deleting a
+    demonstration, queueing, cancelling or deleting a job, changing the dictionary; reads stay open
+    to everyone. A demonstration and a job belong to the key that created them: another key may
+    read and use them but not cancel or delete them (403). Rows created without a key (before keys were
+    configured) belong to no key, and any key may change them. With no keys configured, writes to
+    demonstrations and jobs are anonymous and the sign dictionary is read-only (403); such an
+    instance listens on loopback only, unless its operator started it with `--allow-anonymous`.
   license:
     name: MIT OR Apache-2.0
 servers:
@@ -36,6 +42,7 @@ paths:
         conditioned the demonstration is stored with `warnings` saying what was assumed, unless
         `strict` asks for a refusal.
       operationId: createDemonstration
+      security: [{ bearer: [] }, { apiKey: [] }, {}]
       parameters:
         - name: name
           in: query
@@ -99,6 +106,7 @@ paths:
             application/json:
               schema: { $ref: '#/components/schemas/DemonstrationSummary' }
         '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
         '413': { $ref: '#/components/responses/PayloadTooLarge' }
         '415': { $ref: '#/components/responses/UnsupportedMediaType' }
         '422': { $ref: '#/components/responses/Unprocessable' }
@@ -132,6 +140,25 @@ paths:
             application/json:
               schema: { $ref: '#/components/schemas/DemonstrationDocument' }
         '404': { $ref: '#/components/responses/NotFound' }
+    delete:
+      tags: [demonstrations]
+      summary: Delete a demonstration
+      description: >-
+        The demonstration goes, and with it the finished jobs made from it (whichever key made
+        them) and their results: a job cannot outlive its input. Refused with 409 while a job
+        queued or running uses it (the detail names them: cancel them first) or while a sign of the
+        dictionary shows it (remove the sign instead). Deleted for good: a restart does not bring
+        it back.
+      operationId: deleteDemonstration
+      security: [{ bearer: [] }, { apiKey: [] }, {}]
+      parameters:
+        - $ref: '#/components/parameters/id'
+      responses:
+        '204': { description: Deleted. }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/NotOwner' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '409': { $ref: '#/components/responses/Conflict' }
 
   /v1/jobs:
     post:
@@ -140,8 +167,11 @@ paths:
       description: |
         Give exactly one of `demonstration_id` and `demonstration`. With an `Idempotency-Key`, a retried
         request returns the job the first one made (`Idempotent-Replayed: true`); the same key with a
-        different body is 422.
+        different body is 422. Each API key has its own Idempotency-Keys. A key may have `--max-jobs-per-key` jobs queued or running at once
+        (default 100); one more is 429 with Retry-After. Jobs made without a key (an instance with
+        no keys configured) are bounded by the queue size alone (503 when it is full).
       operationId: createJob
+      security: [{ bearer: [] }, { apiKey: [] }, {}]
       parameters:
         - name: Idempotency-Key
           in: header
@@ -160,9 +190,11 @@ paths:
             application/json:
               schema: { $ref: '#/components/schemas/Job' }
         '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
         '413': { $ref: '#/components/responses/PayloadTooLarge' }
         '415': { $ref: '#/components/responses/UnsupportedMediaType' }
         '422': { $ref: '#/components/responses/Unprocessable' }
+        '429': { $ref: '#/components/responses/QuotaExceeded' }
         '503': { $ref: '#/components/responses/Unavailable' }
     get:
       tags: [jobs]
@@ -199,9 +231,16 @@ paths:
         '404': { $ref: '#/components/responses/NotFound' }
     delete:
       tags: [jobs]
-      summary: Cancel a job
-      description: A queued job is cancelled at once (200); a running one stops at its next check (202).
+      summary: Cancel a job, or delete a finished one
+      description: >-
+        A queued job is cancelled at once (200); a running one stops at its next check (202); both
+        stay, `cancelled`, so that whoever follows them sees how they ended. A job that has ended
+        (succeeded, failed, cancelled) is deleted with its result (204): a second DELETE of a
+        cancelled job removes it. A job that holds a sign's cached trajectory is kept (409); it is
+        dropped when the sign is replaced or removed. Only the key that created the job may (403 for
+        another key). Deleted for good: a restart does not bring it back.
       operationId: cancelJob
+      security: [{ bearer: [] }, { apiKey: [] }, {}]
       parameters:
         - $ref: '#/components/parameters/id'
       responses:
@@ -210,11 +249,14 @@ paths:
           content:
             application/json:
               schema: { $ref: '#/components/schemas/Job' }
+        '204': { description: The finished job and its result are deleted. }
         '202':
           description: Cancellation requested; the job ends `cancelled` shortly.
           content:
             application/json:
               schema: { $ref: '#/components/schemas/Job' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/NotOwner' }
         '404': { $ref: '#/components/responses/NotFound' }
         '409': { $ref: '#/components/responses/Conflict' }
 
@@ -566,6 +608,11 @@ components:
       content:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }
+    NotOwner:
+      description: Another API key created this resource; only that key may cancel or delete it.
+      content:
+        application/problem+json:
+          schema: { $ref: '#/components/schemas/Problem' }
     NotFound:
       description: No such resource.
       content:
@@ -577,7 +624,9 @@ components:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }
     Conflict:
-      description: The resource is not in a state that allows this (exists already, job not finished or failed).
+      description: >-
+        The resource is not in a state that allows this (exists already, job not finished or
+        failed, a demonstration in use by a job or a sign, a sign's cached trajectory).
       content:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }
@@ -593,6 +642,13 @@ components:
           schema: { $ref: '#/components/schemas/Problem' }
     Unprocessable:
       description: Well-formed but invalid; `path` (and `frame`) say where.
+      content:
+        application/problem+json:
+          schema: { $ref: '#/components/schemas/Problem' }
+    QuotaExceeded:
+      description: The API key has as many jobs queued or running as its quota allows (`--max-jobs-per-key`).
+      headers:
+        Retry-After: { $ref: '#/components/headers/RetryAfter' }
       content:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }
@@ -837,6 +893,9 @@ components:
             - { $ref: '#/components/schemas/Progress' }
             - { type: 'null' }
         error:
+          description: >-
+            Why it failed; `title` is `Time budget exceeded` for a job stopped because a run took
+            longer than the service's `--job-timeout` (default 900 s).
           oneOf:
             - { $ref: '#/components/schemas/JobError' }
             - { type: 'null' }

@@ -48,12 +48,20 @@ pub enum ApiError {
     NotAcceptable(String),
     #[error("{0}")]
     Conflict(String),
-    /// Missing or wrong API key.
-    #[error("a valid API key is required (Authorization: Bearer <key> or X-API-Key)")]
-    Unauthorized,
+    /// Missing or wrong API key: which of the two.
+    #[error("{0}")]
+    Unauthorized(&'static str),
+    /// A key that may not change this resource: another key created it.
+    #[error("{0}")]
+    Forbidden(String),
     /// Writes to the dictionary on an instance with no API keys configured.
     #[error("this instance has no API keys configured, so the sign dictionary is read-only")]
     WritesDisabled,
+    /// The key has this many jobs queued or running already: its quota.
+    #[error(
+        "this API key has {0} jobs queued or running, its quota (--max-jobs-per-key); retry when one has ended"
+    )]
+    QuotaExceeded(usize),
     /// The job queue is full.
     #[error("the job queue is full ({0} jobs waiting); retry later")]
     QueueFull(usize),
@@ -99,8 +107,9 @@ impl ApiError {
             UnsupportedMediaType(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
             NotAcceptable(_) => StatusCode::NOT_ACCEPTABLE,
             Conflict(_) => StatusCode::CONFLICT,
-            Unauthorized => StatusCode::UNAUTHORIZED,
-            WritesDisabled => StatusCode::FORBIDDEN,
+            Unauthorized(_) => StatusCode::UNAUTHORIZED,
+            Forbidden(_) | WritesDisabled => StatusCode::FORBIDDEN,
+            QuotaExceeded(_) => StatusCode::TOO_MANY_REQUESTS,
             QueueFull(_) | Overloaded | Timeout | Unavailable(_) => StatusCode::SERVICE_UNAVAILABLE,
             Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
         }
@@ -120,8 +129,10 @@ impl ApiError {
             UnsupportedMediaType(_) => "unsupported-media-type",
             NotAcceptable(_) => "not-acceptable",
             Conflict(_) => "conflict",
-            Unauthorized => "unauthorized",
+            Unauthorized(_) => "unauthorized",
+            Forbidden(_) => "forbidden",
             WritesDisabled => "writes-disabled",
+            QuotaExceeded(_) => "quota-exceeded",
             QueueFull(_) => "queue-full",
             Overloaded => "overloaded",
             Timeout => "timeout",
@@ -143,8 +154,10 @@ impl ApiError {
             UnsupportedMediaType(_) => "Unsupported media type",
             NotAcceptable(_) => "Not acceptable",
             Conflict(_) => "Conflict",
-            Unauthorized => "Unauthorized",
+            Unauthorized(_) => "Unauthorized",
+            Forbidden(_) => "Forbidden",
             WritesDisabled => "Writes disabled",
+            QuotaExceeded(_) => "Quota exceeded",
             QueueFull(_) => "Queue full",
             Overloaded => "Overloaded",
             Timeout => "Timeout",
@@ -203,10 +216,13 @@ impl IntoResponse for ApiError {
             ApiError::QueueFull(_) => {
                 headers.insert(header::RETRY_AFTER, HeaderValue::from_static("5"));
             }
+            ApiError::QuotaExceeded(_) => {
+                headers.insert(header::RETRY_AFTER, HeaderValue::from_static("10"));
+            }
             ApiError::Overloaded | ApiError::Unavailable(_) | ApiError::Timeout => {
                 headers.insert(header::RETRY_AFTER, HeaderValue::from_static("1"));
             }
-            ApiError::Unauthorized => {
+            ApiError::Unauthorized(_) => {
                 headers.insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
             }
             _ => {}

@@ -90,6 +90,14 @@ CREATE TABLE api_keys (
 ALTER TABLE demonstrations ADD COLUMN warnings TEXT;
 ALTER TABLE jobs ADD COLUMN warnings TEXT;
 "#,
+    r#"
+-- Who created a demonstration or a job: the owner id of the API key it was made with (the key's
+-- hex SHA-256, never the key). NULL for rows made without a key (an instance with no keys
+-- configured) or before this column existed: any key may change those.
+ALTER TABLE demonstrations ADD COLUMN owner TEXT;
+ALTER TABLE jobs ADD COLUMN owner TEXT;
+CREATE INDEX jobs_by_owner ON jobs(owner, status);
+"#,
 ];
 
 /// What [`Store::recover`] did with the jobs a crash left running.
@@ -189,11 +197,13 @@ pub struct JobRow {
     pub finished_at: Option<String>,
     /// Its demonstration's warnings (JSON list), when it has any.
     pub warnings: Option<String>,
+    /// The owner id of the key that created it (see [`may_change`]); `None` when made without one.
+    pub owner: Option<String>,
 }
 
 const JOB_COLUMNS: &str =
     "id, demonstration_id, robot, method, options, status, progress, error, outcome, \
-     cancel_requested, attempts, sign_slug, created_at, started_at, finished_at, warnings";
+     cancel_requested, attempts, sign_slug, created_at, started_at, finished_at, warnings, owner";
 
 fn job_from_row(r: &Row<'_>) -> rusqlite::Result<JobRow> {
     Ok(JobRow {
@@ -213,6 +223,7 @@ fn job_from_row(r: &Row<'_>) -> rusqlite::Result<JobRow> {
         started_at: r.get(13)?,
         finished_at: r.get(14)?,
         warnings: r.get(15)?,
+        owner: r.get(16)?,
     })
 }
 
@@ -224,6 +235,18 @@ pub struct NewJob {
     pub method: String,
     pub options: String,
     pub sign_slug: Option<String>,
+    /// The owner id of the key that asks for it (`None` without keys, and for a sign's trajectory).
+    pub owner: Option<String>,
+}
+
+/// Whether `caller` (a key's owner id; `None` on an instance without API keys, where every request
+/// may) may cancel or delete a row created by `owner`: only its owner may, except that a row no key
+/// owns (made without keys configured, or before rows had owners) any key may.
+pub fn may_change(owner: Option<&str>, caller: Option<&str>) -> bool {
+    match (owner, caller) {
+        (Some(o), Some(c)) => o == c,
+        _ => true,
+    }
 }
 
 /// The outcome of [`Store::create_job`].
@@ -236,17 +259,39 @@ pub enum Created {
     KeyReused,
     /// The queue holds this many jobs already.
     QueueFull(usize),
+    /// The job's owner has this many jobs queued or running already.
+    QuotaExceeded(usize),
+    /// Its demonstration (this id) is not, or no longer, stored.
+    NoDemonstration(String),
 }
 
-/// The outcome of [`Store::cancel_job`].
+/// The outcome of [`Store::delete_job`].
 #[derive(Debug)]
-pub enum Cancel {
-    /// It was queued and is now cancelled.
+pub enum JobDeletion {
+    /// It was queued and is now cancelled (it stays, `cancelled`).
     Cancelled(JobRow),
     /// It is running; the worker stops it at its next check.
     Requested(JobRow),
-    /// It had already ended.
-    Finished(JobRow),
+    /// It had ended; it and its result are gone.
+    Removed,
+    /// It had ended, and it holds this sign's cached trajectory: kept.
+    SignTrajectory(String),
+    /// Another key created it.
+    NotOwner(JobRow),
+    NotFound,
+}
+
+/// The outcome of [`Store::delete_demonstration`].
+#[derive(Debug)]
+pub enum DemoDeletion {
+    /// It and the finished jobs made from it are gone.
+    Deleted,
+    /// Another key stored it.
+    NotOwner,
+    /// This sign of the dictionary shows it.
+    Sign(String),
+    /// These jobs, queued or running, use it (oldest first).
+    InUse(Vec<String>),
     NotFound,
 }
 
@@ -452,10 +497,16 @@ impl Store {
 
     // ---- demonstrations ----
 
-    pub fn insert_demonstration(&self, row: &DemoRow, body: &str) -> anyhow::Result<()> {
+    /// Stores an uploaded demonstration, made by the key with owner id `owner` (`None`: without a key).
+    pub fn insert_demonstration(
+        &self,
+        row: &DemoRow,
+        body: &str,
+        owner: Option<&str>,
+    ) -> anyhow::Result<()> {
         self.conn()?.execute(
-            "INSERT INTO demonstrations (id, name, source, frames, duration, created_at, body, warnings) \
-             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
+            "INSERT INTO demonstrations (id, name, source, frames, duration, created_at, body, warnings, owner) \
+             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
             params![
                 row.id,
                 row.name,
@@ -464,7 +515,8 @@ impl Store {
                 row.duration,
                 row.created_at,
                 body,
-                row.warnings
+                row.warnings,
+                owner
             ],
         )?;
         Ok(())
@@ -479,16 +531,6 @@ impl Store {
                 |r| Ok((demo_from_row(r)?, r.get(7)?)),
             )
             .optional()?)
-    }
-
-    pub fn demonstration_exists(&self, id: &str) -> anyhow::Result<bool> {
-        Ok(self
-            .conn()?
-            .query_row("SELECT 1 FROM demonstrations WHERE id = ?1", [id], |_| {
-                Ok(())
-            })
-            .optional()?
-            .is_some())
     }
 
     /// Uploaded demonstrations (not the signs'), newest first.
@@ -539,13 +581,15 @@ impl Store {
         Ok((rows, total))
     }
 
-    /// Creates a queued job unless the queue is full or the idempotency key was used before.
-    /// `idempotency` is `(key, hash of the request)`.
+    /// Creates a queued job unless the idempotency key was used before, the job's owner has
+    /// `per_owner` jobs queued or running already, or the queue is full. `idempotency` is
+    /// `(key, hash of the request)`.
     pub fn create_job(
         &self,
         job: &NewJob,
         idempotency: Option<(&str, &str)>,
         queue_size: usize,
+        per_owner: usize,
     ) -> anyhow::Result<Created> {
         let mut conn = self.conn()?;
         let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
@@ -569,6 +613,15 @@ impl Store {
                 return Ok(Created::Existing(row));
             }
         }
+        if !demonstration_in(&tx, &job.demonstration_id)? {
+            return Ok(Created::NoDemonstration(job.demonstration_id.clone()));
+        }
+        if let Some(owner) = &job.owner {
+            let active = active_jobs_of(&tx, owner)?;
+            if active >= per_owner {
+                return Ok(Created::QuotaExceeded(active));
+            }
+        }
         let queued = queued_count(&tx)?;
         if queued >= queue_size {
             return Ok(Created::QueueFull(queued));
@@ -576,6 +629,11 @@ impl Store {
         let row = insert_job(&tx, job, idempotency)?;
         tx.commit()?;
         Ok(Created::New(row))
+    }
+
+    /// Jobs queued or running that the key with owner id `owner` created (its quota's use).
+    pub fn active_jobs(&self, owner: &str) -> anyhow::Result<usize> {
+        Ok(active_jobs_of(&*self.conn()?, owner)?)
     }
 
     /// A job made before with this `Idempotency-Key`: the same job when the request hash matches.
@@ -639,7 +697,8 @@ impl Store {
 
     /// Ends a running job in one transaction: its status, its result document when there is one, and
     /// its last progress report when the run's throttled progress writes had not stored it yet.
-    pub fn finish_job(&self, id: &str, end: &JobEnd<'_>) -> anyhow::Result<()> {
+    /// Returns the job as it ended (what its followers are told).
+    pub fn finish_job(&self, id: &str, end: &JobEnd<'_>) -> anyhow::Result<JobRow> {
         let JobEnd {
             status,
             outcome,
@@ -661,21 +720,32 @@ impl Store {
                 params![id, p],
             )?;
         }
-        tx.execute(
-            "UPDATE jobs SET status = ?2, outcome = ?3, error = ?4, finished_at = ?5 WHERE id = ?1",
+        let row = tx.query_row(
+            &format!(
+                "UPDATE jobs SET status = ?2, outcome = ?3, error = ?4, finished_at = ?5 WHERE id = ?1 \
+                 RETURNING {JOB_COLUMNS}"
+            ),
             params![id, status.as_str(), outcome, error_json, now()],
+            job_from_row,
         )?;
         tx.commit()?;
-        Ok(())
+        Ok(row)
     }
 
-    /// Puts a running job back in the queue (shutdown while it ran).
-    pub fn requeue(&self, id: &str) -> anyhow::Result<()> {
-        self.conn()?.execute(
-            "UPDATE jobs SET status = 'queued', started_at = NULL, progress = NULL WHERE id = ?1 AND status = 'running'",
-            [id],
-        )?;
-        Ok(())
+    /// Puts a running job back in the queue (shutdown while it ran); returns it as queued (`None`
+    /// when it was not running).
+    pub fn requeue(&self, id: &str) -> anyhow::Result<Option<JobRow>> {
+        Ok(self
+            .conn()?
+            .query_row(
+                &format!(
+                    "UPDATE jobs SET status = 'queued', started_at = NULL, progress = NULL \
+                     WHERE id = ?1 AND status = 'running' RETURNING {JOB_COLUMNS}"
+                ),
+                [id],
+                job_from_row,
+            )
+            .optional()?)
     }
 
     /// At start: jobs left running by a crash run again, unless their cancellation was requested,
@@ -708,7 +778,10 @@ impl Store {
         Ok(Recovered { requeued, failed })
     }
 
-    pub fn cancel_job(&self, id: &str) -> anyhow::Result<Cancel> {
+    /// `DELETE /v1/jobs/{id}` for `caller` (a key's owner id, `None` without keys; see
+    /// [`may_change`]): a queued job is cancelled, a running one asked to stop, a finished one removed
+    /// with its result (unless it is a sign's cached trajectory).
+    pub fn delete_job(&self, id: &str, caller: Option<&str>) -> anyhow::Result<JobDeletion> {
         let mut conn = self.conn()?;
         let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
         let Some(row) = tx
@@ -719,8 +792,11 @@ impl Store {
             )
             .optional()?
         else {
-            return Ok(Cancel::NotFound);
+            return Ok(JobDeletion::NotFound);
         };
+        if !may_change(row.owner.as_deref(), caller) {
+            return Ok(JobDeletion::NotOwner(row));
+        }
         let result = match row.status {
             JobStatus::Queued => {
                 tx.execute(
@@ -732,19 +808,92 @@ impl Store {
                     [id],
                     job_from_row,
                 )?;
-                Cancel::Cancelled(row)
+                JobDeletion::Cancelled(row)
             }
             JobStatus::Running => {
                 tx.execute("UPDATE jobs SET cancel_requested = 1 WHERE id = ?1", [id])?;
-                Cancel::Requested(JobRow {
+                JobDeletion::Requested(JobRow {
                     cancel_requested: true,
                     ..row
                 })
             }
-            _ => Cancel::Finished(row),
+            JobStatus::Succeeded | JobStatus::Failed | JobStatus::Cancelled => {
+                let sign: Option<String> = tx
+                    .query_row(
+                        "SELECT slug FROM sign_trajectories WHERE job_id = ?1",
+                        [id],
+                        |r| r.get(0),
+                    )
+                    .optional()?;
+                match sign {
+                    Some(slug) => JobDeletion::SignTrajectory(slug),
+                    None => {
+                        tx.execute("DELETE FROM results WHERE job_id = ?1", [id])?;
+                        tx.execute("DELETE FROM jobs WHERE id = ?1", [id])?;
+                        JobDeletion::Removed
+                    }
+                }
+            }
         };
         tx.commit()?;
         Ok(result)
+    }
+
+    /// Deletes a demonstration for `caller` (see [`may_change`]) with the finished jobs made from it
+    /// and their results; refused while a sign shows it or a job queued or running uses it.
+    pub fn delete_demonstration(
+        &self,
+        id: &str,
+        caller: Option<&str>,
+    ) -> anyhow::Result<DemoDeletion> {
+        let mut conn = self.conn()?;
+        let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+        let Some(owner) = tx
+            .query_row(
+                "SELECT owner FROM demonstrations WHERE id = ?1",
+                [id],
+                |r| r.get::<_, Option<String>>(0),
+            )
+            .optional()?
+        else {
+            return Ok(DemoDeletion::NotFound);
+        };
+        if !may_change(owner.as_deref(), caller) {
+            return Ok(DemoDeletion::NotOwner);
+        }
+        let sign: Option<String> = tx
+            .query_row(
+                "SELECT slug FROM signs WHERE demonstration_id = ?1 ORDER BY slug LIMIT 1",
+                [id],
+                |r| r.get(0),
+            )
+            .optional()?;
+        if let Some(slug) = sign {
+            return Ok(DemoDeletion::Sign(slug));
+        }
+        let active: Vec<String> = tx
+            .prepare(
+                "SELECT id FROM jobs WHERE demonstration_id = ?1 AND status IN ('queued', 'running') \
+                 ORDER BY seq",
+            )?
+            .query_map([id], |r| r.get(0))?
+            .collect::<Result<_, _>>()?;
+        if !active.is_empty() {
+            return Ok(DemoDeletion::InUse(active));
+        }
+        let made_from = "(SELECT id FROM jobs WHERE demonstration_id = ?1)";
+        tx.execute(
+            &format!("DELETE FROM sign_trajectories WHERE job_id IN {made_from}"),
+            [id],
+        )?;
+        tx.execute(
+            &format!("DELETE FROM results WHERE job_id IN {made_from}"),
+            [id],
+        )?;
+        tx.execute("DELETE FROM jobs WHERE demonstration_id = ?1", [id])?;
+        tx.execute("DELETE FROM demonstrations WHERE id = ?1", [id])?;
+        tx.commit()?;
+        Ok(DemoDeletion::Deleted)
     }
 
     pub fn get_result(&self, job_id: &str) -> anyhow::Result<Option<String>> {
@@ -897,6 +1046,9 @@ impl Store {
                 return Ok(Created::Existing(row));
             }
         }
+        if !demonstration_in(&tx, &job.demonstration_id)? {
+            return Ok(Created::NoDemonstration(job.demonstration_id.clone()));
+        }
         let queued = queued_count(&tx)?;
         if queued >= queue_size {
             return Ok(Created::QueueFull(queued));
@@ -949,6 +1101,27 @@ fn demo_from_row(r: &Row<'_>) -> rusqlite::Result<DemoRow> {
     })
 }
 
+/// Whether the demonstration is stored (checked in the transaction that creates a job on it, so a
+/// demonstration deleted meanwhile is an answer, not a foreign-key failure).
+fn demonstration_in(tx: &rusqlite::Transaction<'_>, id: &str) -> rusqlite::Result<bool> {
+    Ok(tx
+        .query_row("SELECT 1 FROM demonstrations WHERE id = ?1", [id], |_| {
+            Ok(())
+        })
+        .optional()?
+        .is_some())
+}
+
+/// Jobs queued or running created by the key with owner id `owner`.
+fn active_jobs_of(conn: &Connection, owner: &str) -> rusqlite::Result<usize> {
+    let n: i64 = conn.query_row(
+        "SELECT COUNT(*) FROM jobs WHERE owner = ?1 AND status IN ('queued', 'running')",
+        [owner],
+        |r| r.get(0),
+    )?;
+    Ok(n as usize)
+}
+
 /// Jobs waiting for a worker: the bound that makes a full queue answer 503.
 fn queued_count(tx: &rusqlite::Transaction<'_>) -> rusqlite::Result<usize> {
     let n: i64 = tx.query_row(
@@ -968,8 +1141,8 @@ fn insert_job(
     Ok(tx.query_row(
         &format!(
             "INSERT INTO jobs (id, demonstration_id, robot, method, options, status, idempotency_key, request_hash, \
-             sign_slug, created_at, warnings) VALUES (?1, ?2, ?3, ?4, ?5, 'queued', ?6, ?7, ?8, ?9, \
-             (SELECT warnings FROM demonstrations WHERE id = ?2)) RETURNING {JOB_COLUMNS}"
+             sign_slug, created_at, warnings, owner) VALUES (?1, ?2, ?3, ?4, ?5, 'queued', ?6, ?7, ?8, ?9, \
+             (SELECT warnings FROM demonstrations WHERE id = ?2), ?10) RETURNING {JOB_COLUMNS}"
         ),
         params![
             id,
@@ -980,7 +1153,8 @@ fn insert_job(
             idempotency.map(|i| i.0),
             idempotency.map(|i| i.1),
             job.sign_slug,
-            now()
+            now(),
+            job.owner
         ],
         job_from_row,
     )?)
@@ -1059,6 +1233,7 @@ mod tests {
             method: "dmp".into(),
             options: "{}".into(),
             sign_slug: None,
+            owner: None,
         }
     }
 
@@ -1066,10 +1241,10 @@ mod tests {
     fn queue_claims_in_order_and_recovers_after_a_crash() {
         let dir = tempfile::tempdir().unwrap();
         let store = Store::open(dir.path()).unwrap();
-        store.insert_demonstration(&demo("d"), "{}").unwrap();
+        store.insert_demonstration(&demo("d"), "{}", None).unwrap();
         let ids: Vec<String> = (0..3)
             .map(
-                |_| match store.create_job(&new_job("d"), None, 10).unwrap() {
+                |_| match store.create_job(&new_job("d"), None, 10, 10).unwrap() {
                     Created::New(j) => j.id,
                     other => panic!("{other:?}"),
                 },
@@ -1098,8 +1273,8 @@ mod tests {
     fn a_job_that_died_with_its_worker_max_attempts_times_ends_failed() {
         let dir = tempfile::tempdir().unwrap();
         let store = Store::open(dir.path()).unwrap();
-        store.insert_demonstration(&demo("d"), "{}").unwrap();
-        let Created::New(job) = store.create_job(&new_job("d"), None, 10).unwrap() else {
+        store.insert_demonstration(&demo("d"), "{}", None).unwrap();
+        let Created::New(job) = store.create_job(&new_job("d"), None, 10, 10).unwrap() else {
             panic!("created")
         };
         for attempt in 1..=2 {
@@ -1137,16 +1312,16 @@ mod tests {
     fn queue_size_and_idempotency() {
         let dir = tempfile::tempdir().unwrap();
         let store = Store::open(dir.path()).unwrap();
-        store.insert_demonstration(&demo("d"), "{}").unwrap();
+        store.insert_demonstration(&demo("d"), "{}", None).unwrap();
         let a = match store
-            .create_job(&new_job("d"), Some(("k", "h1")), 2)
+            .create_job(&new_job("d"), Some(("k", "h1")), 2, 2)
             .unwrap()
         {
             Created::New(j) => j,
             other => panic!("{other:?}"),
         };
         match store
-            .create_job(&new_job("d"), Some(("k", "h1")), 2)
+            .create_job(&new_job("d"), Some(("k", "h1")), 2, 2)
             .unwrap()
         {
             Created::Existing(j) => assert_eq!(j.id, a.id),
@@ -1154,17 +1329,68 @@ mod tests {
         }
         assert!(matches!(
             store
-                .create_job(&new_job("d"), Some(("k", "h2")), 2)
+                .create_job(&new_job("d"), Some(("k", "h2")), 2, 2)
                 .unwrap(),
             Created::KeyReused
         ));
         assert!(matches!(
-            store.create_job(&new_job("d"), None, 2).unwrap(),
+            store.create_job(&new_job("d"), None, 2, 2).unwrap(),
             Created::New(_)
         ));
         assert!(matches!(
-            store.create_job(&new_job("d"), None, 2).unwrap(),
+            store.create_job(&new_job("d"), None, 2, 2).unwrap(),
             Created::QueueFull(2)
+        ));
+    }
+
+    /// A data folder from before rows had owners opens with its rows intact and ownerless: any key
+    /// may cancel their jobs; a job a key created only that key may.
+    #[test]
+    fn rows_from_before_owners_keep_working_and_only_the_owner_changes_an_owned_job() {
+        let dir = tempfile::tempdir().unwrap();
+        {
+            let conn = Connection::open(dir.path().join("signmotion.db")).unwrap();
+            for sql in &MIGRATIONS[..2] {
+                conn.execute_batch(sql).unwrap();
+            }
+            conn.pragma_update(None, "user_version", 2).unwrap();
+            conn.execute_batch(
+                "INSERT INTO demonstrations (id, frames, duration, created_at, body) \
+                 VALUES ('old', 2, 1.0, '2026-01-01T00:00:00.000Z', '{}'); \
+                 INSERT INTO jobs (id, demonstration_id, robot, method, options, status, created_at) \
+                 VALUES ('old-job', 'old', 'yumi-inspire', 'dmp', '{}', 'queued', '2026-01-01T00:00:00.000Z');",
+            )
+            .unwrap();
+        }
+        let store = Store::open(dir.path()).unwrap();
+        assert!(store.get_demonstration("old").unwrap().is_some());
+        let old = store.get_job("old-job").unwrap().unwrap();
+        assert_eq!(old.owner, None);
+        assert!(matches!(
+            store.delete_job("old-job", Some("key-a")).unwrap(),
+            JobDeletion::Cancelled(_)
+        ));
+
+        let owned = NewJob {
+            owner: Some("key-a".into()),
+            ..new_job("old")
+        };
+        let Created::New(job) = store.create_job(&owned, None, 10, 10).unwrap() else {
+            panic!("created")
+        };
+        assert_eq!(job.owner.as_deref(), Some("key-a"));
+        assert!(matches!(
+            store.delete_job(&job.id, Some("key-b")).unwrap(),
+            JobDeletion::NotOwner(_)
+        ));
+        assert_eq!(
+            store.get_job(&job.id).unwrap().unwrap().status,
+            JobStatus::Queued,
+            "another key's cancel changed nothing"
+        );
+        assert!(matches!(
+            store.delete_job(&job.id, Some("key-a")).unwrap(),
+            JobDeletion::Cancelled(_)
         ));
     }
 

@@ -1,4 +1,4 @@
-//! `/v1/demonstrations`: store a demonstration, get one, list them.
+//! `/v1/demonstrations`: store a demonstration, get one, list them, delete one.
 
 use axum::extract::{Path, State};
 use axum::http::{header, HeaderMap, StatusCode};
@@ -10,16 +10,16 @@ use signmotion_core::demo::validate::ValidationLimits;
 use signmotion_core::demo::Demonstration;
 use signmotion_core::pose::{PoseError, PoseImportOptions};
 
-use super::{content_type, is_json, AppQuery, AppState, Paging, RawBody};
+use super::{content_type, is_json, AppQuery, AppState, Caller, Paging, RawBody};
 use crate::error::{parse_json, ApiError};
 use crate::input::{Files, InputOptions};
 use crate::signs::demo_row;
-use crate::store::DemoRow;
+use crate::store::{DemoDeletion, DemoRow};
 
 pub fn router() -> Router<AppState> {
     Router::new()
         .route("/v1/demonstrations", get(list).post(create))
-        .route("/v1/demonstrations/{id}", get(show))
+        .route("/v1/demonstrations/{id}", get(show).delete(remove))
 }
 
 /// A stored list of warnings as JSON (an empty list when there are none).
@@ -91,25 +91,32 @@ fn decode(
     }
 }
 
-/// Validates and stores a parsed demonstration (blocking: call from the blocking pool).
+/// Validates and stores a parsed demonstration for the key with owner id `owner` (blocking: call
+/// from the blocking pool).
 pub fn store_demonstration(
     state: &AppState,
     demo: &Demonstration,
     limits: &ValidationLimits,
+    owner: Option<&str>,
 ) -> Result<DemoRow, ApiError> {
-    store_validated(state, &state.engine.validate(demo, limits)?)
+    store_validated(state, &state.engine.validate(demo, limits)?, owner)
 }
 
 /// Stores a validated demonstration (blocking).
-fn store_validated(state: &AppState, demo: &Demonstration) -> Result<DemoRow, ApiError> {
+fn store_validated(
+    state: &AppState,
+    demo: &Demonstration,
+    owner: Option<&str>,
+) -> Result<DemoRow, ApiError> {
     let row = demo_row(demo);
     let body = serde_json::to_string(demo).map_err(anyhow::Error::from)?;
-    state.store.insert_demonstration(&row, &body)?;
+    state.store.insert_demonstration(&row, &body, owner)?;
     Ok(row)
 }
 
 async fn create(
     State(state): State<AppState>,
+    Caller(owner): Caller,
     AppQuery(query): AppQuery<InputOptions>,
     headers: HeaderMap,
     RawBody(bytes): RawBody,
@@ -118,7 +125,7 @@ async fn create(
     let st = state.clone();
     let row = tokio::task::spawn_blocking(move || {
         let demo = decode(&st, media.as_deref(), &query, &bytes)?;
-        store_validated(&st, &demo)
+        store_validated(&st, &demo, owner.as_deref())
     })
     .await
     .map_err(|e| anyhow::anyhow!("task failed: {e}"))??;
@@ -140,6 +147,40 @@ async fn show(State(state): State<AppState>, Path(id): Path<String>) -> Result<R
     let mut doc = summary(&row);
     doc["demonstration"] = serde_json::from_str(&body).map_err(anyhow::Error::from)?;
     Ok(Json(doc).into_response())
+}
+
+/// `DELETE /v1/demonstrations/{id}`: the demonstration and the finished jobs made from it go; refused
+/// (409) while a job queued or running uses it, or a sign shows it.
+async fn remove(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Caller(caller): Caller,
+) -> Result<StatusCode, ApiError> {
+    let id2 = id.clone();
+    let outcome = state
+        .store
+        .call(move |s| Ok(s.delete_demonstration(&id2, caller.as_deref())?))
+        .await?;
+    match outcome {
+        DemoDeletion::Deleted => Ok(StatusCode::NO_CONTENT),
+        DemoDeletion::NotOwner => Err(ApiError::Forbidden(format!(
+            "demonstration {id} was stored with another API key; only that key may delete it"
+        ))),
+        DemoDeletion::Sign(slug) => Err(ApiError::Conflict(format!(
+            "demonstration {id} is the motion of sign {slug}; DELETE /v1/signs/{slug} removes the sign"
+        ))),
+        DemoDeletion::InUse(jobs) => {
+            let shown: Vec<&str> = jobs.iter().take(5).map(String::as_str).collect();
+            Err(ApiError::Conflict(format!(
+                "demonstration {id} is used by {} job(s) queued or running ({}{}); cancel them \
+                 first (DELETE /v1/jobs/{{id}})",
+                jobs.len(),
+                shown.join(", "),
+                if jobs.len() > shown.len() { ", ..." } else { "" }
+            )))
+        }
+        DemoDeletion::NotFound => Err(ApiError::NotFound("demonstration".into())),
+    }
 }
 
 async fn list(

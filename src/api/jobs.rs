@@ -18,16 +18,16 @@ use signmotion_core::demo::Demonstration;
 use signmotion_core::retarget::{Method, Options, RetargetError};
 use tokio::sync::broadcast::error::RecvError;
 
-use super::{negotiate, require_json, AppQuery, AppState, Format, Paging, RawBody};
+use super::{negotiate, require_json, AppQuery, AppState, Caller, Format, Paging, RawBody};
 use crate::engine::DEFAULT_ROBOT;
 use crate::error::{parse_json, ApiError};
 use crate::jobs::JobEvent;
-use crate::store::{Cancel, Created, JobRow, JobStatus, NewJob};
+use crate::store::{Created, JobDeletion, JobRow, JobStatus, NewJob};
 
 pub fn router() -> Router<AppState> {
     Router::new()
         .route("/v1/jobs", get(list).post(create))
-        .route("/v1/jobs/{id}", get(show).delete(cancel))
+        .route("/v1/jobs/{id}", get(show).delete(delete))
         .route("/v1/jobs/{id}/trajectory", get(trajectory))
 }
 
@@ -99,6 +99,7 @@ pub fn accepted(row: &JobRow) -> Response {
 
 async fn create(
     State(state): State<AppState>,
+    Caller(owner): Caller,
     headers: HeaderMap,
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
@@ -114,7 +115,11 @@ async fn create(
                     "Idempotency-Key must be 1-255 characters".into(),
                 ));
             }
-            Some(k.to_string())
+            // Each API key has its own Idempotency-Keys: another key's same key is another request.
+            Some(match &owner {
+                Some(o) => format!("{o}:{k}"),
+                None => k.to_string(),
+            })
         }
         None => None,
     };
@@ -150,16 +155,7 @@ async fn create(
             other => ApiError::from(anyhow::anyhow!("{other}")),
         })?;
         let demonstration_id = match (&req.demonstration_id, &req.demonstration) {
-            (Some(id), None) => {
-                if !st.store.demonstration_exists(id)? {
-                    return Err(ApiError::InvalidBody {
-                        path: "demonstration_id".into(),
-                        message: format!("no demonstration {id}"),
-                        frame: None,
-                    });
-                }
-                id.clone()
-            }
+            (Some(id), None) => id.clone(),
             (None, Some(demo)) => {
                 // A retry of a request already accepted must not store its demonstration again.
                 if let Some(k) = &key {
@@ -167,15 +163,28 @@ async fn create(
                         return Ok(row);
                     }
                 }
-                super::demonstrations::store_demonstration(&st, demo, &options.validation_limits())
-                    .map_err(|e| match e {
-                        ApiError::InvalidDemonstration(mut d) => {
-                            d.path = format!("demonstration.{}", d.path);
-                            ApiError::InvalidDemonstration(d)
-                        }
-                        other => other,
-                    })?
-                    .id
+                // A job over its key's quota must not leave its demonstration behind (the
+                // transaction that creates the job checks the quota again).
+                if let Some(o) = &owner {
+                    let active = st.store.active_jobs(o)?;
+                    if active >= st.config.max_jobs_per_key {
+                        return Err(ApiError::QuotaExceeded(active));
+                    }
+                }
+                super::demonstrations::store_demonstration(
+                    &st,
+                    demo,
+                    &options.validation_limits(),
+                    owner.as_deref(),
+                )
+                .map_err(|e| match e {
+                    ApiError::InvalidDemonstration(mut d) => {
+                        d.path = format!("demonstration.{}", d.path);
+                        ApiError::InvalidDemonstration(d)
+                    }
+                    other => other,
+                })?
+                .id
             }
             _ => {
                 return Err(ApiError::InvalidBody {
@@ -191,11 +200,13 @@ async fn create(
             method: options.method.as_str().to_string(),
             options: serde_json::to_string(&options).map_err(anyhow::Error::from)?,
             sign_slug: None,
+            owner,
         };
         Ok(st.store.create_job(
             &job,
             key.as_deref().map(|k| (k, hash.as_str())),
             st.config.queue_size,
+            st.config.max_jobs_per_key,
         )?)
     })
     .await
@@ -217,6 +228,12 @@ async fn create(
             frame: None,
         }),
         Created::QueueFull(n) => Err(ApiError::QueueFull(n)),
+        Created::QuotaExceeded(n) => Err(ApiError::QuotaExceeded(n)),
+        Created::NoDemonstration(id) => Err(ApiError::InvalidBody {
+            path: "demonstration_id".into(),
+            message: format!("no demonstration {id}"),
+            frame: None,
+        }),
     }
 }
 
@@ -273,26 +290,37 @@ async fn show(
     Ok(Json(view(&get_job(&state, id).await?)))
 }
 
-async fn cancel(
+/// `DELETE /v1/jobs/{id}`: cancels a queued or running job (as it always did: the job stays,
+/// `cancelled`, so its followers see how it ended), removes a finished one with its result.
+async fn delete(
     State(state): State<AppState>,
     Path(id): Path<String>,
+    Caller(caller): Caller,
 ) -> Result<Response, ApiError> {
     let id2 = id.clone();
-    match state.store.call(move |s| Ok(s.cancel_job(&id2)?)).await? {
-        Cancel::Cancelled(row) => {
+    let outcome = state
+        .store
+        .call(move |s| Ok(s.delete_job(&id2, caller.as_deref())?))
+        .await?;
+    match outcome {
+        JobDeletion::Cancelled(row) => {
             state.jobs.announce(&row);
             Ok(Json(view(&row)).into_response())
         }
-        Cancel::Requested(row) => {
+        JobDeletion::Requested(row) => {
             state.jobs.cancel(&id);
             Ok((StatusCode::ACCEPTED, Json(view(&row))).into_response())
         }
-        Cancel::Finished(row) => Err(ApiError::Conflict(format!(
-            "job {} has already {}",
-            row.id,
-            row.status.as_str()
+        JobDeletion::Removed => Ok(StatusCode::NO_CONTENT.into_response()),
+        JobDeletion::SignTrajectory(slug) => Err(ApiError::Conflict(format!(
+            "job {id} holds the cached trajectory of sign {slug}; it is dropped when the sign is \
+             replaced or removed"
         ))),
-        Cancel::NotFound => Err(ApiError::NotFound("job".into())),
+        JobDeletion::NotOwner(row) => Err(ApiError::Forbidden(format!(
+            "job {} was created with another API key; only that key may cancel or delete it",
+            row.id
+        ))),
+        JobDeletion::NotFound => Err(ApiError::NotFound("job".into())),
     }
 }
 

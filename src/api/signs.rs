@@ -245,6 +245,7 @@ async fn trajectory(
         method: method.as_str().to_string(),
         options: serde_json::to_string(&options).map_err(anyhow::Error::from)?,
         sign_slug: Some(sign.slug.clone()),
+        owner: None,
     };
     let queue_size = state.config.queue_size;
     let created = state
@@ -262,8 +263,10 @@ async fn trajectory(
         Created::Existing(row) if !row.status.is_terminal() => Ok(accepted(&row)),
         Created::Existing(row) => Err(not_ready(&row)),
         Created::QueueFull(n) => Err(ApiError::QueueFull(n)),
-        Created::KeyReused => Err(ApiError::Internal(anyhow::anyhow!(
-            "unexpected idempotency result"
+        // The sign was removed while its job was being made.
+        Created::NoDemonstration(_) => Err(ApiError::NotFound("sign".into())),
+        Created::KeyReused | Created::QuotaExceeded(_) => Err(ApiError::Internal(anyhow::anyhow!(
+            "unexpected result for a sign's job (it has neither an idempotency key nor an owner)"
         ))),
     }
 }
