@@ -837,16 +837,16 @@ components:
       properties:
         wrist_position: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: Wrist position, per metre (default 1). }
         wrist_orientation: { type: number, minimum: 0, maximum: 1e6, description: Wrist orientation, per radian (default 0.3). }
-        elbow: { type: number, minimum: 0, maximum: 1e6, description: "Elbow position, per metre (default 0.1: the wrist takes priority)." }
-        elbow_term: { type: string, enum: [position, direction], description: "What the elbow term measures: position (default), the distance from the reference elbow, per metre; or direction, the wrist-to-elbow direction against the reference's (the human's, not its length), per unit of chord between the unit directions, about per radian." }
-        relative_wrists: { type: number, minimum: 0, maximum: 1e6, description: "The left wrist relative to the right (the reference's LRW), per metre, tracked besides each wrist's position, so that where a wrist cannot reach its target the hands keep their relative placement (default 0: off)." }
+        elbow: { type: number, minimum: 0, maximum: 1e6, description: "Weight of the elbow term (elbow_term), default 0.03 (per unit of chord of the direction: a 0.3 rad error weighs as 9 mm of wrist; the wrist takes priority)." }
+        elbow_term: { type: string, enum: [position, direction], description: "What the elbow term measures: direction (default), the wrist-to-elbow direction against the reference's (the human's, not its length), per unit of chord between the unit directions, about per radian; or position, the distance from the reference elbow, per metre." }
+        relative_wrists: { type: number, minimum: 0, maximum: 1e6, description: "The left wrist relative to the right (the reference's LRW), per metre, tracked besides each wrist's position, so that where a wrist cannot reach its target the hands keep their relative placement (default 0.3; 0 turns it off)." }
         hand: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: Hand joints to their targets, per radian (default 0.3). }
-        smoothness: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: 'Change between consecutive path points, per radian, at 50 path points (default 0.3); scaled by sqrt(n (n - 1) / (50 * 49)) at n points, so that the same demonstration gives the same motion at any number of points.' }
+        smoothness: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: 'Change between consecutive path points, per radian, at 50 path points (default 0.03: a 0.1 rad step weighs as 3 mm of wrist error); scaled by sqrt(n (n - 1) / (50 * 49)) at n points, so that the same demonstration gives the same motion at any number of points.' }
         limits: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: Position-limit violation, per radian (default 10). }
         collision: { type: number, exclusiveMinimum: 0, maximum: 1e6, description: Collision potential, per metre inside the safety margin (default 10). }
         max_iterations: { type: integer, minimum: 1, maximum: 10000, description: Iteration cap of each LM pass (default 60). }
         cost_tolerance: { type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: A pass stops when an accepted step lowers the cost by less than this fraction (default 1e-3). }
-        dense_passes: { type: integer, minimum: 1, maximum: 20, description: Solve / dense-check passes per round (default 4). }
+        dense_passes: { type: integer, minimum: 1, maximum: 20, description: Solve / dense-check passes per round (default 6). }
 
     JobRequest:
       type: object

@@ -54,8 +54,8 @@ pub struct EvaluateArgs {
     #[arg(long, default_value_t = 50)]
     pub points: usize,
     /// Compare the variants of `dmp` (defaults; collision handled by step 1 alone; the paper's
-    /// loop doing the moving; the elbow's direction; the wrist first, with and without the hands'
-    /// relative placement) instead of the methods.
+    /// loop doing the moving; the elbow's position instead of its direction; without the hands'
+    /// relative placement; the former, smoothed defaults) instead of the methods.
     #[arg(long)]
     pub ablation: bool,
     /// Also measure, per input, where the robot can reach the human's wrist poses at all
@@ -126,25 +126,21 @@ pub const VARIANTS: [Variant; 6] = [
     // The paper's loop doing the moving: one dense pass per round, so a collision left by step 1
     // is for steps 2 and 3 (the DMPs' starts and goals) to resolve in the next rounds.
     ("dmp/paper-loop", |o| o.joint.dense_passes = 1),
-    // The elbow's direction from the wrist tracked instead of its position (YuMi's forearm being
-    // longer than the human's, the position is out of reach with the wrist on target).
-    ("dmp/elbow-direction", |o| {
-        o.joint.elbow_term = ElbowTerm::Direction;
+    // The elbow's position tracked instead of its direction (at the former default weight).
+    ("dmp/elbow-position", |o| {
+        o.joint.elbow_term = ElbowTerm::Position;
+        o.joint.elbow = 0.1;
     }),
-    // The wrist first: the elbow direction and the smoothness at a tenth of the defaults' weight
-    // relative to the wrist, so that they only pick among the arm's postures that keep the wrist.
-    ("dmp/wrist-first", |o| {
-        o.joint.elbow_term = ElbowTerm::Direction;
-        o.joint.elbow = 0.03;
-        o.joint.smoothness = 0.03;
-    }),
-    // The wrist first with the hands' relative placement (LRW) tracked as well, as heavily as each
-    // wrist: where a wrist cannot reach, the other keeps the hands' relative position.
-    ("dmp/wrist-first+lrw", |o| {
-        o.joint.elbow_term = ElbowTerm::Direction;
-        o.joint.elbow = 0.03;
-        o.joint.smoothness = 0.03;
-        o.joint.relative_wrists = 1.0;
+    // Each wrist on its own, the hands' relative placement not tracked.
+    ("dmp/no-lrw", |o| o.joint.relative_wrists = 0.0),
+    // The former defaults (until #15): the elbow's position at 0.1, smoothness 0.3, no relative
+    // placement, four dense passes; the smoothing outweighed the wrists' tracking.
+    ("dmp/smoothed", |o| {
+        o.joint.elbow_term = ElbowTerm::Position;
+        o.joint.elbow = 0.1;
+        o.joint.smoothness = 0.3;
+        o.joint.relative_wrists = 0.0;
+        o.joint.dense_passes = 4;
     }),
 ];
 

@@ -308,25 +308,26 @@ pub struct JointOptions {
     pub wrist_position: f64,
     /// Wrist orientation, per radian. Default 0.3 (30 degrees weigh as much as 0.16 m).
     pub wrist_orientation: f64,
-    /// Elbow position, per metre. Default 0.1: a tenth of the wrist's, so the wrist takes priority
-    /// and the elbow takes what the arm's redundancy leaves.
+    /// The elbow term's weight ([`JointOptions::elbow_term`]). Default 0.03 (per unit of chord of
+    /// the direction: a 0.3 rad error weighs as 9 mm of wrist), so the wrist takes priority and
+    /// the elbow takes what the arm's redundancy leaves.
     pub elbow: f64,
-    /// What the elbow term measures: `position` (default), the distance from the reference
-    /// elbow (per metre), or `direction`, the wrist-to-elbow direction against the reference's
-    /// (the human's LEW/REW direction, not its length; per unit of the chord between the unit
-    /// directions, about per radian). YuMi's forearm is 1.4-1.6x the human's, so the human's
+    /// What the elbow term measures: `direction` (default), the wrist-to-elbow direction against
+    /// the reference's (the human's LEW/REW direction, not its length; per unit of the chord
+    /// between the unit directions, about per radian), or `position`, the distance from the
+    /// reference elbow (per metre). YuMi's forearm is 1.4-1.6x the human's, so the human's
     /// elbow position is 14-27 cm from anywhere the robot's elbow can be with its wrist on
     /// target; its direction is not. `evaluate --ablation` compares them.
     pub elbow_term: crate::optim::track::ElbowTerm,
     /// The left wrist relative to the right (the reference's LRW), per metre, tracked besides
     /// each wrist's position: where a wrist cannot reach its target, the hands keep their
     /// relative placement (what the paper's Table I measures by the LRW Frechet distance) rather
-    /// than each its own absolute target. Default 0 (off); `evaluate --ablation` compares it.
+    /// than each its own absolute target. Default 0.3; 0 turns it off (`evaluate --ablation`).
     pub relative_wrists: f64,
     /// Hand joints to their targets, per radian. Default 0.3.
     pub hand: f64,
     /// Change between consecutive path points, per radian, at 50 path points (the authors'
-    /// number). Default 0.3. Scaled with the number of points n by
+    /// number). Default 0.03 (a 0.1 rad step weighs as 3 mm of wrist error). Scaled with the number of points n by
     /// `sqrt(n (n - 1) / (50 * 49))`, so that the same demonstration gives the same motion at any
     /// number of points: the smoothness cost of a path sampled at n points falls as 1 / (n - 1)
     /// while the tracking cost grows as n, and without the scaling a finer sampling would weaken
@@ -343,7 +344,7 @@ pub struct JointOptions {
     /// A pass stops when an accepted step lowers the cost by less than this fraction. Default 1e-3.
     pub cost_tolerance: f64,
     /// Solve / dense-check passes per round (segment collision residuals added between them).
-    /// Default 4.
+    /// Default 6.
     pub dense_passes: usize,
 }
 

@@ -16,6 +16,15 @@ fn joint_problem_gradient_matches_finite_differences() {
 }
 
 #[test]
+fn joint_problem_gradient_matches_finite_differences_with_elbow_position_and_no_lrw() {
+    gradient_matches_finite_differences(JointWeights {
+        elbow_term: ElbowTerm::Position,
+        relative_wrists: 0.0,
+        ..JointWeights::default()
+    });
+}
+
+#[test]
 fn joint_problem_gradient_matches_finite_differences_with_elbow_direction_and_lrw() {
     gradient_matches_finite_differences(JointWeights {
         elbow_term: ElbowTerm::Direction,

@@ -90,12 +90,13 @@ fn hands_passing_through_each_other_come_out_collision_free() {
     let f = assess(&robot, &o.times, &flat);
     assert!(f.collision_free, "{f:?}; history {:?}", o.history);
     assert_eq!(o.status, Status::Feasible, "{:?}", o.feasibility);
-    // The references themselves collide: the human wrists nearly coincide.
+    // The input makes the hands meet: the human wrists nearly coincide (the human's, not the best
+    // round's references, which steps 2-3 may have moved apart).
     let closest = o
-        .reference
+        .human
         .lw
         .iter()
-        .zip(&o.reference.rw)
+        .zip(&o.human.rw)
         .map(|(a, b)| dist(a, b))
         .fold(f64::INFINITY, f64::min);
     assert!(

@@ -5,6 +5,7 @@ mod common;
 
 use std::path::PathBuf;
 
+use signmotion_core::optim::track::ElbowTerm;
 use signmotion_core::retarget::{retarget, JointOptions, NoObserver, Options, RetargetError};
 use signmotion_core::robot::Robot;
 
@@ -82,8 +83,11 @@ fn a_heavier_elbow_weight_tracks_the_elbow_closer() {
     let elbow_error = |elbow: f64| {
         let opts = Options {
             points: 30,
+            // The elbow's position term, whose error this measures (the default term tracks the
+            // wrist-to-elbow direction).
             joint: JointOptions {
                 elbow,
+                elbow_term: ElbowTerm::Position,
                 ..JointOptions::default()
             },
             ..Options::default()

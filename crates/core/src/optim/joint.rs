@@ -30,11 +30,24 @@
 //! - position limits: `w_l max(0, q - (ub - b)) + w_l max(0, (lb + b) - q)` with a small inner
 //!   band `b`, and the result is finally clamped into `[lb, ub]`.
 //!
-//! Priority of the wrist over the elbow: a weighted scheme rather than the paper's nullspace
-//! projection. The elbow weight is a tenth of the wrist position weight (a hundredth in cost), so
-//! where both cannot be met the wrist wins and the elbow takes what the redundancy leaves; a
-//! weighted scheme keeps one least-squares problem (and the band) where a nullspace projection of
-//! the update would couple the whole trajectory's step through per-point pseudo-inverses.
+//! Priority of the wrist: the weights are exchange rates against the wrist position (1 per metre),
+//! chosen so that the wrist pose is what the solve meets first (#15). The orientation's 0.3 per
+//! radian makes 0.05 rad weigh as 15 mm. The secondary terms weigh well below what the arm's
+//! redundancy can give them without moving the wrist: the elbow direction at 0.03 (a 0.3 rad
+//! error weighs as 9 mm of wrist), the smoothness at 0.03 per radian of change between
+//! consecutive points (at 50 points; a 0.1 rad step weighs as 3 mm). Where the wrists can be met
+//! they only pick among the redundant postures; where a wrist cannot reach, the hands' relative
+//! placement (LRW, 0.3) keeps the other from going its own way. Measured on the shared inputs
+//! (mirrored mocap and pose files, 50 points, wrist error against the human where the robot
+//! reaches it, `evaluate --reach`): the earlier 0.1 per metre of elbow *position* and 0.3
+//! smoothness held the wrists 10-90 mm (mean) from reachable targets, mean orientation errors up
+//! to 0.18 rad; these weights 1-10 mm on five of six inputs (66 mm on one whose third round moved
+//! the references), orientation within 0.04 rad. Six dense passes (four before): with less
+//! smoothing to spread a separation along the path, a crossing of the hands needs more passes of
+//! the rising collision weight (the crossed sweep of the tests: 5 rounds with four, 3 with six).
+//! A weighted scheme rather than the paper's nullspace projection: it keeps one least-squares
+//! problem and the band, where a projection of the update couples the whole trajectory's step
+//! through per-point pseudo-inverses.
 
 use crate::demo::Side;
 use crate::optim::track::{arm_residuals, ArmTarget, ElbowTerm, TrackWeights};
@@ -74,11 +87,11 @@ impl Default for JointWeights {
         JointWeights {
             wrist_position: 1.0,
             wrist_orientation: 0.3,
-            elbow: 0.1,
-            elbow_term: ElbowTerm::Position,
-            relative_wrists: 0.0,
+            elbow: 0.03,
+            elbow_term: ElbowTerm::Direction,
+            relative_wrists: 0.3,
             hand: 0.3,
-            smoothness: 0.3,
+            smoothness: 0.03,
             limits: 10.0,
             collision: 10.0,
         }
@@ -111,7 +124,7 @@ impl Default for JointSettings {
             weights: JointWeights::default(),
             margin: 0.01,
             limit_band: 0.01,
-            dense_passes: 4,
+            dense_passes: 6,
             collision: true,
             // A pass stops once an accepted step lowers the cost by less than 0.1 %: past that the
             // iterations only trade tracking against smoothness in the elbow's redundancy (a tail

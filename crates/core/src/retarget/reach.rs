@@ -61,6 +61,9 @@ pub fn wrist_reach(robot: &Robot, human: &ArmTrajectories, margin: f64) -> Reach
     let mut settings = JointSettings::default();
     settings.weights.elbow = 1e-4 * settings.weights.wrist_position;
     settings.weights.smoothness = 0.0;
+    // Each wrist on its own: the hands' relative placement would hold a reachable wrist back
+    // with an unreachable one.
+    settings.weights.relative_wrists = 0.0;
     settings.margin = margin;
     settings.dense_passes = 1;
     settings.lm = LmOptions {
