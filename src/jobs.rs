@@ -5,7 +5,8 @@
 //! at the queue every few seconds. Each running job has a cancel flag; the core's [`Observer`] reports
 //! progress (broadcast to event-stream subscribers, and written to the store at most every 200 ms) and
 //! asks the flag between iterations. On shutdown every running job is asked to stop and is put back in
-//! the queue, to run again at the next start. A job still running when its wall-clock budget
+//! the queue, to run again at the next start (by the shutdown itself when its method has not stopped
+//! within the grace period). A job still running when its wall-clock budget
 //! (`--job-timeout`) is spent is stopped the same way, by the observer, and ends `failed`.
 
 use std::collections::HashMap;
@@ -159,8 +160,12 @@ impl Jobs {
                 .unwrap_or(false)
     }
 
-    /// Stops the pool: running jobs are asked to stop and re-queued; waits for every thread.
-    pub fn shutdown(&self) {
+    /// Stops the pool: running jobs are asked to stop and re-queued; waits for every thread, for at
+    /// most `grace`. A job whose method has not stopped by then is re-queued here instead, and its
+    /// thread is left to end with the process (so a method slow to observe the request cannot hold
+    /// the process past a container's stop timeout, nor be counted as a worker death at the next start).
+    pub fn shutdown(&self, grace: Duration) {
+        let deadline = Instant::now() + grace;
         self.shared.shutdown.store(true, Ordering::SeqCst);
         if let Ok(r) = self.shared.running.lock() {
             for flag in r.values() {
@@ -174,7 +179,30 @@ impl Jobs {
             .map(|mut t| t.drain(..).collect())
             .unwrap_or_default();
         for t in threads {
-            let _ = t.join();
+            while !t.is_finished() && Instant::now() < deadline {
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            if t.is_finished() {
+                let _ = t.join();
+            }
+        }
+        let left: Vec<String> = self
+            .shared
+            .running
+            .lock()
+            .map(|r| r.keys().cloned().collect())
+            .unwrap_or_default();
+        for id in left {
+            match self.shared.store.requeue(&id) {
+                Ok(Some(row)) => {
+                    tracing::warn!(job = %id, grace_ms = grace.as_millis() as u64, "job still running at the end of the shutdown grace period; re-queued");
+                    self.announce(&row);
+                }
+                Ok(None) => {}
+                Err(e) => {
+                    tracing::error!(job = %id, error = ?e, "cannot re-queue a job at shutdown")
+                }
+            }
         }
     }
 }

@@ -33,6 +33,10 @@ use crate::jobs::Jobs;
 use crate::metrics::Metrics;
 use crate::store::Store;
 
+/// How long a shutdown waits for in-flight requests and running jobs: SIGTERM ends the process
+/// within about this (a container runtime kills it 10 s after SIGTERM; the service promises 5 s).
+pub const SHUTDOWN_GRACE: Duration = Duration::from_secs(3);
+
 /// The application: every route with its layers.
 pub fn app(state: AppState) -> Router {
     let config = state.config.clone();
@@ -216,14 +220,29 @@ impl Server {
         let _ = self.shutdown.send(true);
     }
 
-    /// Stops (see [`Server::trigger_shutdown`]) and waits for the HTTP server and every worker.
+    /// Stops (see [`Server::trigger_shutdown`]) and waits for the HTTP server and every worker, for
+    /// [`SHUTDOWN_GRACE`] at most: in-flight requests still going then are dropped, and jobs still
+    /// running are re-queued without waiting for their method to stop.
     pub async fn stop(self) -> anyhow::Result<()> {
         self.trigger_shutdown();
         let jobs = self.state.jobs.clone();
-        let workers = tokio::task::spawn_blocking(move || jobs.shutdown());
-        let http = self.http.await;
+        let workers = tokio::task::spawn_blocking(move || jobs.shutdown(SHUTDOWN_GRACE));
+        let mut http = self.http;
+        let served = match tokio::time::timeout(SHUTDOWN_GRACE, &mut http).await {
+            Ok(served) => Some(served),
+            Err(_) => {
+                tracing::warn!(
+                    grace_ms = SHUTDOWN_GRACE.as_millis() as u64,
+                    "requests still in flight at the end of the shutdown grace period; dropped"
+                );
+                http.abort();
+                None
+            }
+        };
         workers.await?;
-        http??;
+        if let Some(served) = served {
+            served??;
+        }
         Ok(())
     }
 }
