@@ -51,7 +51,8 @@ pub struct Config {
         value_delimiter = ','
     )]
     pub cors_origins: Vec<String>,
-    /// Requests taking longer than this (seconds) get 503 (not applied to event streams).
+    /// Seconds a request body may take to arrive (a stalled upload gets 408), and then a request's
+    /// handler to answer (503); not applied to event streams.
     #[arg(long, env = "SIGNMOTION_REQUEST_TIMEOUT", default_value_t = 30)]
     pub request_timeout: u64,
     /// Requests handled at once; beyond it requests are shed with 503 instead of queueing.

@@ -70,6 +70,9 @@ pub enum ApiError {
     Overloaded,
     #[error("the request took too long")]
     Timeout,
+    /// The request body did not arrive within `--request-timeout` seconds (a stalled upload).
+    #[error("the request body did not arrive within {0} s (--request-timeout)")]
+    RequestTimeout(u64),
     #[error("{0}")]
     Unavailable(String),
     /// A bug or an I/O failure: logged, never shown.
@@ -110,6 +113,7 @@ impl ApiError {
             Unauthorized(_) => StatusCode::UNAUTHORIZED,
             Forbidden(_) | WritesDisabled => StatusCode::FORBIDDEN,
             QuotaExceeded(_) => StatusCode::TOO_MANY_REQUESTS,
+            RequestTimeout(_) => StatusCode::REQUEST_TIMEOUT,
             QueueFull(_) | Overloaded | Timeout | Unavailable(_) => StatusCode::SERVICE_UNAVAILABLE,
             Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
         }
@@ -136,6 +140,7 @@ impl ApiError {
             QueueFull(_) => "queue-full",
             Overloaded => "overloaded",
             Timeout => "timeout",
+            RequestTimeout(_) => "request-timeout",
             Unavailable(_) => "unavailable",
             Internal(_) => "internal",
         }
@@ -161,6 +166,7 @@ impl ApiError {
             QueueFull(_) => "Queue full",
             Overloaded => "Overloaded",
             Timeout => "Timeout",
+            RequestTimeout(_) => "Request timeout",
             Unavailable(_) => "Unavailable",
             Internal(_) => "Internal error",
         }
@@ -224,6 +230,10 @@ impl IntoResponse for ApiError {
             }
             ApiError::Unauthorized(_) => {
                 headers.insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
+            }
+            // The rest of the body is never read: the connection cannot carry another request.
+            ApiError::RequestTimeout(_) => {
+                headers.insert(header::CONNECTION, HeaderValue::from_static("close"));
             }
             _ => {}
         }

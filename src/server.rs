@@ -1,20 +1,23 @@
 //! The server: [`app`] builds the router with its layers (what tests serve on port 0); [`Server`]
 //! opens the store, starts the workers and serves; [`serve`] runs it until SIGTERM or Ctrl-C.
 //!
-//! Layers, outermost first: request tracing, CORS, compression, load shedding over a global concurrency
-//! limit (overload answers 503 at once instead of queueing), the body limit, metrics; and a request
-//! timeout on every route except the event stream.
+//! Layers, outermost first: request tracing, CORS, compression, the body limit, metrics; then, on every
+//! route but the health ones (which answer even when the pool is full), load shedding over a global
+//! concurrency limit (overload answers 503 at once instead of queueing); on the plain routes the body
+//! is read whole within the request timeout (408 when it does not arrive), then the handler has a
+//! request timeout of its own (503); the event streams have neither.
 
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use axum::body::Body;
 use axum::error_handling::HandleErrorLayer;
-use axum::extract::{DefaultBodyLimit, MatchedPath, Request, State};
+use axum::extract::{DefaultBodyLimit, FromRequest, MatchedPath, Request, State};
 use axum::handler::HandlerWithoutStateExt;
 use axum::http::{HeaderValue, Method};
 use axum::middleware::{self, Next};
-use axum::response::Response;
+use axum::response::{IntoResponse, Response};
 use axum::Router;
 use tokio::sync::watch;
 use tower::limit::GlobalConcurrencyLimitLayer;
@@ -25,7 +28,7 @@ use tower_http::cors::{AllowOrigin, Any, CorsLayer};
 use tower_http::services::ServeDir;
 use tower_http::trace::TraceLayer;
 
-use crate::api::{self, hash_key, AppState};
+use crate::api::{self, hash_key, AppState, RawBody};
 use crate::config::Config;
 use crate::engine::Engine;
 use crate::error::ApiError;
@@ -40,12 +43,18 @@ pub const SHUTDOWN_GRACE: Duration = Duration::from_secs(3);
 /// The application: every route with its layers.
 pub fn app(state: AppState) -> Router {
     let config = state.config.clone();
-    let (plain, streams) = api::routes();
-    let timeout = ServiceBuilder::new()
-        .layer(HandleErrorLayer::new(layer_error))
-        .timeout(Duration::from_secs(config.request_timeout.max(1)));
-    Router::new()
-        .merge(plain.layer(timeout))
+    let (plain, streams, health) = api::routes();
+    let timeout = || {
+        ServiceBuilder::new()
+            .layer(HandleErrorLayer::new(layer_error))
+            .timeout(Duration::from_secs(config.request_timeout.max(1)))
+    };
+    let limited = Router::new()
+        .merge(
+            plain
+                .layer(timeout())
+                .layer(middleware::from_fn_with_state(state.clone(), read_body)),
+        )
         .merge(streams)
         // A known path with an unknown method: a problem document too (axum adds the Allow header).
         .method_not_allowed_fallback(method_not_allowed)
@@ -53,8 +62,6 @@ pub fn app(state: AppState) -> Router {
         .fallback_service(
             ServeDir::new(&config.static_dir).not_found_service(fallback.into_service()),
         )
-        .layer(middleware::from_fn_with_state(state.clone(), track))
-        .layer(DefaultBodyLimit::max(config.body_limit))
         .layer(
             ServiceBuilder::new()
                 .layer(HandleErrorLayer::new(layer_error))
@@ -62,11 +69,38 @@ pub fn app(state: AppState) -> Router {
                 .layer(GlobalConcurrencyLimitLayer::new(
                     config.max_concurrency.max(1),
                 )),
+        );
+    Router::new()
+        // Outside the concurrency limit: health and readiness answer while the pool is full.
+        .merge(
+            health
+                .method_not_allowed_fallback(method_not_allowed)
+                .layer(timeout()),
         )
+        .merge(limited)
+        .layer(middleware::from_fn_with_state(state.clone(), track))
+        .layer(DefaultBodyLimit::max(config.body_limit))
         .layer(CompressionLayer::new())
         .layer(cors(&config.cors_origins))
         .layer(TraceLayer::new_for_http())
         .with_state(state)
+}
+
+/// Reads the whole request body before the handler runs (and before its timeout starts): a body
+/// still not received after `--request-timeout` is a 408, so a stalled upload is answered as one
+/// and gives its place in the request pool back.
+async fn read_body(State(state): State<AppState>, req: Request, next: Next) -> Response {
+    let (parts, body) = req.into_parts();
+    let secs = state.config.request_timeout.max(1);
+    let read = RawBody::from_request(Request::from_parts(parts.clone(), body), &state);
+    match tokio::time::timeout(Duration::from_secs(secs), read).await {
+        Ok(Ok(RawBody(bytes))) => {
+            next.run(Request::from_parts(parts, Body::from(bytes)))
+                .await
+        }
+        Ok(Err(e)) => e.into_response(),
+        Err(_) => ApiError::RequestTimeout(secs).into_response(),
+    }
 }
 
 fn cors(origins: &[String]) -> CorsLayer {

@@ -168,3 +168,125 @@ async fn anonymous_serving_beyond_loopback_is_refused_unless_asked_for() {
         assert_eq!(ready.unwrap().status(), 200, "{args:?} {env:?}");
     }
 }
+
+/// One HTTP/1.1 response read off a raw socket: its status, headers (lower-case names) and body (by
+/// Content-Length, so an unread request body on the server's side does not matter).
+async fn read_response(s: &mut tokio::net::TcpStream) -> (u16, Vec<(String, String)>, String) {
+    use tokio::io::AsyncReadExt;
+    let mut buf = Vec::new();
+    let mut chunk = [0u8; 4096];
+    let head_end = loop {
+        if let Some(i) = buf.windows(4).position(|w| w == b"\r\n\r\n") {
+            break i + 4;
+        }
+        let n = s.read(&mut chunk).await.expect("reads the response");
+        assert!(n > 0, "connection closed before a response: {buf:?}");
+        buf.extend_from_slice(&chunk[..n]);
+    };
+    let head = String::from_utf8_lossy(&buf[..head_end]).to_string();
+    let mut lines = head.split("\r\n");
+    let status = lines
+        .next()
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|c| c.parse().ok())
+        .unwrap_or_else(|| panic!("not an HTTP response: {head:?}"));
+    let headers: Vec<(String, String)> = lines
+        .filter_map(|l| l.split_once(':'))
+        .map(|(k, v)| (k.trim().to_ascii_lowercase(), v.trim().to_string()))
+        .collect();
+    let length: usize = headers
+        .iter()
+        .find(|(k, _)| k == "content-length")
+        .map(|(_, v)| v.parse().unwrap())
+        .unwrap_or_else(|| panic!("no content-length: {head:?}"));
+    while buf.len() < head_end + length {
+        let n = s.read(&mut chunk).await.expect("reads the body");
+        assert!(n > 0, "connection closed inside the body");
+        buf.extend_from_slice(&chunk[..n]);
+    }
+    let body = String::from_utf8_lossy(&buf[head_end..head_end + length]).to_string();
+    (status, headers, body)
+}
+
+/// Slow clients cannot starve the service (#16 row 4): 60 uploads that send their headers and one
+/// byte of a 100,000-byte body, then nothing, more than the 16 requests the server handles at once.
+/// The 16 it took get a 408 problem document after --request-timeout (no longer a 503), the others
+/// are shed at once (503); while they stall, the request pool is full (other routes are shed) and
+/// `/healthz` and `/readyz` still answer 200.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn stalled_uploads_get_408_while_health_keeps_answering() {
+    use tokio::io::AsyncWriteExt;
+    let (timeout, pool, sockets) = (5, 16, 60);
+    let app = common::spawn_app_with(|c| {
+        c.request_timeout = timeout;
+        c.max_concurrency = pool;
+    })
+    .await;
+    let addr = app.base.strip_prefix("http://").unwrap().to_string();
+    let sent = Instant::now();
+    let mut stalled = Vec::new();
+    for _ in 0..sockets {
+        let mut s = tokio::net::TcpStream::connect(&addr).await.unwrap();
+        s.write_all(
+            b"POST /v1/demonstrations HTTP/1.1\r\nHost: test\r\n\
+              Content-Type: application/json\r\nContent-Length: 100000\r\n\r\n{",
+        )
+        .await
+        .unwrap();
+        stalled.push(s);
+    }
+    // The pool fills: a route inside it is shed (polled, as the server reads the stalled heads).
+    let mut shed = false;
+    while !shed && sent.elapsed() < Duration::from_secs(timeout - 2) {
+        let r = app.client.get(app.url("/v1/signs")).send().await.unwrap();
+        shed = r.status() == 503;
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    assert!(shed, "the stalled uploads did not fill the request pool");
+    // Health and readiness answer while it is full.
+    let mut probes = 0;
+    while sent.elapsed() < Duration::from_secs(timeout - 1) {
+        let h = app.get("/healthz").await;
+        assert_eq!(h.status, 200, "{}", h.text);
+        let r = app.get("/readyz").await;
+        assert_eq!(r.status, 200, "{}", r.text);
+        probes += 1;
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    assert!(probes >= 5, "only {probes} health probes");
+
+    let mut answers = Vec::new();
+    for s in &mut stalled {
+        let (status, headers, body) =
+            tokio::time::timeout(Duration::from_secs(60), read_response(s))
+                .await
+                .expect("a stalled upload is answered");
+        let media = headers.iter().find(|(k, _)| k == "content-type");
+        assert_eq!(
+            media.map(|(_, v)| v.as_str()),
+            Some("application/problem+json"),
+            "{status} {body}"
+        );
+        let p: serde_json::Value = serde_json::from_str(&body).unwrap();
+        assert_eq!(p["status"], status, "{p}");
+        if status == 408 {
+            assert!(
+                sent.elapsed() >= Duration::from_secs(timeout),
+                "408 only after the timeout"
+            );
+            assert_eq!(p["title"], "Request timeout", "{p}");
+            assert!(
+                p["detail"].as_str().unwrap().contains("5 s"),
+                "the detail says the limit: {p}"
+            );
+        } else {
+            assert_eq!(status, 503, "{p}");
+            assert_eq!(p["title"], "Overloaded", "{p}");
+        }
+        answers.push(status);
+    }
+    let timed_out = answers.iter().filter(|&&s| s == 408).count();
+    assert_eq!(timed_out, pool, "{answers:?}");
+    // The pool is free again.
+    assert_eq!(app.get("/v1/signs").await.status, 200);
+}

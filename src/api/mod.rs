@@ -264,13 +264,18 @@ pub fn negotiate(headers: &HeaderMap) -> Result<Format, ApiError> {
     }
 }
 
-/// The router of every resource (without the cross-cutting layers; see [`crate::server::app`]).
-pub fn routes() -> (axum::Router<AppState>, axum::Router<AppState>) {
+/// The router of every resource (without the cross-cutting layers; see [`crate::server::app`]): the
+/// plain routes, the event streams, and the health routes (kept apart so that they answer even when
+/// the request pool is full).
+pub fn routes() -> (
+    axum::Router<AppState>,
+    axum::Router<AppState>,
+    axum::Router<AppState>,
+) {
     let plain = axum::Router::new()
         .merge(demonstrations::router())
         .merge(jobs::router())
         .merge(signs::router())
-        .merge(robots::router())
-        .merge(health::router());
-    (plain, jobs::streams())
+        .merge(robots::router());
+    (plain, jobs::streams(), health::router())
 }
