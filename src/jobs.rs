@@ -162,8 +162,9 @@ impl Jobs {
 
     /// Stops the pool: running jobs are asked to stop and re-queued; waits for every thread, for at
     /// most `grace`. A job whose method has not stopped by then is re-queued here instead, and its
-    /// thread is left to end with the process (so a method slow to observe the request cannot hold
-    /// the process past a container's stop timeout, nor be counted as a worker death at the next start).
+    /// thread is left to end with the process, whatever it computes after that dropped (so a method
+    /// slow to observe the request cannot hold the process past a container's stop timeout, nor be
+    /// counted as a worker death at the next start).
     pub fn shutdown(&self, grace: Duration) {
         let deadline = Instant::now() + grace;
         self.shared.shutdown.store(true, Ordering::SeqCst);
@@ -186,11 +187,12 @@ impl Jobs {
                 let _ = t.join();
             }
         }
+        // Taken out of `running`: a run that ends after this leaves the row alone (see `run`).
         let left: Vec<String> = self
             .shared
             .running
             .lock()
-            .map(|r| r.keys().cloned().collect())
+            .map(|mut r| r.drain().map(|(id, _)| id).collect())
             .unwrap_or_default();
         for id in left {
             match self.shared.store.requeue(&id) {
@@ -371,8 +373,16 @@ fn run(s: &Shared, job: JobRow) {
         })
     });
 
-    if let Ok(mut r) = s.running.lock() {
-        r.remove(&job.id);
+    let requeued_by_shutdown = s
+        .running
+        .lock()
+        .map(|mut r| r.remove(&job.id).is_none())
+        .unwrap_or(false);
+    if requeued_by_shutdown {
+        // The shutdown stopped waiting for this run and put the job back in the queue; another
+        // process (or server) may have claimed it since.
+        tracing::info!(job = %id, "job ended after the shutdown re-queued it; this run is dropped");
+        return;
     }
     let seconds = started.elapsed().as_secs_f64();
     let last_progress = obs.take_unwritten();
