@@ -394,6 +394,19 @@ fn run(s: &Shared, job: JobRow) {
         .flatten()
         .is_some_and(|j| j.cancel_requested);
     let stopped = matches!(&result, Ok(outcome) if outcome.status == Status::Cancelled);
+    // A failed end with its problem document.
+    let fail = |doc: &str| {
+        s.store
+            .finish_job(
+                &job.id,
+                &JobEnd {
+                    error_json: Some(doc),
+                    progress_json,
+                    ..JobEnd::new(JobStatus::Failed)
+                },
+            )
+            .map(Some)
+    };
     let stored = match result {
         Ok(_) if stopped && cancelled_by_user => s
             .store
@@ -415,16 +428,7 @@ fn run(s: &Shared, job: JobRow) {
                 ),
             })
             .to_string();
-            s.store
-                .finish_job(
-                    &job.id,
-                    &JobEnd {
-                        error_json: Some(&doc),
-                        progress_json,
-                        ..JobEnd::new(JobStatus::Failed)
-                    },
-                )
-                .map(Some)
+            fail(&doc)
         }
         Ok(_) if stopped => {
             // Stopped by shutdown: run again at the next start.
@@ -436,17 +440,7 @@ fn run(s: &Shared, job: JobRow) {
             if let RetargetError::Internal(msg) = &e {
                 tracing::error!(job = %id, error = %msg, "job failed with an internal error");
             }
-            let doc = failure(&e).to_string();
-            s.store
-                .finish_job(
-                    &job.id,
-                    &JobEnd {
-                        error_json: Some(&doc),
-                        progress_json,
-                        ..JobEnd::new(JobStatus::Failed)
-                    },
-                )
-                .map(Some)
+            fail(&failure(&e).to_string())
         }
     };
     // The row as it was stored (not read again: a finished job may be deleted at once, and its

@@ -333,6 +333,10 @@ impl<'a> JointProblem<'a> {
                 let res = (rel - (tl.wrist - tr.wrist)) * w.relative_wrists;
                 terms.tracking += 0.5 * res.norm_squared();
                 if let Some(ne) = ne.as_deref_mut() {
+                    debug_assert!(
+                        robot.arm_joints(Side::Left) == (0..7)
+                            && robot.arm_joints(Side::Right) == (7..14)
+                    );
                     let mut j = [0.0; 42];
                     for i in 0..3 {
                         for c in 0..7 {

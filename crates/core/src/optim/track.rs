@@ -81,20 +81,15 @@ pub fn arm_residuals(
     let dp = (p - target.wrist) * w.wrist_position;
     let phi = log_so3(&(target.rotation.transpose() * rot));
     let dr = phi * w.wrist_orientation;
-    // The elbow rows; for the direction, `v` is the robot's wrist-to-elbow vector, `u` its unit.
+    // The elbow rows; for the direction, `v` is the robot's wrist-to-elbow vector and `u` its unit
+    // (`None` when the target asks for no direction: its elbow on its wrist).
     let v = e - p;
-    let (de, u) = match w.elbow_term {
-        ElbowTerm::Position => ((e - target.elbow) * w.elbow, Vector3::zeros()),
-        ElbowTerm::Direction => {
-            let want = target.elbow - target.wrist;
-            let u = v / v.norm();
-            if want.norm() > 1e-9 {
-                ((u - want / want.norm()) * w.elbow, u)
-            } else {
-                // No direction asked for (the target's elbow on its wrist): no elbow term.
-                (Vector3::zeros(), Vector3::zeros())
-            }
-        }
+    let want = target.elbow - target.wrist;
+    let u = (w.elbow_term == ElbowTerm::Direction && want.norm() > 1e-9).then(|| v / v.norm());
+    let de = match (w.elbow_term, u) {
+        (ElbowTerm::Position, _) => (e - target.elbow) * w.elbow,
+        (ElbowTerm::Direction, Some(u)) => (u - want / want.norm()) * w.elbow,
+        (ElbowTerm::Direction, None) => Vector3::zeros(),
     };
     for i in 0..3 {
         r[i] = dp[i];
@@ -105,14 +100,15 @@ pub fn arm_residuals(
         robot.arm_jacobians(st, side, aj);
         // d Log(R*^T Exp(J_w dq) R) = Jr^{-1}(phi) R^T J_w dq.
         let jo = right_jacobian_inv(&phi) * rot.transpose() * aj.wrist_ang * w.wrist_orientation;
-        // d u = (I - u u^T) / |v| (J_E - J_W) dq; u = 0 marks the absent direction term.
-        let je = match w.elbow_term {
-            ElbowTerm::Position => aj.elbow_lin * w.elbow,
-            ElbowTerm::Direction => {
+        // d u = (I - u u^T) / |v| (J_E - J_W) dq.
+        let je = match (w.elbow_term, u) {
+            (ElbowTerm::Position, _) => aj.elbow_lin * w.elbow,
+            (ElbowTerm::Direction, Some(u)) => {
                 (Matrix3::identity() - u * u.transpose())
-                    * (w.elbow * u.norm() / v.norm())
+                    * (w.elbow / v.norm())
                     * (aj.elbow_lin - aj.wrist_lin)
             }
+            (ElbowTerm::Direction, None) => nalgebra::SMatrix::zeros(),
         };
         for c in 0..7 {
             for i in 0..3 {
