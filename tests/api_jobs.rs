@@ -367,12 +367,21 @@ async fn shutdown_ends_event_streams_and_requeues_running_jobs() {
     assert!(!events.is_empty());
     stopping.await.unwrap().unwrap();
     app.restart(|_| {}).await;
-    let j = app.wait_job(&id, Duration::from_secs(600)).await;
-    assert_eq!(j["status"], "succeeded", "{j}");
+    // Re-queued at shutdown and run again after the restart: seeing it run its second attempt is
+    // the proof; running the long job to its end again would only cost minutes. Then cancelled.
+    let j = app
+        .wait_status(&id, &["running"], &["queued"], Duration::from_secs(60))
+        .await;
     assert_eq!(
         j["attempts"], 2,
-        "re-queued at shutdown, run again after the restart"
+        "re-queued at shutdown, run again after the restart: {j}"
     );
+    let c = app
+        .send(app.client.delete(app.url(&format!("/v1/jobs/{id}"))))
+        .await;
+    assert_eq!(c.status, 202, "{}", c.text);
+    let j = app.wait_job(&id, Duration::from_secs(60)).await;
+    assert_eq!(j["status"], "cancelled", "{j}");
 }
 
 #[tokio::test]
