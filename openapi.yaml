@@ -67,7 +67,10 @@ paths:
             where that is ill conditioned, the default identity with a `hand_offset_default`
             warning), `identity`, or a quaternion `w,x,y,z` (R_canonical = R_body * R_offset);
             anything else is a 400.
-          schema: { type: string, default: estimate }
+          schema:
+            type: string
+            default: estimate
+            pattern: '^(estimate|identity|[-+]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?(,[-+]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?){3})$'
         - name: column_major
           in: query
           description: CSV - its R00..R22 columns are column-major.
@@ -77,11 +80,19 @@ paths:
           description: >-
             CSV with glove columns - the glove angles' ranges (paper Eq. 8) as JSON
             `{"min": [...], "max": [...]}` (URL-encoded); anything else is a 400.
-          schema: { type: string }
+          content:
+            application/json:
+              schema:
+                type: object
+                additionalProperties: false
+                required: [min, max]
+                properties:
+                  min: { type: array, items: { type: number } }
+                  max: { type: array, items: { type: number } }
         - name: max_frames
           in: query
           description: Largest number of frames accepted (more is a 422).
-          schema: { type: integer, default: 20000 }
+          schema: { type: integer, minimum: 2, maximum: 1000000, default: 20000 }
         - name: strict
           in: query
           description: >-
@@ -275,10 +286,19 @@ paths:
         - $ref: '#/components/parameters/id'
       responses:
         '200':
-          description: The event stream.
+          description: >-
+            The event stream. Its schema describes one event (as Open API 3.2's `itemSchema` does):
+            `data` is a JSON document, the Job for `status`, a Progress for `progress`.
           content:
             text/event-stream:
-              schema: { type: string }
+              schema:
+                type: object
+                required: [event, data]
+                properties:
+                  event: { type: string, enum: [status, progress] }
+                  data: { type: string, contentMediaType: application/json }
+                  id: { type: string }
+                  retry: { type: integer, minimum: 0 }
         '404': { $ref: '#/components/responses/NotFound' }
 
   /v1/jobs/{id}/trajectory:
@@ -310,13 +330,15 @@ paths:
         - name: q
           in: query
           description: Case-insensitive text searched in slug, gloss, meaning and tags (no control characters; a 400 otherwise).
-          schema: { type: string, maxLength: 200 }
+          schema: { type: string, maxLength: 200, pattern: '^[^\x00-\x1f\x7f-\x9f]*$' }
         - name: language
           in: query
-          schema: { type: string }
+          description: Exact language (no control characters).
+          schema: { type: string, maxLength: 200, pattern: '^[^\x00-\x1f\x7f-\x9f]*$' }
         - name: tag
           in: query
-          schema: { type: string }
+          description: One of the sign's tags (no control characters).
+          schema: { type: string, maxLength: 200, pattern: '^[^\x00-\x1f\x7f-\x9f]*$' }
         - $ref: '#/components/parameters/limit'
         - $ref: '#/components/parameters/offset'
       responses:
@@ -335,7 +357,7 @@ paths:
         required: true
         content:
           application/json:
-            schema: { $ref: '#/components/schemas/SignInput' }
+            schema: { $ref: '#/components/schemas/NewSign' }
       responses:
         '201':
           description: Added.
@@ -427,7 +449,7 @@ paths:
         - $ref: '#/components/parameters/slug'
         - name: robot
           in: query
-          schema: { type: string, default: yumi-inspire }
+          schema: { $ref: '#/components/schemas/RobotId' }
         - name: method
           in: query
           schema: { $ref: '#/components/schemas/Method' }
@@ -559,7 +581,11 @@ paths:
           description: OpenAPI 3.1.
           content:
             application/yaml:
-              schema: { type: string }
+              schema:
+                type: object
+                required: [openapi, info, paths]
+                properties:
+                  openapi: { type: string, const: 3.1.0 }
 
 components:
   securitySchemes:
@@ -592,7 +618,7 @@ components:
     offset:
       name: offset
       in: query
-      schema: { type: integer, minimum: 0, default: 0 }
+      schema: { type: integer, minimum: 0, maximum: 1000000000, default: 0 }
 
   responses:
     BadRequest:
@@ -702,6 +728,12 @@ components:
       type: string
       enum: [dmp, pure-ik, position-scaling, affine]
 
+    RobotId:
+      type: string
+      description: A robot this build knows (`GET /v1/robots`).
+      enum: [yumi-inspire]
+      default: yumi-inspire
+
     Demonstration:
       type: object
       description: Native demonstration format (see crates/core/src/demo/mod.rs). Metres, seconds.
@@ -729,6 +761,8 @@ components:
         source: { type: string }
         frames:
           type: array
+          description: At least two; at most `max_frames` (the upload's query parameter or the job's option, default 20000).
+          minItems: 2
           items: { $ref: '#/components/schemas/Frame' }
         warnings: { type: array, items: { $ref: '#/components/schemas/Warning' } }
     Warning:
@@ -825,6 +859,7 @@ components:
 
     Options:
       type: object
+      additionalProperties: false
       description: |
         Options of a run (crates/core/src/retarget.rs); every field has a default, and a request with a
         field the engine does not know, or a value outside its bounds, is rejected at submission (422,
@@ -862,10 +897,14 @@ components:
     JobRequest:
       type: object
       additionalProperties: false
+      description: Exactly one of `demonstration_id` (a stored demonstration) and `demonstration` (stored too).
+      oneOf:
+        - required: [demonstration_id]
+        - required: [demonstration]
       properties:
         demonstration_id: { type: string }
         demonstration: { $ref: '#/components/schemas/Demonstration' }
-        robot: { type: string, default: yumi-inspire }
+        robot: { $ref: '#/components/schemas/RobotId' }
         method: { $ref: '#/components/schemas/Method' }
         options: { $ref: '#/components/schemas/Options' }
 
@@ -978,13 +1017,20 @@ components:
       required: [gloss, language, meaning, provenance, demonstration]
       properties:
         slug: { type: string, pattern: '^[a-z0-9][a-z0-9-]{0,63}$', description: Required in POST; in PUT it must match the path. }
-        gloss: { type: string, minLength: 1, maxLength: 64 }
-        language: { type: string, minLength: 1, maxLength: 32, description: 'e.g. ASL, DGS, CSL' }
-        meaning: { type: string, minLength: 1, maxLength: 1000 }
-        tags: { type: array, items: { type: string } }
-        provenance: { type: string, minLength: 1, maxLength: 1000, description: 'synthetic (authored), mocap, video, ...' }
-        description: { type: string, maxLength: 10000, description: How it was made and what it simplifies. }
+        gloss: { type: string, minLength: 1, pattern: '^[^\x00-\x1f\x7f-\x9f]*[^\x00-\x20\x7f-\xa0\u1680\u2000-\u200a\u2028\u2029\u202f\u205f\u3000][^\x00-\x1f\x7f-\x9f]*$', maxLength: 64, description: 'One line, not blank (so are language, meaning, provenance).' }
+        language: { type: string, minLength: 1, pattern: '^[^\x00-\x1f\x7f-\x9f]*[^\x00-\x20\x7f-\xa0\u1680\u2000-\u200a\u2028\u2029\u202f\u205f\u3000][^\x00-\x1f\x7f-\x9f]*$', maxLength: 32, description: 'e.g. ASL, DGS, CSL' }
+        meaning: { type: string, minLength: 1, pattern: '^[^\x00-\x1f\x7f-\x9f]*[^\x00-\x20\x7f-\xa0\u1680\u2000-\u200a\u2028\u2029\u202f\u205f\u3000][^\x00-\x1f\x7f-\x9f]*$', maxLength: 1000 }
+        tags:
+          type: array
+          items: { type: string, minLength: 1, maxLength: 64, pattern: '[^\x09-\x0d\x20\x85\xa0\u1680\u2000-\u200a\u2028\u2029\u202f\u205f\u3000]', description: Not blank. }
+        provenance: { type: string, minLength: 1, pattern: '^[^\x00-\x1f\x7f-\x9f]*[^\x00-\x20\x7f-\xa0\u1680\u2000-\u200a\u2028\u2029\u202f\u205f\u3000][^\x00-\x1f\x7f-\x9f]*$', maxLength: 1000, description: 'synthetic (authored), mocap, video, ...' }
+        description: { type: string, maxLength: 10000, pattern: '^[^\x00-\x08\x0b-\x1f\x7f-\x9f]*$', description: How it was made and what it simplifies (no control characters but line breaks and tabs). }
         demonstration: { $ref: '#/components/schemas/Demonstration' }
+    NewSign:
+      description: A dictionary entry to add (`POST`), its slug given.
+      allOf:
+        - $ref: '#/components/schemas/SignInput'
+        - required: [slug]
 
     SignSummary:
       type: object

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The project's test command (README): installs what the tests need on a fresh machine, then runs
-# every Rust test with cargo-nextest and the web page's end-to-end test in headless Chromium.
+# every Rust test with cargo-nextest, the web page's end-to-end test in headless Chromium and the
+# schema fuzzer (Schemathesis) against the real server.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export SIGNMOTION_SHARED="${SIGNMOTION_SHARED:-$(cd .. && pwd)/shared}"
@@ -16,4 +17,6 @@ if [ -z "${SIGNMOTION_BIN:-}" ] && [ -x "$bin" ]; then
   case "$bin" in /*) SIGNMOTION_BIN=$bin ;; esac
 fi
 bash scripts/e2e.sh || status=$?
+# The schema fuzzer (Schemathesis, every check) against the same binary: a summary in the log.
+bash scripts/schemathesis.sh || status=$?
 exit $status

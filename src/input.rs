@@ -117,6 +117,42 @@ impl InputOptions {
         })
     }
 
+    /// Checks every option against its bounds, whatever the format it will read (an upload's query
+    /// parameters are checked even where a JSON body makes them moot, as `openapi.yaml` states
+    /// them): the hand offset, the frame, the glove calibration parse, the rate is in [0.1, 10000]
+    /// Hz and the frame limit in [2, 1000000].
+    pub fn check(&self, files: Files) -> Result<(), InputError> {
+        let opts = self.mocap_options(files)?;
+        if let HandOffset::Given(q) = opts.hand_offset {
+            if q.iter().any(|v| !v.is_finite()) {
+                return Err(InputError {
+                    option: "hand_offset",
+                    message: format!(
+                        "a quaternion's numbers are finite; got {:?}",
+                        self.hand_offset
+                    ),
+                });
+            }
+        }
+        if !(self.rate_hz.is_finite() && (0.1..=10_000.0).contains(&self.rate_hz)) {
+            return Err(InputError {
+                option: "rate_hz",
+                message: format!(
+                    "must be a sampling rate in [0.1, 10000] Hz, got {}",
+                    self.rate_hz
+                ),
+            });
+        }
+        let max = signmotion_core::retarget::MAX_FRAMES;
+        if !(2..=max).contains(&self.max_frames) {
+            return Err(InputError {
+                option: "max_frames",
+                message: format!("must be in 2..={max}, got {}", self.max_frames),
+            });
+        }
+        Ok(())
+    }
+
     /// The validation's limits: the frame limit and the strictness.
     pub fn validation_limits(&self) -> ValidationLimits {
         ValidationLimits {

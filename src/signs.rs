@@ -123,7 +123,8 @@ pub fn check(doc: &mut SignDoc, engine: &Engine) -> Result<(), ApiError> {
         check_text("description", d, MAX_DESCRIPTION)?;
     }
     for (i, t) in doc.tags.iter().enumerate() {
-        if t.trim().is_empty() || t.len() > 64 {
+        // Characters, as `openapi.yaml`'s maxLength counts them (not UTF-8 bytes).
+        if t.trim().is_empty() || t.chars().count() > 64 {
             return Err(bad(&format!("tags[{i}]"), "tags are 1-64 characters"));
         }
     }

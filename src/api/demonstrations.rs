@@ -121,6 +121,20 @@ async fn create(
     headers: HeaderMap,
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
+    // The query's options are checked whatever the body's format (a JSON body ignores most): a
+    // malformed one is a 400; a rate out of its bounds or a quaternion of infinite numbers (`1e999`
+    // fits the spec's pattern) is the 422 naming it that the CSV importer gives.
+    query
+        .mocap_options(Files::Refused)
+        .map_err(|e| ApiError::BadRequest(format!("query parameter {e}")))?;
+    query.check(Files::Refused).map_err(|e| match e.option {
+        "rate_hz" | "hand_offset" => ApiError::InvalidBody {
+            path: e.option.into(),
+            message: e.message,
+            frame: None,
+        },
+        _ => ApiError::BadRequest(format!("query parameter {e}")),
+    })?;
     let media = content_type(&headers);
     let st = state.clone();
     let row = tokio::task::spawn_blocking(move || {

@@ -253,8 +253,10 @@ async fn list(
     AppQuery(q): AppQuery<ListQuery>,
 ) -> Result<Json<Value>, ApiError> {
     let paging = Paging::checked(q.limit, q.offset)?;
+    // An empty `status=` is not one of the spec's statuses: a 400 like any other (it was taken
+    // for no filter).
     let status = match q.status.as_deref() {
-        None | Some("") => None,
+        None => None,
         Some(s) => Some(JobStatus::from_name(s).ok_or_else(|| {
             let names: Vec<&str> = JobStatus::ALL.iter().map(|j| j.as_str()).collect();
             ApiError::BadRequest(format!(

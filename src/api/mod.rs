@@ -125,6 +125,10 @@ pub struct Paging {
     pub offset: i64,
 }
 
+/// Largest `offset` of a list (`openapi.yaml` says the same): far beyond any list this service
+/// keeps, and a bound the spec can state.
+pub const MAX_OFFSET: i64 = 1_000_000_000;
+
 pub fn default_limit() -> i64 {
     20
 }
@@ -144,10 +148,10 @@ impl Paging {
                 "query parameter limit: must be between 1 and 100".into(),
             ));
         }
-        if self.offset < 0 {
-            return Err(ApiError::BadRequest(
-                "query parameter offset: must not be negative".into(),
-            ));
+        if !(0..=MAX_OFFSET).contains(&self.offset) {
+            return Err(ApiError::BadRequest(format!(
+                "query parameter offset: must be between 0 and {MAX_OFFSET}"
+            )));
         }
         Ok(())
     }

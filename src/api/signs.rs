@@ -218,16 +218,15 @@ async fn trajectory(
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
     let format = negotiate(&headers)?;
+    // An empty `method=` or `robot=` is none of the spec's values: a 400 (it was taken for the
+    // default).
     let method: Method = match q.method.as_deref() {
-        None | Some("") => Method::default(),
+        None => Method::default(),
         Some(m) => m
             .parse()
             .map_err(|e| ApiError::BadRequest(format!("query parameter method: {e}")))?,
     };
-    let robot = q
-        .robot
-        .filter(|r| !r.is_empty())
-        .unwrap_or_else(|| DEFAULT_ROBOT.to_string());
+    let robot = q.robot.unwrap_or_else(|| DEFAULT_ROBOT.to_string());
     if !state.engine.has_robot(&robot) {
         return Err(ApiError::BadRequest(format!(
             "query parameter robot: unknown robot {robot:?}; known: {}",
