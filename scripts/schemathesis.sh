@@ -77,6 +77,9 @@ echo "schemathesis: server $URL (data $DATA), $EXAMPLES examples per operation, 
 
 rm -rf "$REPORT"
 status=0
+# One worker: with two, Python 3.11.7's ast.parse (which Hypothesis calls to describe a strategy)
+# fails now and then in two threads at once ("AST constructor recursion depth mismatch",
+# CPython gh-106905), a runtime error of the fuzzer, not a finding.
 # The spec the server serves, as a file: given its own URL, Schemathesis leaves out the operation
 # that serves it (GET /openapi.yaml), which is tested too this way. SIGNMOTION_SCHEMATHESIS_SPEC=
 # openapi.yaml tries an edited spec without rebuilding the server (it serves the one it was built with).
@@ -90,7 +93,7 @@ SCHEMATHESIS_HOOKS=$ROOT/scripts/schemathesis_hooks.py "$VENV/bin/schemathesis" 
   --checks all --exclude-checks use_after_free \
   --max-examples "$EXAMPLES" \
   --seed "$SEED" \
-  --workers 2 \
+  --workers 1 \
   --request-timeout 30 \
   --generation-database none \
   --header "Authorization: Bearer $KEY" \
