@@ -9,7 +9,7 @@
 # Environment: SIGNMOTION_BIN (a built server binary: no build; scripts/test.sh sets it to the
 # test-profile binary nextest built), CARGO_TARGET_DIR (default target; the venv and the report live
 # under it), SIGNMOTION_SCHEMATHESIS_EXAMPLES (per operation; default 25), SIGNMOTION_SCHEMATHESIS_SEED
-# (default: a random one, printed, so that a failure can be replayed with it),
+# (default 1390969830, so that CI replays the same cases; `random` for a new one, printed, so that a failure can be replayed with it),
 # SIGNMOTION_SCHEMATHESIS_SPEC (default: what the server serves at /openapi.yaml).
 #
 # Jobs that a generated body queues run on one worker with a 10 s budget (--job-timeout): every
@@ -23,7 +23,9 @@ TARGET=${CARGO_TARGET_DIR:-$ROOT/target}
 case "$TARGET" in /*) ;; *) TARGET=$ROOT/$TARGET ;; esac
 VENV=$TARGET/schemathesis-venv
 EXAMPLES=${SIGNMOTION_SCHEMATHESIS_EXAMPLES:-25}
-SEED=${SIGNMOTION_SCHEMATHESIS_SEED:-$(python3 -c 'import random; print(random.randrange(1, 2**31))')}
+# A fixed seed by default, so that CI replays the same cases (a new one, e.g. `random`, explores).
+SEED=${SIGNMOTION_SCHEMATHESIS_SEED:-1390969830}
+[ "$SEED" = random ] && SEED=$(python3 -c 'import random; print(random.randrange(1, 2**31))')
 REPORT=$TARGET/schemathesis-report
 started=$(date +%s)
 
