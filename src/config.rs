@@ -55,6 +55,11 @@ pub struct Config {
     /// handler to answer (503); not applied to event streams.
     #[arg(long, env = "SIGNMOTION_REQUEST_TIMEOUT", default_value_t = 30)]
     pub request_timeout: u64,
+    /// Seconds a client has to send a request's line and headers, counted from the first read of
+    /// the request (so it also closes a keep-alive connection idle that long): a connection whose
+    /// head has not arrived whole by then is closed, so a client dribbling headers cannot hold it.
+    #[arg(long, env = "SIGNMOTION_HEADER_TIMEOUT", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
+    pub header_timeout: u64,
     /// Requests handled at once; beyond it requests are shed with 503 instead of queueing.
     #[arg(long, env = "SIGNMOTION_MAX_CONCURRENCY", default_value_t = 512)]
     pub max_concurrency: usize,
@@ -87,6 +92,7 @@ impl Config {
             allow_anonymous: false,
             cors_origins: Vec::new(),
             request_timeout: 30,
+            header_timeout: 10,
             job_timeout: 900,
             max_attempts: 2,
             max_concurrency: 512,

@@ -5,7 +5,9 @@
 //! route but the health ones (which answer even when the pool is full), load shedding over a global
 //! concurrency limit (overload answers 503 at once instead of queueing); on the plain routes the body
 //! is read whole within the request timeout (408 when it does not arrive), then the handler has a
-//! request timeout of its own (503); the event streams have neither.
+//! request timeout of its own (503); the event streams have neither. Before all of it, a request's
+//! line and headers must arrive within `--header-timeout`, or its connection is closed
+//! (`serve_http`).
 
 use std::net::SocketAddr;
 use std::sync::Arc;
@@ -232,14 +234,8 @@ impl Server {
         })
         .await??;
         let router = app(state.clone());
-        let mut stop = rx.clone();
-        let http = tokio::spawn(async move {
-            axum::serve(listener, router)
-                .with_graceful_shutdown(async move {
-                    let _ = stop.wait_for(|v| *v).await;
-                })
-                .await
-        });
+        let header_timeout = Duration::from_secs(state.config.header_timeout.max(1));
+        let http = tokio::spawn(serve_http(listener, router, header_timeout, rx.clone()));
         Ok(Server {
             addr,
             state,
@@ -279,6 +275,92 @@ impl Server {
         }
         Ok(())
     }
+}
+
+/// Serves HTTP/1.1 on `listener` until `stop` turns true, then waits for the open connections to
+/// end (each is told to close after its current request; event streams end on the same signal).
+///
+/// `axum::serve` sets no timer on hyper's connections, so a client could hold one forever by
+/// dribbling a request's head. Here every connection gets `header_timeout`: a request line and
+/// headers not received whole within it (counted from the first read of a request, so it also bounds
+/// an idle keep-alive connection) close the connection. The body's own timeout is `read_body`'s.
+async fn serve_http(
+    listener: tokio::net::TcpListener,
+    router: Router,
+    header_timeout: Duration,
+    mut stop: watch::Receiver<bool>,
+) -> std::io::Result<()> {
+    use hyper_util::rt::{TokioIo, TokioTimer};
+    use hyper_util::service::TowerToHyperService;
+
+    let mut builder = hyper::server::conn::http1::Builder::new();
+    builder
+        .timer(TokioTimer::new())
+        .header_read_timeout(header_timeout);
+    // Every connection task holds a receiver; `closed()` resolves when the last one has ended.
+    let (close_tx, close_rx) = watch::channel(());
+    loop {
+        let accepted = tokio::select! {
+            accepted = listener.accept() => accepted,
+            _ = stopped(&mut stop) => break,
+        };
+        let (stream, peer) = match accepted {
+            Ok(c) => c,
+            Err(e) => {
+                // Per-connection errors (reset before accept) are skipped; others (out of file
+                // descriptors) are waited out, as `axum::serve` does, instead of spinning.
+                if !is_connection_error(&e) {
+                    tracing::error!(error = %e, "accept failed; retrying in 1 s");
+                    tokio::time::sleep(Duration::from_secs(1)).await;
+                }
+                continue;
+            }
+        };
+        let _ = stream.set_nodelay(true);
+        let conn = builder.serve_connection(TokioIo::new(stream), TowerToHyperService::new(router.clone()));
+        let mut stop = stop.clone();
+        let close_rx = close_rx.clone();
+        tokio::spawn(async move {
+            let mut conn = std::pin::pin!(conn);
+            let mut stopping = false;
+            loop {
+                tokio::select! {
+                    served = conn.as_mut() => {
+                        if let Err(e) = served {
+                            if e.is_timeout() {
+                                tracing::debug!(%peer, "request head not received within the header timeout; connection closed");
+                            } else {
+                                tracing::trace!(%peer, error = %e, "connection ended with an error");
+                            }
+                        }
+                        break;
+                    }
+                    _ = stopped(&mut stop), if !stopping => {
+                        stopping = true;
+                        conn.as_mut().graceful_shutdown();
+                    }
+                }
+            }
+            drop(close_rx);
+        });
+    }
+    drop(close_rx);
+    drop(listener);
+    close_tx.closed().await;
+    Ok(())
+}
+
+/// Resolves once the shutdown signal is on (or its sender is gone).
+async fn stopped(stop: &mut watch::Receiver<bool>) {
+    let _ = stop.wait_for(|v| *v).await;
+}
+
+fn is_connection_error(e: &std::io::Error) -> bool {
+    use std::io::ErrorKind;
+    matches!(
+        e.kind(),
+        ErrorKind::ConnectionRefused | ErrorKind::ConnectionAborted | ErrorKind::ConnectionReset
+    )
 }
 
 /// Resolves on SIGTERM (what a container runtime sends) or Ctrl-C.

@@ -290,3 +290,67 @@ async fn stalled_uploads_get_408_while_health_keeps_answering() {
     // The pool is free again.
     assert_eq!(app.get("/v1/signs").await.status, 200);
 }
+
+/// A client dribbling a request's head cannot hold its connection (#16): with `--header-timeout 1`,
+/// connections that sent half a request line, a request line and part of a header, or whole headers
+/// but not the blank line ending them, and then one more byte every 100 ms (never finishing), are
+/// closed about a second after they opened (or answered 408), while `/healthz` answers 200 all along.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn dribbled_request_heads_are_cut_off_after_the_header_timeout() {
+    use tokio::io::{AsyncReadExt, AsyncWriteExt};
+    let timeout = Duration::from_secs(1);
+    let app = common::spawn_app_with(|c| c.header_timeout = timeout.as_secs()).await;
+    let addr = app.base.strip_prefix("http://").unwrap().to_string();
+    let heads: [&[u8]; 3] = [
+        b"GET /v1/si",
+        b"GET /v1/signs HTTP/1.1\r\nHost: te",
+        b"POST /v1/jobs HTTP/1.1\r\nHost: test\r\nContent-Type: application/json\r\nX-Slow: ",
+    ];
+    let mut slow = Vec::new();
+    for head in heads {
+        let mut s = tokio::net::TcpStream::connect(&addr).await.unwrap();
+        let opened = Instant::now();
+        s.write_all(head).await.unwrap();
+        slow.push(tokio::spawn(async move {
+            let mut buf = [0u8; 512];
+            loop {
+                tokio::select! {
+                    read = s.read(&mut buf) => {
+                        let answer = match read {
+                            Ok(0) | Err(_) => None,
+                            Ok(n) => Some(String::from_utf8_lossy(&buf[..n]).to_string()),
+                        };
+                        return (opened.elapsed(), answer);
+                    }
+                    _ = tokio::time::sleep(Duration::from_millis(100)) => {
+                        if s.write_all(b"a").await.is_err() {
+                            return (opened.elapsed(), None);
+                        }
+                        assert!(opened.elapsed() < Duration::from_secs(10), "still open after 10 s");
+                    }
+                }
+            }
+        }));
+    }
+    let mut probes = 0;
+    while slow.iter().any(|t| !t.is_finished()) {
+        let h = app.get("/healthz").await;
+        assert_eq!(h.status, 200, "{}", h.text);
+        probes += 1;
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    assert!(probes >= 5, "only {probes} health probes while the heads dribbled");
+    for (head, task) in heads.iter().zip(slow) {
+        let (after, answer) = task.await.unwrap();
+        let head = String::from_utf8_lossy(head);
+        assert!(
+            after >= timeout - Duration::from_millis(100) && after < timeout * 3,
+            "{head:?}: closed after {after:?}, the header timeout is {timeout:?}"
+        );
+        if let Some(a) = answer {
+            assert!(a.starts_with("HTTP/1.1 408"), "{head:?}: answered {a:?}");
+        }
+    }
+    // A request sent whole on a new connection is served.
+    assert_eq!(app.get("/v1/signs").await.status, 200);
+}
