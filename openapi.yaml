@@ -912,7 +912,7 @@ components:
             - { type: 'null' }
         outcome: { type: [string, 'null'], enum: [feasible, infeasible, null] }
         cancel_requested: { type: boolean }
-        attempts: { type: integer, description: Times a worker started it (more than 1 after a restart). }
+        attempts: { type: integer, description: "Times a worker started it, less the runs a graceful shutdown stopped and re-queued (more than 1 after a crash)." }
         sign: { type: [string, 'null'], description: The sign whose trajectory this job computes. }
         created_at: { type: string, format: date-time }
         started_at: { type: [string, 'null'], format: date-time }

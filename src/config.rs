@@ -72,7 +72,8 @@ pub struct Config {
     pub static_dir: PathBuf,
     /// Times a worker may start a job: a job that was running when the process died this many
     /// times ends `failed` at the next start instead of running again (a job that kills the
-    /// process would otherwise kill every restart).
+    /// process would otherwise kill every restart). A run that a graceful shutdown (SIGTERM) stops
+    /// and re-queues gives its attempt back.
     #[arg(long, env = "SIGNMOTION_MAX_ATTEMPTS", default_value_t = 2, value_parser = clap::value_parser!(i64).range(1..))]
     pub max_attempts: i64,
 }

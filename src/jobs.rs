@@ -5,9 +5,10 @@
 //! at the queue every few seconds. Each running job has a cancel flag; the core's [`Observer`] reports
 //! progress (broadcast to event-stream subscribers, and written to the store at most every 200 ms) and
 //! asks the flag between iterations. On shutdown every running job is asked to stop and is put back in
-//! the queue, to run again at the next start (by the shutdown itself when its method has not stopped
-//! within the grace period). A job still running when its wall-clock budget
-//! (`--job-timeout`) is spent is stopped the same way, by the observer, and ends `failed`.
+//! the queue, its attempt given back (see [`Store::requeue`]), to run again at the next start (by
+//! the shutdown itself when its method has not stopped within the grace period). A job still running
+//! when its wall-clock budget (`--job-timeout`) is spent is stopped the same way, by the observer,
+//! and ends `failed`.
 
 use std::collections::HashMap;
 use std::panic::AssertUnwindSafe;

@@ -732,14 +732,17 @@ impl Store {
         Ok(row)
     }
 
-    /// Puts a running job back in the queue (shutdown while it ran); returns it as queued (`None`
-    /// when it was not running).
+    /// Puts a running job back in the queue (a graceful shutdown while it ran); returns it as
+    /// queued (`None` when it was not running). The run's attempt is given back: only a start that
+    /// the process did not survive counts against `--max-attempts` (see [`Store::recover`]), so
+    /// restarts of a healthy service never fail a healthy job.
     pub fn requeue(&self, id: &str) -> anyhow::Result<Option<JobRow>> {
         Ok(self
             .conn()?
             .query_row(
                 &format!(
-                    "UPDATE jobs SET status = 'queued', started_at = NULL, progress = NULL \
+                    "UPDATE jobs SET status = 'queued', started_at = NULL, progress = NULL, \
+                     attempts = MAX(attempts - 1, 0) \
                      WHERE id = ?1 AND status = 'running' RETURNING {JOB_COLUMNS}"
                 ),
                 [id],
@@ -751,6 +754,7 @@ impl Store {
     /// At start: jobs left running by a crash run again, unless their cancellation was requested,
     /// or a worker already started them `max_attempts` times: those end `failed` ("the worker died
     /// while running this job"), so that a job that kills the process cannot kill every restart.
+    /// (A job a graceful shutdown re-queued is not running here: its attempt was given back.)
     pub fn recover(&self, max_attempts: i64) -> anyhow::Result<Recovered> {
         let mut conn = self.conn()?;
         let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
@@ -1306,6 +1310,50 @@ mod tests {
             .error
             .unwrap()
             .contains("the worker died while running this job"));
+    }
+
+    /// A graceful shutdown's re-queue gives the run's attempt back (#16): a job re-queued by many
+    /// restarts of a healthy service is still run, and the crash rule still counts its crashes.
+    #[test]
+    fn a_graceful_requeue_gives_its_attempt_back_and_crashes_still_count() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        store.insert_demonstration(&demo("d"), "{}", None).unwrap();
+        let Created::New(job) = store.create_job(&new_job("d"), None, 10, 10).unwrap() else {
+            panic!("created")
+        };
+        for restart in 1..=5 {
+            let claimed = store.claim_next().unwrap().unwrap();
+            assert_eq!(claimed.attempts, 1, "start after {restart} graceful re-queue(s)");
+            let queued = store.requeue(&job.id).unwrap().unwrap();
+            assert_eq!(
+                (queued.status, queued.attempts),
+                (JobStatus::Queued, 0)
+            );
+            let none = Recovered {
+                requeued: 0,
+                failed: 0,
+            };
+            assert_eq!(store.recover(2).unwrap(), none, "nothing was left running");
+        }
+        assert!(store.requeue(&job.id).unwrap().is_none(), "not running");
+        // Then two crashes while it runs: the poison-job rule as before.
+        assert_eq!(store.claim_next().unwrap().unwrap().attempts, 1);
+        let once = Recovered {
+            requeued: 1,
+            failed: 0,
+        };
+        assert_eq!(store.recover(2).unwrap(), once);
+        assert_eq!(store.claim_next().unwrap().unwrap().attempts, 2);
+        let poisoned = Recovered {
+            requeued: 0,
+            failed: 1,
+        };
+        assert_eq!(store.recover(2).unwrap(), poisoned);
+        assert_eq!(
+            store.get_job(&job.id).unwrap().unwrap().status,
+            JobStatus::Failed
+        );
     }
 
     #[test]

@@ -367,14 +367,16 @@ async fn shutdown_ends_event_streams_and_requeues_running_jobs() {
     assert!(!events.is_empty());
     stopping.await.unwrap().unwrap();
     app.restart(|_| {}).await;
-    // Re-queued at shutdown and run again after the restart: seeing it run its second attempt is
-    // the proof; running the long job to its end again would only cost minutes. Then cancelled.
+    // Re-queued at shutdown and run again after the restart: seeing it run again is the proof;
+    // running the long job to its end again would only cost minutes. Then cancelled. A graceful
+    // re-queue gives its attempt back (#16): the run after the restart is its first attempt still,
+    // so restarts of a healthy service never use up a healthy job's attempts.
     let j = app
         .wait_status(&id, &["running"], &["queued"], Duration::from_secs(60))
         .await;
     assert_eq!(
-        j["attempts"], 2,
-        "re-queued at shutdown, run again after the restart: {j}"
+        j["attempts"], 1,
+        "re-queued at shutdown (the attempt given back), run again after the restart: {j}"
     );
     let c = app
         .send(app.client.delete(app.url(&format!("/v1/jobs/{id}"))))

@@ -205,11 +205,14 @@ async fn sigterm_during_a_long_job_exits_within_5_s_and_the_job_runs_again() {
         after["status"] == "queued" || after["status"] == "running",
         "re-queued by the shutdown: {after}"
     );
-    // The new process runs it again (a second attempt), and it is live there: a cancel ends it.
+    // The new process runs it again, and it is live there: a cancel ends it. The SIGTERM's re-queue
+    // gave its attempt back (#16), so this run is its first attempt again.
+    let given_back = if after["status"] == "queued" { 0 } else { 1 };
+    assert_eq!(after["attempts"], given_back, "the attempt given back: {after}");
     let mut again = Value::Null;
     for _ in 0..3000 {
         again = get(&client, url.clone()).await;
-        if again["status"] == "running" && again["attempts"] == 2 {
+        if again["status"] == "running" && again["attempts"] == 1 {
             break;
         }
         assert!(
@@ -218,7 +221,7 @@ async fn sigterm_during_a_long_job_exits_within_5_s_and_the_job_runs_again() {
         );
         tokio::time::sleep(every).await;
     }
-    assert_eq!(again["attempts"], 2, "run again after the restart: {again}");
+    assert_eq!(again["attempts"], 1, "run again after the restart: {again}");
     let del = client.delete(url.clone()).send().await.unwrap();
     assert_eq!(del.status(), 202);
     wait_for_status(
