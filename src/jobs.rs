@@ -211,11 +211,24 @@ impl Jobs {
 }
 
 fn worker(s: &Shared) {
+    // Whether this worker ran a job since it last gave freed memory back.
+    let mut ran = false;
+    let mut trimmed = Instant::now();
     while !s.shutdown.load(Ordering::SeqCst) {
         let generation = s.wake.lock().map(|g| *g).unwrap_or(0);
         match s.store.claim_next() {
-            Ok(Some(job)) => run(s, job),
+            Ok(Some(job)) => {
+                run(s, job);
+                ran = true;
+            }
             Ok(None) => {
+                // Idle: give the memory freed by the jobs (and, every so often, by the request
+                // threads) back to the system rather than keep it in the allocator's free lists.
+                if ran || trimmed.elapsed() >= TRIM_EVERY {
+                    release_free_memory();
+                    ran = false;
+                    trimmed = Instant::now();
+                }
                 let Ok(g) = s.wake.lock() else { return };
                 let _ = s.cond.wait_timeout_while(g, Duration::from_secs(2), |g| {
                     *g == generation && !s.shutdown.load(Ordering::SeqCst)
@@ -226,6 +239,22 @@ fn worker(s: &Shared) {
                 std::thread::sleep(Duration::from_secs(1));
             }
         }
+    }
+}
+
+/// How often an idle worker gives freed memory back when it has run no job since the last time
+/// (what the request threads freed: a burst of requests leaves tens of MB in glibc's free lists).
+const TRIM_EVERY: Duration = Duration::from_secs(10);
+
+/// Returns the allocator's free pages to the system (glibc's `malloc_trim`, every arena). A job's
+/// working memory is freed at its end but glibc keeps most of it, so the process's RSS stays at its
+/// peak; after a burst of `GET`s at 200 connections this gave back 19 of 30 MB. It takes a few ms,
+/// and runs only when a worker goes idle. A no-op elsewhere.
+pub fn release_free_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only walks glibc's own heaps; any thread may call it at any time.
+    unsafe {
+        libc::malloc_trim(0);
     }
 }
 

@@ -341,6 +341,9 @@ pub struct SignQuery {
     pub offset: i64,
 }
 
+/// Connections the store keeps open for reuse; a call beyond them opens one and closes it after.
+pub const POOL_SIZE: usize = 16;
+
 /// The store.
 pub struct Store {
     path: PathBuf,
@@ -367,7 +370,7 @@ impl std::ops::DerefMut for Conn<'_> {
 impl Drop for Conn<'_> {
     fn drop(&mut self) {
         if let (Some(c), Ok(mut pool)) = (self.conn.take(), self.store.pool.lock()) {
-            if pool.len() < 16 {
+            if pool.len() < POOL_SIZE {
                 pool.push(c);
             }
         }

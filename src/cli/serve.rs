@@ -8,6 +8,12 @@ use std::time::Duration;
 
 use crate::config::Config;
 
+/// Threads of tokio's blocking pool, where store calls (SQLite) and file reads run: tokio's default
+/// is 512, and 200 concurrent `GET`s made over a hundred of them, each with its stack, its malloc
+/// arena and, beyond the store's 16 pooled ones, a SQLite connection opened and dropped for the
+/// call. As many as the store pools connections; more calls wait in tokio's queue.
+const BLOCKING_THREADS: usize = crate::store::POOL_SIZE;
+
 /// Runs the service until SIGTERM or Ctrl-C.
 pub fn serve(config: Config) -> ExitCode {
     let _ = tracing_subscriber::fmt()
@@ -19,6 +25,7 @@ pub fn serve(config: Config) -> ExitCode {
         .try_init();
     let runtime = match tokio::runtime::Builder::new_multi_thread()
         .enable_all()
+        .max_blocking_threads(BLOCKING_THREADS)
         .build()
     {
         Ok(r) => r,
