@@ -1,42 +1,52 @@
 #!/usr/bin/env bash
-# Load benchmark of the service (issue 5). Not a test: it measures and prints, it asserts nothing
-# about speed. For 1 and 2 workers (`serve --workers N`) it starts the release server on a fresh
-# temporary data folder and
-#   A. throughput: submits JOBS retarget jobs of one dictionary sign at once and times them until the
-#      last one has succeeded -> jobs per second;
-#   B. latency under load: submits enough jobs to keep every worker busy for the whole run (sized from
-#      A's rate), waits until all workers are running one, then runs wrk against GET /v1/signs for
-#      DURATION seconds -> p50 / p99 latency; it checks that the workers were still all busy at the
-#      end, then cancels the jobs left and stops the server with SIGTERM.
-# Prints a table and the 2-vs-1-worker speed-up. Targets from the issue: p99 < 10 ms with the
-# workers saturated, 2 workers >= 1.8x the throughput of 1.
+# Load benchmark of the service (issue #16). Not a test: it measures and prints, it asserts nothing
+# about speed. It builds the release binary (or takes SIGNMOTION_BIN), and for each run starts
+# `signmotion serve` on a free port (`--addr 127.0.0.1:0`, the port read from its stdout) with a fresh
+# temporary data folder, then reports:
+#
+#   A. jobs/s with 1 and with 2 workers: after one untimed job (the robot model is built on first
+#      use), JOBS short jobs (a dictionary sign, `points` SHORT_POINTS) submitted at once, timed until
+#      the last one has ended;
+#   B. with both workers busy on long jobs (the tests' crossing demonstration, 400 frames and points, to
+#      a tight tolerance: minutes each): GET /v1/signs p50 / p99 by wrk at each of CONNECTIONS_LIST
+#      connections, back-to-back requests (a closed loop: latency is then the queue, by Little's law
+#      connections / throughput), and at PACED_CONNECTIONS connections each pausing PACE_MS between its
+#      requests (an open-ish load below saturation), DURATION s each, wrk's --latency percentiles; and
+#      whether the workers were still busy at the end of each;
+#   C. the server's RSS (VmRSS of /proc/PID/status) idle at a fresh start, idle after the short jobs,
+#      after the wrk runs, with QUEUED jobs queued (behind the two long ones), and idle again once they
+#      are cancelled; and the peak RSS and thread count sampled every 0.2 s during the wrk runs.
+#
+# The goals of the issue are printed beside the figures: p99 <= 5 ms at 50 connections, RSS <= 50 MB
+# idle and <= 150 MB with 1000 queued jobs, 2-worker throughput >= 1.9x 1-worker. The machine's load
+# average is printed too: on a small shared machine the figures move with what else runs.
 #
 # Usage: scripts/load-bench.sh
-# Environment: JOBS (phase A jobs per run, default 200), DURATION (wrk seconds, default 10),
-# CONNECTIONS (wrk connections, default 4), DELAY_MS (pause of each wrk connection between its
-# requests, default 10: a paced load of at most CONNECTIONS * 1000 / DELAY_MS requests per second, so
-# the load generator does not itself take the CPU from the workers; 0 = back-to-back, saturating), SIGN (default "more"), WORKERS_LIST (default "1 2"),
-# PORT (default 18181), SIGNMOTION_BIN (use this binary instead of building the release one),
-# JOB_TIMEOUT (s per phase, default 900).
+# Environment: SIGN (default "more"), JOBS (default 40), SHORT_POINTS (default 10), DURATION (wrk
+# seconds, default 10), CONNECTIONS_LIST (default "50 200"), WRK_THREADS (default 2), QUEUED (default
+# 1000), PACED_CONNECTIONS (default 50), PACE_MS (default 50; 0 = no paced run), SIGNMOTION_BIN (use this binary instead of building the release one), JOB_TIMEOUT (s for
+# phase A, default 900), SERVE_ARGS (extra `serve` flags, e.g. "--header-timeout 5").
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-JOBS=${JOBS:-200}
-DURATION=${DURATION:-10}
-CONNECTIONS=${CONNECTIONS:-4}
-DELAY_MS=${DELAY_MS:-10}
 SIGN=${SIGN:-more}
-WORKERS_LIST=${WORKERS_LIST:-1 2}
-PORT=${PORT:-18181}
+JOBS=${JOBS:-40}
+SHORT_POINTS=${SHORT_POINTS:-10}
+DURATION=${DURATION:-10}
+CONNECTIONS_LIST=${CONNECTIONS_LIST:-50 200}
+WRK_THREADS=${WRK_THREADS:-2}
+PACED_CONNECTIONS=${PACED_CONNECTIONS:-50}
+PACE_MS=${PACE_MS:-50}
+QUEUED=${QUEUED:-1000}
 JOB_TIMEOUT=${JOB_TIMEOUT:-900}
-URL=http://127.0.0.1:$PORT
+SERVE_ARGS=${SERVE_ARGS:-}
 WORK=$(mktemp -d /tmp/signmotion-bench.XXXXXX)
 SERVER_PID=
+URL=
 
 log() { printf '[load-bench] %s\n' "$*" >&2; }
 fail() { log "FAIL: $*"; exit 1; }
 now() { date +%s.%N; }
-elapsed() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", b - a }'; }
 
 stop_server() {
   if [ -n "$SERVER_PID" ]; then
@@ -47,6 +57,7 @@ stop_server() {
 }
 cleanup() {
   local rc=$?
+  [ -n "${SAMPLER_PID:-}" ] && kill "$SAMPLER_PID" 2>/dev/null || true
   stop_server
   if [ "$rc" -ne 0 ] && [ -f "$WORK/server.log" ]; then
     log "server log (last 30 lines):"; tail -30 "$WORK/server.log" | sed 's/^/    /' >&2
@@ -103,48 +114,64 @@ def post(path, body):
         sys.exit(f"POST {path}: HTTP {code} {text[:400]!r}")
     return headers["Location"].rsplit("/", 1)[-1]
 
-def statuses(ids):
-    out = []
-    for i in ids:
-        code, _, text = call("GET", f"/v1/jobs/{i}")
-        out.append(json.loads(text).get("status", "?") if code == 200 else f"http-{code}")
-    return out
-
 def count(status):
-    """Jobs with this status, from the job list's total: polling the list (one small request), not
-    every job, so that on a 2-core machine the poller takes no CPU from the workers being measured."""
+    """Jobs with this status, from the job list's total (one small request per poll)."""
     code, _, text = call("GET", f"/v1/jobs?status={status}&limit=1")
     if code != 200:
         sys.exit(f"GET /v1/jobs?status={status}: HTTP {code}")
     return json.loads(text)["total"]
 
-def submit(demo, n):
-    body = json.dumps({"demonstration_id": demo}).encode()
+def submit(demo, n, options):
+    body = json.dumps({"demonstration_id": demo, "options": options}).encode()
     return [post("/v1/jobs", body) for _ in range(n)]
+
+SHORT = lambda: {"points": int(sys.argv[-1])}
+LONG = {"points": 400, "max_rounds": 30, "joint": {"cost_tolerance": 1e-12, "max_iterations": 10000}}
 
 if cmd == "demo":  # demo FILE -> id
     print(post("/v1/demonstrations", open(sys.argv[3], "rb").read()))
-elif cmd == "throughput":  # throughput DEMO N TIMEOUT -> "wall_seconds succeeded"
+elif cmd == "crossing":  # crossing N -> id: the tests' crossing demonstration (tests/common), N frames
+    import math
+    n = int(sys.argv[3])
+    def frame(i):
+        s = i / (max(n, 2) - 1)
+        phi = math.sin(math.pi * s)
+        def arm(side):
+            elbow = [0.05, side * 0.2, -0.29]
+            half = -side * phi / 2
+            return {"wrist": [elbow[0] + 0.26 * math.cos(phi), elbow[1] - side * 0.26 * math.sin(phi), elbow[2]],
+                    "wrist_quat": [math.cos(half), 0.0, 0.0, math.sin(half)],
+                    "elbow": elbow, "shoulder": [0.0, side * 0.18, 0.0]}
+        return {"t": 3.0 * s, "left": arm(1.0), "right": arm(-1.0)}
+    doc = {"format": "signmotion.demonstration/v1", "name": "bench-crossing", "source": "synthetic",
+           "frames": [frame(i) for i in range(n)]}
+    print(post("/v1/demonstrations", json.dumps(doc).encode()))
+elif cmd == "throughput":  # throughput DEMO N TIMEOUT POINTS -> "wall_seconds succeeded"
     demo, n, timeout = sys.argv[3], int(sys.argv[4]), float(sys.argv[5])
+    before = count("succeeded")
     t0 = time.monotonic()
-    ids = submit(demo, n)
+    submit(demo, n, SHORT())
     # The server is fresh, so the list's counts are exactly the jobs just submitted.
     while count("queued") + count("running") > 0:
         if time.monotonic() - t0 > timeout:
             sys.exit(f"{n} jobs not done after {timeout} s")
         time.sleep(0.05)
     wall = time.monotonic() - t0
-    st = statuses(ids)
-    print(f"{wall:.3f} {st.count('succeeded')}")
-elif cmd == "saturate":  # saturate DEMO N WORKERS IDSFILE: submit N, wait until WORKERS run
-    demo, n, w, ids_file = sys.argv[3], int(sys.argv[4]), int(sys.argv[5]), sys.argv[6]
-    ids = submit(demo, n)
-    open(ids_file, "w").write("\n".join(ids))
+    print(f"{wall:.3f} {count('succeeded') - before}")
+elif cmd == "busy":  # busy DEMO WORKERS IDSFILE: one long job per worker, wait until all run
+    demo, w, ids_file = sys.argv[3], int(sys.argv[4]), sys.argv[5]
+    ids = submit(demo, w, LONG)
+    open(ids_file, "a").write("\n".join(ids) + "\n")
     t0 = time.monotonic()
     while count("running") < w:
         if time.monotonic() - t0 > 60:
             sys.exit("the workers never all became busy")
         time.sleep(0.1)
+elif cmd == "queue":  # queue DEMO N IDSFILE POINTS: N short jobs, left queued
+    demo, n, ids_file = sys.argv[3], int(sys.argv[4]), sys.argv[5]
+    ids = submit(demo, n, SHORT())
+    open(ids_file, "a").write("\n".join(ids) + "\n")
+    print(count("queued"))
 elif cmd == "running":  # running -> number of running jobs on the (fresh) server
     print(count("running"))
 elif cmd == "cancel":  # cancel IDSFILE
@@ -154,19 +181,38 @@ PY
 jobs() { python3 "$WORK/jobs.py" "$URL" "$@"; }
 
 start_server() {
-  local workers=$1 data
+  local workers=$1 data port
   data=$(mktemp -d "$WORK/data.XXXX")
-  # Phase B queues enough jobs to outlast the wrk run: the queue bound must not refuse them.
-  "$BIN" serve --addr "127.0.0.1:$PORT" --data "$data" --workers "$workers" --queue-size 100000 \
-    >"$WORK/server.log" 2>&1 &
+  # Port 0: the server picks a free port and prints "listening on http://ADDR" on stdout.
+  # shellcheck disable=SC2086
+  "$BIN" serve --addr 127.0.0.1:0 --data "$data" --workers "$workers" --queue-size 100000 $SERVE_ARGS \
+    >"$WORK/server.out" 2>"$WORK/server.log" &
   SERVER_PID=$!
   for _ in $(seq 1 100); do
-    curl -sf -o /dev/null "$URL/readyz" && return 0
+    port=$(sed -n 's|^listening on http://127\.0\.0\.1:\([0-9]*\)$|\1|p' "$WORK/server.out")
+    if [ -n "$port" ]; then
+      URL=http://127.0.0.1:$port
+      curl -sf -o /dev/null "$URL/readyz" && return 0
+    fi
     kill -0 "$SERVER_PID" 2>/dev/null || fail "server exited"
     sleep 0.2
   done
   fail "server not ready after 20 s"
 }
+
+# VmRSS (MB) and Threads of the server.
+rss_mb() { awk '/^VmRSS:/ { printf "%.1f", $2 / 1024 }' "/proc/$SERVER_PID/status"; }
+threads() { awk '/^Threads:/ { print $2 }' "/proc/$SERVER_PID/status"; }
+# Samples the server every 0.2 s into $WORK/samples ("rss_kb threads") until killed.
+start_sampler() {
+  : >"$WORK/samples"
+  (while kill -0 "$SERVER_PID" 2>/dev/null; do
+     awk '/^VmRSS:/ { r = $2 } /^Threads:/ { t = $2 } END { print r, t }' "/proc/$SERVER_PID/status" >>"$WORK/samples" 2>/dev/null || true
+     sleep 0.2
+   done) &
+  SAMPLER_PID=$!
+}
+stop_sampler() { kill "$SAMPLER_PID" 2>/dev/null || true; wait "$SAMPLER_PID" 2>/dev/null || true; SAMPLER_PID=; }
 
 # wrk's "Latency Distribution" percentile in milliseconds.
 wrk_pct() {
@@ -176,57 +222,114 @@ wrk_pct() {
     printf "%.2f", v }' "$2"
 }
 
-# wrk paces each connection with a Lua delay() hook.
-pace=
-if [ "$DELAY_MS" != 0 ]; then
-  pace=$WORK/pace.lua
-  printf 'function delay()\n  return %d\nend\n' "$DELAY_MS" >"$pace"
-fi
+load() { cut -d' ' -f1-3 /proc/loadavg; }
 
-# ------------------------------------------------------------------------------ the runs
-ROWS=()
-declare -A RATE
-for W in $WORKERS_LIST; do
-  log "--- $W worker(s); load average $(cut -d' ' -f1-3 /proc/loadavg)"
-  start_server "$W"
+# ------------------------------------------------------------------------------ A. throughput, 1 worker
+declare -A RATE RSS
+throughput() {
+  local w=$1 demo out wall ok rate
   demo=$(jobs demo "$WORK/demo.json")
-
-  # A. throughput
-  out=$(jobs throughput "$demo" "$JOBS" "$JOB_TIMEOUT") || fail "throughput run failed"
+  # One job first, untimed: the robot model is built on the first job's use.
+  jobs throughput "$demo" 1 "$JOB_TIMEOUT" "$SHORT_POINTS" >/dev/null || fail "warm-up job failed"
+  out=$(jobs throughput "$demo" "$JOBS" "$JOB_TIMEOUT" "$SHORT_POINTS") || fail "throughput run failed"
   read -r wall ok <<<"$out"
   [ "$ok" -eq "$JOBS" ] || fail "only $ok of $JOBS jobs succeeded"
-  rate=$(awk -v n="$JOBS" -v s="$wall" 'BEGIN { printf "%.3f", n / s }')
-  RATE[$W]=$rate
-  log "throughput: $JOBS jobs in $wall s = $rate jobs/s"
+  rate=$(awk -v n="$JOBS" -v s="$wall" 'BEGIN { printf "%.2f", n / s }')
+  RATE[$w]=$rate
+  log "$w worker(s): $JOBS jobs in $wall s = $rate jobs/s (load average $(load))"
+}
 
-  # B. GET /v1/signs latency with every worker busy: enough jobs for DURATION + 10 s at rate A.
-  need_jobs=$(awk -v r="$rate" -v d="$DURATION" -v w="$W" 'BEGIN { print int(r * (d + 10)) + 2 * w }')
-  jobs saturate "$demo" "$need_jobs" "$W" "$WORK/ids" || fail "could not saturate the workers"
-  curl -sf -o /dev/null "$URL/v1/signs" || fail "GET /v1/signs failed"
-  wrk -t1 -c"$CONNECTIONS" -d"${DURATION}s" --latency ${pace:+-s "$pace"} "$URL/v1/signs" >"$WORK/wrk.txt" 2>&1 \
-    || { cat "$WORK/wrk.txt" >&2; fail "wrk failed"; }
-  busy_after=$(jobs running)
-  p50=$(wrk_pct 50 "$WORK/wrk.txt")
-  p99=$(wrk_pct 99 "$WORK/wrk.txt")
-  rps=$(awk '/^Requests\/sec:/ { printf "%.0f", $2 }' "$WORK/wrk.txt")
-  errors=$(awk '/Non-2xx or 3xx responses:/ || /Socket errors:/' "$WORK/wrk.txt" | paste -sd' ')
-  log "GET /v1/signs: p50 $p50 ms, p99 $p99 ms, $rps req/s, busy workers after: $busy_after/$W ${errors:+($errors)}"
-  [ "$busy_after" -ge "$W" ] || log "warning: not every worker was busy at the end of the wrk run"
-  [ -z "$errors" ] || log "warning: wrk saw errors: $errors"
-  ROWS+=("$(printf '| %7s | %4s | %8s | %6s | %14s | %14s | %7s | %11s |' \
-    "$W" "$JOBS" "$wall" "$rate" "$p50" "$p99" "$rps" "$busy_after/$W")")
+log "--- 1 worker; load average $(load)"
+start_server 1
+sleep 2
+RSS[idle1]=$(rss_mb)
+throughput 1
+stop_server
 
-  jobs cancel "$WORK/ids"
-  stop_server
+# ------------------------------------------------------------------------------ A, B, C with 2 workers
+log "--- 2 workers; load average $(load)"
+start_server 2
+sleep 2
+RSS[idle]=$(rss_mb)
+THREADS_IDLE=$(threads)
+log "idle at start: RSS ${RSS[idle]} MB, $THREADS_IDLE threads"
+throughput 2
+sleep 2
+RSS[after_jobs]=$(rss_mb)
+log "idle after the short jobs: RSS ${RSS[after_jobs]} MB"
+
+demo=$(jobs demo "$WORK/demo.json")
+long_demo=$(jobs crossing 400)
+: >"$WORK/ids"
+jobs busy "$long_demo" 2 "$WORK/ids" || fail "could not make both workers busy"
+curl -sf -o /dev/null "$URL/v1/signs" || fail "GET /v1/signs failed"
+ROWS=()
+start_sampler
+printf 'function delay()\n  return %d\nend\n' "$PACE_MS" >"$WORK/pace.lua"
+runs=()
+for C in $CONNECTIONS_LIST; do runs+=("$C:0"); done
+[ "$PACE_MS" = 0 ] || runs+=("$PACED_CONNECTIONS:$PACE_MS")
+for run in "${runs[@]}"; do
+  C=${run%%:*}; pace=${run#*:}
+  t=$WRK_THREADS; [ "$t" -le "$C" ] || t=$C
+  out=$WORK/wrk-$C-$pace.txt
+  script=(); [ "$pace" = 0 ] || script=(-s "$WORK/pace.lua")
+  wrk -t"$t" -c"$C" -d"${DURATION}s" --latency "${script[@]}" "$URL/v1/signs" >"$out" 2>&1 \
+    || { cat "$out" >&2; fail "wrk failed"; }
+  busy=$(jobs running)
+  p50=$(wrk_pct 50 "$out")
+  p99=$(wrk_pct 99 "$out")
+  rps=$(awk '/^Requests\/sec:/ { printf "%.0f", $2 }' "$out")
+  errors=$(awk '/Non-2xx or 3xx responses:/ || /Socket errors:/' "$out" | paste -sd' ')
+  mode=back-to-back; [ "$pace" = 0 ] || mode="$pace ms pause"
+  log "GET /v1/signs at $C connections ($mode): p50 $p50 ms, p99 $p99 ms, $rps req/s, busy workers after: $busy/2 ${errors:+($errors)} (load average $(load))"
+  [ "$busy" -ge 2 ] || log "warning: not both workers were busy at the end of the wrk run"
+  ROWS+=("$(printf '| %11s | %14s | %8s | %8s | %7s | %8s | %s |' "$C" "$mode" "$p50" "$p99" "$rps" "$busy/2" "${errors:-none}")")
 done
+stop_sampler
+PEAK_RSS=$(awk '$1 > m { m = $1 } END { printf "%.1f", m / 1024 }' "$WORK/samples")
+PEAK_THREADS=$(awk '$2 > m { m = $2 } END { print m }' "$WORK/samples")
+sleep 2
+RSS[after_load]=$(rss_mb)
+log "after the wrk runs: RSS ${RSS[after_load]} MB (peak ${PEAK_RSS} MB, ${PEAK_THREADS} threads at peak)"
+
+queued=$(jobs queue "$demo" "$QUEUED" "$WORK/ids" "$SHORT_POINTS") || fail "could not queue $QUEUED jobs"
+sleep 1
+RSS[queued]=$(rss_mb)
+busy=$(jobs running)
+log "$queued jobs queued (workers busy: $busy/2): RSS ${RSS[queued]} MB"
+jobs cancel "$WORK/ids"
+sleep 3
+RSS[end]=$(rss_mb)
+log "all cancelled, idle: RSS ${RSS[end]} MB, $(threads) threads"
+stop_server
 
 # ------------------------------------------------------------------------------ report
+speedup=$(awk -v a="${RATE[1]}" -v b="${RATE[2]}" 'BEGIN { printf "%.2f", b / a }')
 echo
-echo "signmotion load benchmark: sign '$SIGN', $(nproc) CPU(s), load average $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "GET /v1/signs by wrk: $CONNECTIONS connection(s), ${DURATION} s, $([ "$DELAY_MS" = 0 ] && echo "back-to-back" || echo "$DELAY_MS ms between requests per connection")"
-echo "| workers | jobs | wall (s) | jobs/s | signs p50 (ms) | signs p99 (ms) |   req/s | busy at end |"
-echo "| ------- | ---- | -------- | ------ | -------------- | -------------- | ------- | ----------- |"
+echo "signmotion load benchmark: sign '$SIGN', $(nproc) CPU(s), load average at the end $(load)"
+echo
+echo "Throughput: $JOBS jobs of points $SHORT_POINTS submitted at once"
+echo "| workers | jobs/s |"
+echo "| ------- | ------ |"
+echo "| 1 | ${RATE[1]} |"
+echo "| 2 | ${RATE[2]} |"
+echo "2 workers vs 1: ${speedup}x (goal >= 1.9x)"
+echo
+echo "GET /v1/signs by wrk ($WRK_THREADS threads, ${DURATION} s per row), both workers busy on long jobs"
+echo "| connections | requests       | p50 (ms) | p99 (ms) |   req/s | busy end | errors |"
+echo "| ----------- | -------------- | -------- | -------- | ------- | -------- | ------ |"
 printf '%s\n' "${ROWS[@]}"
-if [ -n "${RATE[1]:-}" ] && [ -n "${RATE[2]:-}" ]; then
-  echo "speed-up 2 workers vs 1: $(awk -v a="${RATE[1]}" -v b="${RATE[2]}" 'BEGIN { printf "%.2fx", b / a }') (target >= 1.8x); p99 target < 10 ms"
-fi
+echo "goal: p99 <= 5 ms at 50 connections"
+echo
+echo "RSS (VmRSS, MB)"
+echo "| when | MB |"
+echo "| ---- | -- |"
+echo "| idle at start (1 worker) | ${RSS[idle1]} |"
+echo "| idle at start (2 workers) | ${RSS[idle]} |"
+echo "| idle after $JOBS short jobs | ${RSS[after_jobs]} |"
+echo "| peak during the wrk runs ($PEAK_THREADS threads at most) | $PEAK_RSS |"
+echo "| after the wrk runs (2 long jobs running) | ${RSS[after_load]} |"
+echo "| $QUEUED jobs queued (2 long jobs running) | ${RSS[queued]} |"
+echo "| idle again, every job cancelled | ${RSS[end]} |"
+echo "goals: <= 50 MB idle, <= 150 MB with 1000 queued jobs"
