@@ -55,6 +55,11 @@ pub struct Config {
     /// handler to answer (503); not applied to event streams.
     #[arg(long, env = "SIGNMOTION_REQUEST_TIMEOUT", default_value_t = 30)]
     pub request_timeout: u64,
+    /// Seconds a client has to send a request's line and headers, counted from the first read of
+    /// the request (so it also closes a keep-alive connection idle that long): a connection whose
+    /// head has not arrived whole by then is closed, so a client dribbling headers cannot hold it.
+    #[arg(long, env = "SIGNMOTION_HEADER_TIMEOUT", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
+    pub header_timeout: u64,
     /// Requests handled at once; beyond it requests are shed with 503 instead of queueing.
     #[arg(long, env = "SIGNMOTION_MAX_CONCURRENCY", default_value_t = 512)]
     pub max_concurrency: usize,
@@ -67,7 +72,8 @@ pub struct Config {
     pub static_dir: PathBuf,
     /// Times a worker may start a job: a job that was running when the process died this many
     /// times ends `failed` at the next start instead of running again (a job that kills the
-    /// process would otherwise kill every restart).
+    /// process would otherwise kill every restart). A run that a graceful shutdown (SIGTERM) stops
+    /// and re-queues gives its attempt back.
     #[arg(long, env = "SIGNMOTION_MAX_ATTEMPTS", default_value_t = 2, value_parser = clap::value_parser!(i64).range(1..))]
     pub max_attempts: i64,
 }
@@ -87,6 +93,7 @@ impl Config {
             allow_anonymous: false,
             cors_origins: Vec::new(),
             request_timeout: 30,
+            header_timeout: 10,
             job_timeout: 900,
             max_attempts: 2,
             max_concurrency: 512,
