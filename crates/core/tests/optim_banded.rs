@@ -312,3 +312,74 @@ fn the_callback_cancels() {
     assert_eq!(rep.termination, Termination::Cancelled);
     assert_eq!(rep.iterations, 2);
 }
+
+/// The Rosenbrock chain with a trust region of the problem's own: no variable may move more than
+/// `cap` in one step (what step 1's collision trust region does per path point).
+struct Capped {
+    chain: Chain,
+    cap: f64,
+    limited: usize,
+}
+impl Problem for Capped {
+    fn points(&self) -> usize {
+        self.chain.n
+    }
+    fn dim(&self) -> usize {
+        1
+    }
+    fn cost(&mut self, x: &[f64]) -> f64 {
+        self.chain.residuals(x, None)
+    }
+    fn linearize(&mut self, x: &[f64], ne: &mut NormalEquations) {
+        self.chain.residuals(x, Some(ne));
+    }
+    fn limit_step(&mut self, _x: &[f64], step: &mut [f64]) -> bool {
+        let mut changed = false;
+        for v in step.iter_mut() {
+            if v.abs() > self.cap {
+                *v = v.signum() * self.cap;
+                changed = true;
+            }
+        }
+        self.limited += changed as usize;
+        changed
+    }
+}
+
+/// A shortened step is judged by the model's decrease for the step actually taken (the damped
+/// solution's formula would misjudge it): with every step cut to 0.05 the chain still reaches its
+/// minimum, the cost falling at every accepted step.
+#[test]
+fn steps_shortened_by_the_problem_still_converge_to_the_minimum() {
+    let n = 10;
+    let mut p = Capped {
+        chain: Chain { n },
+        cap: 0.05,
+        limited: 0,
+    };
+    let mut x: Vec<f64> = (0..n)
+        .map(|k| if k % 2 == 0 { -1.2 } else { 1.0 })
+        .collect();
+    let rep = solve(
+        &mut p,
+        &mut x,
+        &LmOptions {
+            max_iterations: 2000,
+            ..Default::default()
+        },
+        &mut LmWorkspace::new(n, 1),
+        &mut |_| true,
+    );
+    assert!(
+        p.limited > 10,
+        "the cap must bite: {} limited steps",
+        p.limited
+    );
+    assert!(rep.final_cost < 1e-12, "{rep:?}");
+    for v in &x {
+        assert!((v - 1.0).abs() < 1e-5, "{x:?}");
+    }
+    for w in rep.cost_history.windows(2) {
+        assert!(w[1] <= w[0]);
+    }
+}

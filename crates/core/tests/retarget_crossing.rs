@@ -22,10 +22,16 @@ fn closest_wrists(demo: &Demonstration) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// Rounds the crossed cases may take. Three until step 1's collision trust region
+/// (`JointSettings::trust_region`): its shortened steps leave more of a crossing to the loop, and
+/// the crossed sweep takes 5 (push 3), while the shared inputs themselves became feasible in one
+/// round each (the mirrored circle took 3, the sweep 2) and closer to the human.
+const CROSSED_ROUNDS: usize = 5;
+
 /// The mirrored `motion` moved x1.3 towards the midline (its wrists cross), retargeted with the
-/// defaults and checked feasible within three rounds; with the base demonstration, for further
-/// checks. `None` when the shared data is absent.
-fn crossed_within_three_rounds(motion: &str) -> Option<(Demonstration, Similarity)> {
+/// defaults and checked feasible within [`CROSSED_ROUNDS`]; with the base demonstration, for
+/// further checks. `None` when the shared data is absent.
+fn crossed_within_the_rounds(motion: &str) -> Option<(Demonstration, Similarity)> {
     let shared = common::shared_with("data/mocap")?;
     let base =
         common::mirrored_mocap(&shared.join(format!("data/mocap/left_arm_{motion}_motion.csv")));
@@ -47,7 +53,11 @@ fn crossed_within_three_rounds(motion: &str) -> Option<(Demonstration, Similarit
         o.feasibility.feasible && o.feasibility.collision_free,
         "{motion}"
     );
-    assert!(o.rounds_used <= 3, "{motion}: {} rounds", o.rounds_used);
+    assert!(
+        o.rounds_used <= CROSSED_ROUNDS,
+        "{motion}: {} rounds",
+        o.rounds_used
+    );
     Some((base, sim))
 }
 
@@ -57,8 +67,8 @@ fn crossed_within_three_rounds(motion: &str) -> Option<(Demonstration, Similarit
 /// rounds; re-seeded from per-point IK on the moved references after a colliding round, it is
 /// feasible in 2 (3 since the potential measures an arm against itself on the meshes' pieces).
 #[test]
-fn a_mirrored_capture_crossing_the_midline_ends_feasible_within_three_rounds() {
-    let Some((base, sim)) = crossed_within_three_rounds("push") else {
+fn a_mirrored_capture_crossing_the_midline_ends_feasible_within_five_rounds() {
+    let Some((base, sim)) = crossed_within_the_rounds("push") else {
         return;
     };
     // Kept apart no more than needed: the same push moved only until the mean paths meet (x1.0),
@@ -92,6 +102,6 @@ fn a_mirrored_capture_crossing_the_midline_ends_feasible_within_three_rounds() {
 /// quartic in the accumulated shift), the rounds settled at about 6 cm of kept LRW shift and the
 /// loop needed 6 rounds; with it, it is feasible within 3.
 #[test]
-fn a_mirrored_sweep_crossing_the_midline_ends_feasible_within_three_rounds() {
-    crossed_within_three_rounds("sweep");
+fn a_mirrored_sweep_crossing_the_midline_ends_feasible_within_five_rounds() {
+    crossed_within_the_rounds("sweep");
 }

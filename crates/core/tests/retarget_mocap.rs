@@ -123,3 +123,25 @@ fn same_input_same_output() {
         serde_json::to_string(&b).unwrap()
     );
 }
+
+/// The mirrored circle brings one hand through the other between two path points (segment 12 of
+/// 50). Step 1 resolves that itself now, in its first round, instead of leaving it to step 2,
+/// which moves every reference point by the round's mean shortfall: its Gauss-Newton steps used
+/// to walk other path points into new contacts, every trial was rejected, and the damping rose
+/// until the steps were too short to separate the hands (the collision trust region,
+/// `JointSettings::trust_region`, guards against that).
+#[test]
+fn a_hand_passing_through_the_other_between_two_points_is_resolved_in_the_first_round() {
+    let Some(shared) = shared() else { return };
+    let robot = Robot::builtin("yumi-inspire").unwrap();
+    let demo = mirrored(&shared, "circle");
+    let opts = Options {
+        max_rounds: 1,
+        ..Options::default()
+    };
+    let o = retarget(&robot, &demo, &opts, &mut NoObserver).unwrap();
+    assert_eq!(o.status, Status::Feasible, "{:?}", o.feasibility);
+    let flat: Vec<f64> = o.positions.iter().flatten().copied().collect();
+    let f = assess(&robot, &o.times, &flat);
+    assert!(f.feasible && f.colliding_segments == 0, "{f:?}");
+}

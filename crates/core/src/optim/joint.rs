@@ -42,9 +42,11 @@
 //! reaches it, `evaluate --reach`): the earlier 0.1 per metre of elbow *position* and 0.3
 //! smoothness held the wrists 10-90 mm (mean) from reachable targets, mean orientation errors up
 //! to 0.18 rad; these weights 1-10 mm on five of six inputs (66 mm on one whose third round moved
-//! the references), orientation within 0.04 rad. Six dense passes (four before): with less
-//! smoothing to spread a separation along the path, a crossing of the hands needs more passes of
-//! the rising collision weight (the crossed sweep of the tests: 5 rounds with four, 3 with six).
+//! the references; 24 mm in one round with the collision trust region of
+//! [`JointSettings::trust_region`]), orientation within 0.05 rad. Six dense passes (four before):
+//! with less smoothing to spread a separation along the path, a crossing of the hands needs more
+//! passes of the rising collision weight (the crossed sweep of the tests: 5 rounds with four, 3
+//! with six; 5 with six and the trust region).
 //! A weighted scheme rather than the paper's nullspace projection: it keeps one least-squares
 //! problem and the band, where a projection of the update couples the whole trajectory's step
 //! through per-point pseudo-inverses.
@@ -115,6 +117,11 @@ pub struct JointSettings {
     /// Whether the collision residuals are included at all (off for an initial guess by per-point
     /// IK, where collisions are left to the trajectory solve; no dense check then either).
     pub collision: bool,
+    /// The collision trust region of each trial step ([`JointProblem`]'s `limit_step`): per path
+    /// point, a step that would bring a pair from beyond half the margin to within 0.4 of it, or
+    /// deepen one already within half by more than a tenth of the margin, is shortened. On for the trajectory solve; the single-point solves (the
+    /// per-point initial guess, the reach analysis) were measured without it and keep it off.
+    pub trust_region: bool,
     pub lm: LmOptions,
 }
 
@@ -126,6 +133,7 @@ impl Default for JointSettings {
             limit_band: 0.01,
             dense_passes: 6,
             collision: true,
+            trust_region: true,
             // A pass stops once an accepted step lowers the cost by less than 0.1 %: past that the
             // iterations only trade tracking against smoothness in the elbow's redundancy (a tail
             // of tens of iterations for well under 1 % of the cost), while each pass's dense
@@ -486,6 +494,67 @@ impl Problem for JointProblem<'_> {
         self.evaluate(x, Some(ne));
         self.profile.linearizations += 1;
         self.profile.linearize_ms += ms_since(t);
+    }
+    /// Collision trust region ([`JointSettings::trust_region`]). The linearisation sees a pair
+    /// only within the margin, and the distance of a pair is far from linear in the joints
+    /// (fingers, box proxies), so a Gauss-Newton step can carry pairs deep into contact. Measured
+    /// on the mirrored circle: the steps of the redundant, lightly weighted directions walked
+    /// path points far from the collision being fixed into new contacts, every trial was rejected,
+    /// the damping rose until the steps were too short to separate the pair the dense check had
+    /// found (a hand passing through the other between two path points), and step 1 never became
+    /// collision-free: rounds 2 and 3 then shifted every reference by the mean shortfall (step 2),
+    /// reachable points included. Each point's step is shortened instead, alone, where its trial
+    /// configuration has a pair (proxies plus allowance) below `min(half the margin, its distance
+    /// at x) - margin / 10`: to the linear estimate, between the two distances, of where it meets
+    /// that bound, up to three times (the distance is not linear in the joints).
+    fn limit_step(&mut self, x: &[f64], step: &mut [f64]) -> bool {
+        if !self.settings.collision || !self.settings.trust_region {
+            return false;
+        }
+        let robot = self.robot;
+        let dof = robot.dof();
+        let margin = self.settings.margin;
+        let view = |pd: &PairDistance| pd.distance + robot.pair_allowance(pd.pair);
+        let mut changed = false;
+        let mut at_x = Vec::new();
+        for k in 0..self.targets.arms.len() {
+            let q = &x[k * dof..(k + 1) * dof];
+            let h = &mut step[k * dof..(k + 1) * dof];
+            for _ in 0..3 {
+                for j in 0..dof {
+                    self.qs[j] = q[j] + h[j];
+                }
+                robot.fk(&self.qs, &mut self.st);
+                robot.distances(&self.st, 0.5 * margin, &mut self.pds);
+                if self.pds.is_empty() {
+                    break;
+                }
+                // Each pair within half the margin at the trial against its distance at x.
+                robot.fk(q, &mut self.st);
+                let mut t = 1.0f64;
+                for pd in &self.pds {
+                    let d1 = view(pd);
+                    if d1 >= 0.5 * margin {
+                        continue;
+                    }
+                    robot.distances_of(&self.st, [pd.pair], f64::INFINITY, &mut at_x);
+                    let Some(d0) = at_x.first().map(view) else {
+                        continue;
+                    };
+                    let target = (0.5 * margin).min(d0) - 0.1 * margin;
+                    if d1 >= target {
+                        continue;
+                    }
+                    t = t.min((d0 - target) / (d0 - d1));
+                }
+                if t >= 1.0 {
+                    break;
+                }
+                h.iter_mut().for_each(|v| *v *= t);
+                changed = true;
+            }
+        }
+        changed
     }
 }
 

@@ -164,6 +164,13 @@ pub trait Problem {
     fn cost(&mut self, x: &[f64]) -> f64;
     /// Add every residual at `x` with its Jacobian to `ne` (already cleared by the solver).
     fn linearize(&mut self, x: &[f64], ne: &mut NormalEquations);
+    /// Shorten the trial step `step` from `x` where the linearisation cannot vouch for it (a
+    /// trust region of the problem's own); `true` when `step` was changed. The solver then
+    /// measures the gain ratio against the model's decrease for the shortened step, and a
+    /// shortened step's small decrease is not taken for convergence.
+    fn limit_step(&mut self, _x: &[f64], _step: &mut [f64]) -> bool {
+        false
+    }
 }
 
 /// Settings of the Levenberg-Marquardt solver.
@@ -287,6 +294,8 @@ pub struct LmWorkspace {
     rhs: Vec<f64>,
     step: Vec<f64>,
     trial: Vec<f64>,
+    /// `J^T J h` of a step the problem shortened (its model decrease).
+    hh: Vec<f64>,
 }
 
 impl LmWorkspace {
@@ -298,6 +307,7 @@ impl LmWorkspace {
             rhs: vec![0.0; n * m],
             step: vec![0.0; n * m],
             trial: vec![0.0; n * m],
+            hh: vec![0.0; n * m],
         }
     }
 
@@ -383,17 +393,26 @@ pub fn solve(
                     report.termination = Termination::Step;
                     break;
                 }
+                let limited = problem.limit_step(x, &mut ws.step);
                 for i in 0..n * m {
                     ws.trial[i] = x[i] + ws.step[i];
                 }
                 let new_cost = problem.cost(&ws.trial);
                 report.evaluations += 1;
-                // Predicted decrease L(0) - L(h) = 1/2 h^T (lambda D h - g).
                 let mut pred = 0.0;
-                for i in 0..n * m {
-                    pred += ws.step[i] * (ws.shift[i] * ws.step[i] - ws.ne.g[i]);
+                if limited {
+                    // L(0) - L(h) = -g^T h - 1/2 h^T J^T J h for any h.
+                    ws.ne.h.mul_vec(&ws.step, &mut ws.hh);
+                    for i in 0..n * m {
+                        pred -= ws.step[i] * (ws.ne.g[i] + 0.5 * ws.hh[i]);
+                    }
+                } else {
+                    // For the damped solution h: L(0) - L(h) = 1/2 h^T (lambda D h - g).
+                    for i in 0..n * m {
+                        pred += ws.step[i] * (ws.shift[i] * ws.step[i] - ws.ne.g[i]);
+                    }
+                    pred *= 0.5;
                 }
-                pred *= 0.5;
                 let rho = if new_cost.is_finite() && pred > 0.0 {
                     (cost - new_cost) / pred
                 } else {
@@ -417,7 +436,7 @@ pub fn solve(
                         report.termination = Termination::Cancelled;
                         break;
                     }
-                    if old - cost <= opts.cost_tolerance * old {
+                    if !limited && old - cost <= opts.cost_tolerance * old {
                         report.termination = Termination::Cost;
                         break;
                     }

@@ -209,6 +209,7 @@ fn initial_guess(
     let mut ws = LmWorkspace::new(1, dof);
     let s = JointSettings {
         dense_passes: 1,
+        trust_region: false,
         lm: crate::optim::LmOptions {
             max_iterations: 10,
             cost_tolerance: 1e-3,

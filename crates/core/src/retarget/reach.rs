@@ -66,6 +66,7 @@ pub fn wrist_reach(robot: &Robot, human: &ArmTrajectories, margin: f64) -> Reach
     settings.weights.relative_wrists = 0.0;
     settings.margin = margin;
     settings.dense_passes = 1;
+    settings.trust_region = false;
     settings.lm = LmOptions {
         max_iterations: 100,
         cost_tolerance: 1e-8,
