@@ -317,7 +317,10 @@ async fn serve_http(
             }
         };
         let _ = stream.set_nodelay(true);
-        let conn = builder.serve_connection(TokioIo::new(stream), TowerToHyperService::new(router.clone()));
+        let conn = builder.serve_connection(
+            TokioIo::new(stream),
+            TowerToHyperService::new(router.clone()),
+        );
         let mut stop = stop.clone();
         let close_rx = close_rx.clone();
         tokio::spawn(async move {

@@ -1327,12 +1327,12 @@ mod tests {
         };
         for restart in 1..=5 {
             let claimed = store.claim_next().unwrap().unwrap();
-            assert_eq!(claimed.attempts, 1, "start after {restart} graceful re-queue(s)");
-            let queued = store.requeue(&job.id).unwrap().unwrap();
             assert_eq!(
-                (queued.status, queued.attempts),
-                (JobStatus::Queued, 0)
+                claimed.attempts, 1,
+                "start after {restart} graceful re-queue(s)"
             );
+            let queued = store.requeue(&job.id).unwrap().unwrap();
+            assert_eq!((queued.status, queued.attempts), (JobStatus::Queued, 0));
             let none = Recovered {
                 requeued: 0,
                 failed: 0,

@@ -339,7 +339,10 @@ async fn dribbled_request_heads_are_cut_off_after_the_header_timeout() {
         probes += 1;
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
-    assert!(probes >= 5, "only {probes} health probes while the heads dribbled");
+    assert!(
+        probes >= 5,
+        "only {probes} health probes while the heads dribbled"
+    );
     for (head, task) in heads.iter().zip(slow) {
         let (after, answer) = task.await.unwrap();
         let head = String::from_utf8_lossy(head);

@@ -208,7 +208,10 @@ async fn sigterm_during_a_long_job_exits_within_5_s_and_the_job_runs_again() {
     // The new process runs it again, and it is live there: a cancel ends it. The SIGTERM's re-queue
     // gave its attempt back (#16), so this run is its first attempt again.
     let given_back = if after["status"] == "queued" { 0 } else { 1 };
-    assert_eq!(after["attempts"], given_back, "the attempt given back: {after}");
+    assert_eq!(
+        after["attempts"], given_back,
+        "the attempt given back: {after}"
+    );
     let mut again = Value::Null;
     for _ in 0..3000 {
         again = get(&client, url.clone()).await;
