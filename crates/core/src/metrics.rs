@@ -26,6 +26,9 @@ pub enum MetricsError {
     LengthMismatch { what: String, a: usize, b: usize },
     #[error("{what}: non-finite value at point {index}")]
     NonFinite { what: String, index: usize },
+    /// A stop request ended the computation (the `_until` variants).
+    #[error("stopped before the metrics were computed")]
+    Stopped,
 }
 
 /// The discrete Fréchet distance between curves `a` and `b` under the point distance `dist`.
@@ -33,17 +36,36 @@ pub enum MetricsError {
 /// The coupling distance of Eiter and Mannila: c(i, j) = max(d(a_i, b_j), min(c(i-1, j), c(i-1, j-1),
 /// c(i, j-1))), computed row by row with two rows of memory (no recursion, O(n m) time, O(m)
 /// memory). Returns `None` when either curve is empty.
-pub fn discrete_frechet<P, F>(a: &[P], b: &[P], mut dist: F) -> Option<f64>
+pub fn discrete_frechet<P, F>(a: &[P], b: &[P], dist: F) -> Option<f64>
+where
+    F: FnMut(&P, &P) -> f64,
+{
+    discrete_frechet_until(a, b, dist, &mut || false)
+        .ok()
+        .flatten()
+}
+
+/// [`discrete_frechet`], asking `stop` before every row of the coupling (`b.len()` distances):
+/// [`MetricsError::Stopped`] when it said stop (at 3000 points one distance took about 0.1 s).
+pub fn discrete_frechet_until<P, F>(
+    a: &[P],
+    b: &[P],
+    mut dist: F,
+    stop: &mut dyn FnMut() -> bool,
+) -> Result<Option<f64>, MetricsError>
 where
     F: FnMut(&P, &P) -> f64,
 {
     if a.is_empty() || b.is_empty() {
-        return None;
+        return Ok(None);
     }
     let m = b.len();
     let mut prev = vec![0.0f64; m];
     let mut cur = vec![0.0f64; m];
     for (i, ai) in a.iter().enumerate() {
+        if stop() {
+            return Err(MetricsError::Stopped);
+        }
         for (j, bj) in b.iter().enumerate() {
             let d = dist(ai, bj);
             cur[j] = match (i, j) {
@@ -55,7 +77,7 @@ where
         }
         std::mem::swap(&mut prev, &mut cur);
     }
-    Some(prev[m - 1])
+    Ok(Some(prev[m - 1]))
 }
 
 /// Euclidean distance of two 3-vectors.
@@ -246,46 +268,62 @@ fn frechet3(
     h: &[[f64; 3]],
     r: &[[f64; 3]],
     normalise: bool,
+    stop: &mut dyn FnMut() -> bool,
 ) -> Result<f64, MetricsError> {
     check_finite3(&format!("human.{name}"), h)?;
     check_finite3(&format!("achieved.{name}"), r)?;
     let d = if normalise {
-        discrete_frechet(&normalise_minmax(h), &normalise_minmax(r), euclidean)
+        discrete_frechet_until(&normalise_minmax(h), &normalise_minmax(r), euclidean, stop)?
     } else {
-        discrete_frechet(h, r, euclidean)
+        discrete_frechet_until(h, r, euclidean, stop)?
     };
     Ok(d.expect("checked non-empty"))
 }
 
-fn frechet_rot(name: &str, h: &[[f64; 4]], r: &[[f64; 4]]) -> Result<(f64, f64), MetricsError> {
+fn frechet_rot(
+    name: &str,
+    h: &[[f64; 4]],
+    r: &[[f64; 4]],
+    stop: &mut dyn FnMut() -> bool,
+) -> Result<(f64, f64), MetricsError> {
     let hq = quats(&format!("human.{name}"), h)?;
     let rq = quats(&format!("achieved.{name}"), r)?;
-    let geo = discrete_frechet(&hq, &rq, quat_angle).expect("checked non-empty");
+    let geo = discrete_frechet_until(&hq, &rq, quat_angle, stop)?.expect("checked non-empty");
     let he: Vec<[f64; 3]> = hq.iter().map(euler_xyz).collect();
     let re: Vec<[f64; 3]> = rq.iter().map(euler_xyz).collect();
-    let eul = discrete_frechet(&he, &re, euclidean).expect("checked non-empty");
+    let eul = discrete_frechet_until(&he, &re, euclidean, stop)?.expect("checked non-empty");
     Ok((geo, eul))
 }
 
 impl FrechetDistances {
     /// Fréchet distances between the human's trajectories and the robot's.
     pub fn compute(human: &ArmTrajectories, robot: &ArmTrajectories) -> Result<Self, MetricsError> {
+        Self::compute_until(human, robot, &mut || false)
+    }
+
+    /// [`Self::compute`], asking `stop` before every row of every distance
+    /// ([`discrete_frechet_until`]).
+    pub fn compute_until(
+        human: &ArmTrajectories,
+        robot: &ArmTrajectories,
+        stop: &mut dyn FnMut() -> bool,
+    ) -> Result<Self, MetricsError> {
         let h_lrw = relative("human.lrw", &human.lw, &human.rw)?;
         let h_lew = relative("human.lew", &human.le, &human.lw)?;
         let h_rew = relative("human.rew", &human.re, &human.rw)?;
         let r_lrw = relative("achieved.lrw", &robot.lw, &robot.rw)?;
         let r_lew = relative("achieved.lew", &robot.le, &robot.lw)?;
         let r_rew = relative("achieved.rew", &robot.re, &robot.rw)?;
-        let (lwo, lwo_euler) = frechet_rot("lwo", &human.lwo, &robot.lwo)?;
-        let (rwo, rwo_euler) = frechet_rot("rwo", &human.rwo, &robot.rwo)?;
+        let (lwo, lwo_euler) = frechet_rot("lwo", &human.lwo, &robot.lwo, stop)?;
+        let (rwo, rwo_euler) = frechet_rot("rwo", &human.rwo, &robot.rwo, stop)?;
         Ok(FrechetDistances {
-            lw: frechet3("lw", &human.lw, &robot.lw, true)?,
-            rw: frechet3("rw", &human.rw, &robot.rw, true)?,
-            le: frechet3("le", &human.le, &robot.le, true)?,
-            re: frechet3("re", &human.re, &robot.re, true)?,
-            lrw: frechet3("lrw", &h_lrw, &r_lrw, false)?,
-            lew: frechet3("lew", &h_lew, &r_lew, false)?,
-            rew: frechet3("rew", &h_rew, &r_rew, false)?,
+            lw: frechet3("lw", &human.lw, &robot.lw, true, stop)?,
+            rw: frechet3("rw", &human.rw, &robot.rw, true, stop)?,
+            le: frechet3("le", &human.le, &robot.le, true, stop)?,
+            re: frechet3("re", &human.re, &robot.re, true, stop)?,
+            lrw: frechet3("lrw", &h_lrw, &r_lrw, false, stop)?,
+            lew: frechet3("lew", &h_lew, &r_lew, false, stop)?,
+            rew: frechet3("rew", &h_rew, &r_rew, false, stop)?,
             lwo,
             rwo,
             lwo_euler,
@@ -471,8 +509,21 @@ impl Similarity {
         times: &[f64],
         positions: &[Vec<f64>],
     ) -> Result<Self, MetricsError> {
+        Self::compute_until(human, achieved, reference, times, positions, &mut || false)
+    }
+
+    /// [`Self::compute`], asking `stop` before every row of the Fréchet distances (the O(n^2)
+    /// part; the rest is linear): [`MetricsError::Stopped`] when it said stop.
+    pub fn compute_until(
+        human: &ArmTrajectories,
+        achieved: &ArmTrajectories,
+        reference: &ArmTrajectories,
+        times: &[f64],
+        positions: &[Vec<f64>],
+        stop: &mut dyn FnMut() -> bool,
+    ) -> Result<Self, MetricsError> {
         Ok(Similarity {
-            frechet: FrechetDistances::compute(human, achieved)?,
+            frechet: FrechetDistances::compute_until(human, achieved, stop)?,
             tracking: TrackingErrors::compute(achieved, reference)?,
             human: HumanDeviation::compute(achieved, human)?,
             smoothness: Smoothness::compute(times, positions),
@@ -484,7 +535,22 @@ impl Similarity {
     /// The metrics of a result document: its `human`, `achieved` and `reference` trajectories and its
     /// joint trajectory.
     pub fn of_outcome(o: &crate::retarget::Outcome) -> Result<Self, MetricsError> {
-        Similarity::compute(&o.human, &o.achieved, &o.reference, &o.times, &o.positions)
+        Self::of_outcome_until(o, &mut || false)
+    }
+
+    /// [`Self::of_outcome`], asking `stop` ([`Self::compute_until`]).
+    pub fn of_outcome_until(
+        o: &crate::retarget::Outcome,
+        stop: &mut dyn FnMut() -> bool,
+    ) -> Result<Self, MetricsError> {
+        Similarity::compute_until(
+            &o.human,
+            &o.achieved,
+            &o.reference,
+            &o.times,
+            &o.positions,
+            stop,
+        )
     }
 }
 

@@ -552,9 +552,19 @@ pub fn retarget(
     if outcome.status == Status::Cancelled {
         return Ok(outcome);
     }
-    // The similarity block (Fréchet distances, tracking errors, smoothness), the same for every method.
-    let similarity = crate::metrics::Similarity::of_outcome(&outcome)
-        .map_err(|e| RetargetError::Internal(format!("similarity: {e}")))?;
+    // The similarity block (Fréchet distances, tracking errors, smoothness), the same for every
+    // method. It asks too (at 3000 path points it took about 1 s): a stop during it cancels the
+    // run as one during the solve would, without the block.
+    let similarity = match crate::metrics::Similarity::of_outcome_until(&outcome, &mut || {
+        observer.should_stop()
+    }) {
+        Ok(s) => s,
+        Err(crate::metrics::MetricsError::Stopped) => {
+            outcome.status = Status::Cancelled;
+            return Ok(outcome);
+        }
+        Err(e) => return Err(RetargetError::Internal(format!("similarity: {e}"))),
+    };
     outcome.similarity =
         Some(serde_json::to_value(similarity).map_err(|e| RetargetError::Internal(e.to_string()))?);
     Ok(outcome)

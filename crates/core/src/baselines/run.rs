@@ -14,7 +14,7 @@ use crate::demo::Demonstration;
 use crate::math::quat_to_wxyz;
 use crate::optim::timing::respect_velocity_limits;
 use crate::preprocess::{self, ArmPath, HumanPaths};
-use crate::retarget::assess::{assess, build_outcome, OutcomeParts};
+use crate::retarget::assess::{assess_until, build_outcome, OutcomeParts};
 use crate::retarget::dmp_method::{default_placement, hand_targets, robot_hands};
 use crate::retarget::{
     ArmTrajectories, Observer, Options, Outcome, Progress, RetargetError, RoundReport, Stage,
@@ -118,11 +118,16 @@ pub(crate) fn run(
     let t3 = Instant::now();
     // A cancelled run is not checked for collision, as `dmp`'s cut-short round: answering the stop
     // comes first; not proven free, so not reported feasible.
-    let feasibility = if cancelled {
-        crate::retarget::assess::assess_unchecked(robot, &times, &flat)
+    // The check asks before every segment (at 3000 path points it took 0.2-20 s): a stop during
+    // it cancels the run the same way.
+    let checked = if cancelled {
+        None
     } else {
-        assess(robot, &times, &flat)
+        assess_until(robot, &times, &flat, &mut || observer.should_stop())
     };
+    let cancelled = checked.is_none();
+    let feasibility =
+        checked.unwrap_or_else(|| crate::retarget::assess::assess_unchecked(robot, &times, &flat));
     timings.insert("check".to_string(), t3.elapsed().as_secs_f64() * 1e3);
     observer.progress(&Progress {
         round: 1,

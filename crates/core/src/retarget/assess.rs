@@ -22,8 +22,20 @@ pub const LIMIT_TOLERANCE: f64 = 1e-9;
 /// ([`Robot::check_path`]); feasible = collision-free, every joint within its position limits and
 /// within its velocity limit.
 pub fn assess(robot: &Robot, times: &[f64], positions: &[f64]) -> Feasibility {
+    assess_until(robot, times, positions, &mut || false).expect("never stopped")
+}
+
+/// [`assess`], asking `stop` before every segment of the dense check
+/// ([`Robot::check_path_until`]): `None` when it said stop (the caller then has a run cut short,
+/// [`assess_unchecked`]).
+pub fn assess_until(
+    robot: &Robot,
+    times: &[f64],
+    positions: &[f64],
+    stop: &mut dyn FnMut() -> bool,
+) -> Option<Feasibility> {
+    let check = robot.check_path_until(positions, verdict::DEFAULT_MAX_STEP, stop)?;
     let (within_position_limits, within_velocity_limits) = limits(robot, times, positions);
-    let check = robot.check_path(positions, verdict::DEFAULT_MAX_STEP);
     let names = robot.link_names();
     let pair_names = |p: Option<(usize, usize)>| match p {
         Some((a, b)) => [names[a].clone(), names[b].clone()],
@@ -40,7 +52,7 @@ pub fn assess(robot: &Robot, times: &[f64], positions: &[f64]) -> Feasibility {
         time: time_at(c.segment, c.at),
     });
     let collision_free = check.colliding_segments == 0;
-    Feasibility {
+    Some(Feasibility {
         feasible: collision_free && within_position_limits && within_velocity_limits,
         collision_free,
         within_position_limits,
@@ -53,7 +65,7 @@ pub fn assess(robot: &Robot, times: &[f64], positions: &[f64]) -> Feasibility {
         min_distance_at: check.min_at,
         colliding_segments: check.colliding_segments,
         checked_configurations: check.configurations,
-    }
+    })
 }
 
 /// Whether every joint stays within its position limits, and within its velocity limit at `times`.

@@ -17,7 +17,8 @@
 //! rounds at an equilibrium of about 6 cm of kept LRW shift; with the ratchet it is feasible in 3.
 //! After a round that failed on limits only, step 3 is free.
 //!
-//! The observer is asked to stop after every LM trial and every dense-check segment; a stop ends
+//! The observer is asked to stop after every LM trial, before every path point of step 1's
+//! evaluations and every segment of a dense check (step 1's and the round's); a stop ends
 //! the run at once with [`Status::Cancelled`] and the best round so far (the cut-short round is
 //! not checked for collision and is reported as not proven free). Per-stage times go to
 //! `timings_ms`, work counters to `counters`.
@@ -27,7 +28,9 @@ use std::time::Instant;
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::assess::{achieved_trajectories, assess, assess_unchecked, build_outcome, OutcomeParts};
+use super::assess::{
+    achieved_trajectories, assess_unchecked, assess_until, build_outcome, OutcomeParts,
+};
 use super::{
     ArmTrajectories, Method, Observer, Options, Outcome, Progress, RetargetError, RoundReport,
     Stage, Status,
@@ -381,11 +384,14 @@ pub(super) fn run(
         ctl.report(Stage::Check, sol.terms.total());
         let times =
             respect_velocity_limits(&paths.times, &sol.x, dof, robot.velocity_limits(), 1.0);
-        let feasibility = if cut_short {
-            assess_unchecked(robot, &times, &sol.x)
+        // The dense check asks too: a stop during it cuts the round short all the same.
+        let checked = if cut_short {
+            None
         } else {
-            assess(robot, &times, &sol.x)
+            assess_until(robot, &times, &sol.x, &mut || ctl.stop())
         };
+        let cut_short = checked.is_none();
+        let feasibility = checked.unwrap_or_else(|| assess_unchecked(robot, &times, &sol.x));
         t_check += ms(t);
         let report = RoundReport {
             round,

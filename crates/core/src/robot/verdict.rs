@@ -889,6 +889,19 @@ impl Robot {
     /// between two checked ones. A segment's check stops at its first collision. Non-finite
     /// positions are reported colliding at their segment.
     pub fn check_path(&self, positions: &[f64], max_step: f64) -> PathCheck {
+        self.check_path_until(positions, max_step, &mut || false)
+            .expect("never stopped")
+    }
+
+    /// [`Robot::check_path`], asking `stop` before every segment and every configuration within
+    /// one: `None` when it said stop (at 5000 path points the whole check took 7-19 s, a
+    /// segment a few milliseconds).
+    pub fn check_path_until(
+        &self,
+        positions: &[f64],
+        max_step: f64,
+        stop: &mut dyn FnMut() -> bool,
+    ) -> Option<PathCheck> {
         let dof = self.dof();
         assert_eq!(
             positions.len() % dof.max(1),
@@ -924,6 +937,9 @@ impl Robot {
         let (mut at_start, mut current) = (false, false);
         let segments = n.saturating_sub(1).max(usize::from(n == 1));
         for k in 0..segments {
+            if stop() {
+                return None;
+            }
             let qa = &positions[k * dof..(k + 1) * dof];
             let qb = if n == 1 {
                 qa
@@ -970,6 +986,10 @@ impl Robot {
             current = true;
             let mut hit = false;
             for i in first..=steps {
+                // A long segment (up to MAX_CONFIGURATIONS_PER_SEGMENT) asks again on its way.
+                if i > first && stop() {
+                    return None;
+                }
                 let s = i as f64 / steps as f64;
                 if i > 0 {
                     for j in 0..dof {
@@ -1039,7 +1059,7 @@ impl Robot {
                 res.colliding_segments += 1;
             }
         }
-        res
+        Some(res)
     }
 }
 
