@@ -233,6 +233,16 @@ pub struct JointProblem<'a> {
     /// Per (path point or `points + sample`, pair): what the potential's last measure of the
     /// pair there found ([`Robot::potential_distance`]).
     memos: std::collections::HashMap<(usize, usize), PairMemo>,
+    /// Asked before every path point, collision sample and pair within the margin of an
+    /// evaluation, and by the dense
+    /// check ([`solve_joint_trajectory`] sets it): `true` cuts the evaluation short (at 400 path
+    /// points one evaluation took 1-3 s, most of it the collision potential's convex pieces).
+    stop: Option<&'a dyn Fn() -> bool>,
+    /// Whether the last evaluation was cut short by `stop`.
+    interrupted: bool,
+    /// The last complete linearisation's and cost evaluation's points and terms: what a
+    /// cancelled solve reports without evaluating its point again.
+    known: [Option<(Vec<f64>, CostTerms)>; 2],
 }
 
 impl<'a> JointProblem<'a> {
@@ -256,7 +266,29 @@ impl<'a> JointProblem<'a> {
             cached: vec![f64::NAN; targets.arms.len() * dof],
             point_pds: vec![Vec::new(); targets.arms.len()],
             memos: std::collections::HashMap::new(),
+            stop: None,
+            interrupted: false,
+            known: [None, None],
         }
+    }
+
+    fn stop_asked(&self) -> bool {
+        self.stop.is_some_and(|stop| stop())
+    }
+
+    /// The terms at `x` without evaluating it again, for a solve cut short: those of the last
+    /// complete evaluation at `x` (the linearisation's or the cost's); failing one, the terms
+    /// without the collision potential (its term 0: not measured, as the cut-short trajectory's
+    /// dense check), which cost no distance query.
+    fn known_terms(&mut self, x: &[f64]) -> CostTerms {
+        if let Some((_, t)) = self.known.iter().flatten().find(|(at, _)| at == x) {
+            return *t;
+        }
+        self.stop = None;
+        self.settings.collision = false;
+        self.samples.clear();
+        self.point_pds.iter_mut().for_each(Vec::clear);
+        self.evaluate(x, None)
     }
 
     /// Add a collision residual at the interpolated configuration `(1-s) q_k + s q_{k+1}`.
@@ -269,8 +301,15 @@ impl<'a> JointProblem<'a> {
         &self.samples
     }
 
-    /// Evaluate every residual at `x`: the cost terms, and with `ne` the normal equations.
+    /// Evaluate every residual at `x`: the cost terms, and with `ne` the normal equations. Cut
+    /// short when the stop request says so before a path point or a collision sample: the terms
+    /// are then NaN (which the LM rejects) and `ne` incomplete.
     pub fn evaluate(&mut self, x: &[f64], mut ne: Option<&mut NormalEquations>) -> CostTerms {
+        let cut_short = CostTerms {
+            tracking: f64::NAN,
+            ..CostTerms::default()
+        };
+        self.interrupted = false;
         let robot = self.robot;
         let dof = robot.dof();
         let n = self.targets.arms.len();
@@ -289,6 +328,10 @@ impl<'a> JointProblem<'a> {
         let mut jac = [0.0; 63];
         let hand0 = robot.hand_joints(Side::Left).start;
         for k in 0..n {
+            if self.stop_asked() {
+                self.interrupted = true;
+                return cut_short;
+            }
             let q = &x[k * dof..(k + 1) * dof];
             let st = &mut self.states[k];
             if self.cached[k * dof..(k + 1) * dof] != *q {
@@ -370,6 +413,11 @@ impl<'a> JointProblem<'a> {
                 }
             }
             for pd in &self.point_pds[k] {
+                // One pair's measure on the convex pieces can take milliseconds.
+                if self.stop.is_some_and(|stop| stop()) {
+                    self.interrupted = true;
+                    return cut_short;
+                }
                 let memo = self.memos.entry((k, pd.pair)).or_default();
                 let Some((pd, m)) = robot.potential_distance(st, q, pd, margin, memo) else {
                     continue;
@@ -395,6 +443,10 @@ impl<'a> JointProblem<'a> {
             }
         }
         for si in 0..self.samples.len() {
+            if self.stop_asked() {
+                self.interrupted = true;
+                return cut_short;
+            }
             let (k, s) = self.samples[si];
             for j in 0..dof {
                 self.qs[j] = (1.0 - s) * x[k * dof + j] + s * x[(k + 1) * dof + j];
@@ -405,6 +457,10 @@ impl<'a> JointProblem<'a> {
             self.profile.distance_queries += 1;
             self.profile.distance_ms += ms_since(td);
             for pd in &self.pds {
+                if self.stop.is_some_and(|stop| stop()) {
+                    self.interrupted = true;
+                    return cut_short;
+                }
                 let memo = self.memos.entry((n + si, pd.pair)).or_default();
                 let Some((pd, m)) = robot.potential_distance(&self.st, &self.qs, pd, margin, memo)
                 else {
@@ -427,18 +483,14 @@ impl<'a> JointProblem<'a> {
 
     /// Dense check of every segment; adds a sample where a segment dips below half the margin
     /// between its end points. Returns how many samples were added and the smallest distance seen,
-    /// or `None` when `control` asked to stop (asked before each segment).
-    fn add_segment_samples(
-        &mut self,
-        x: &[f64],
-        control: &mut dyn Control,
-    ) -> Option<(usize, f64)> {
+    /// or `None` when the stop request said stop (asked before each segment).
+    fn add_segment_samples(&mut self, x: &[f64]) -> Option<(usize, f64)> {
         let dof = self.robot.dof();
         let n = self.targets.arms.len();
         let mut added = 0;
         let mut min_d = f64::INFINITY;
         for k in 0..n.saturating_sub(1) {
-            if control.should_stop() {
+            if self.stop_asked() {
                 return None;
             }
             let (qa, qb) = (&x[k * dof..(k + 1) * dof], &x[(k + 1) * dof..(k + 2) * dof]);
@@ -476,14 +528,23 @@ impl Problem for JointProblem<'_> {
     }
     fn cost(&mut self, x: &[f64]) -> f64 {
         let t = std::time::Instant::now();
-        let c = self.evaluate(x, None).total();
+        let terms = self.evaluate(x, None);
+        if !self.interrupted {
+            self.known[1] = Some((x.to_vec(), terms));
+        }
         self.profile.cost_evaluations += 1;
         self.profile.cost_ms += ms_since(t);
-        c
+        terms.total()
     }
     fn linearize(&mut self, x: &[f64], ne: &mut NormalEquations) {
         let t = std::time::Instant::now();
-        self.evaluate(x, Some(ne));
+        let terms = self.evaluate(x, Some(ne));
+        if self.interrupted {
+            // A non-finite gradient ends the LM solve without a step from incomplete equations.
+            ne.g.fill(f64::NAN);
+        } else {
+            self.known[0] = Some((x.to_vec(), terms));
+        }
         self.profile.linearizations += 1;
         self.profile.linearize_ms += ms_since(t);
     }
@@ -494,7 +555,9 @@ impl Problem for JointProblem<'_> {
 pub struct JointSolution {
     /// Joint positions, point-major, clamped into the position limits.
     pub x: Vec<f64>,
-    /// Cost terms at `x`.
+    /// Cost terms at `x`; for a cancelled solve those of its last complete evaluation at that
+    /// point before the final clamp into the limits, or without the collision term (0) when
+    /// there was none ([`Termination::Cancelled`]: a cancelled solve evaluates nothing more).
     pub terms: CostTerms,
     /// LM iterations over all passes.
     pub iterations: usize,
@@ -512,8 +575,9 @@ pub struct JointSolution {
 pub trait Control {
     /// After each accepted LM iteration (iterations counted over all passes).
     fn progress(&mut self, _iteration: usize, _cost: f64) {}
-    /// Asked after every LM trial step and every segment of a dense check; `true` stops the solve
-    /// at once with [`Termination::Cancelled`] (the best point so far is kept).
+    /// Asked after every LM trial step, before every path point of an evaluation and every
+    /// segment of a dense check; `true` stops the solve at once with [`Termination::Cancelled`]
+    /// (the best point so far is kept). Once it has said `true` it is not asked again.
     fn should_stop(&mut self) -> bool {
         false
     }
@@ -533,25 +597,44 @@ pub fn solve_joint_trajectory(
     control: &mut dyn Control,
 ) -> JointSolution {
     let dof = robot.dof();
+    // One stop request for the LM's callback, the problem's evaluations and the dense checks;
+    // once it has said stop it says so without asking again.
+    let control = std::cell::RefCell::new(control);
+    let stopped = std::cell::Cell::new(false);
+    let stop = || {
+        if !stopped.get() && control.borrow_mut().should_stop() {
+            stopped.set(true);
+        }
+        stopped.get()
+    };
     let mut problem = JointProblem::new(robot, targets, settings.clone());
+    problem.stop = Some(&stop);
     let mut x = x0.to_vec();
     let mut passes = Vec::new();
     let mut iterations = 0;
     let mut termination = Termination::MaxIterations;
     let max_passes = settings.dense_passes.max(1);
     for pass in 0..max_passes {
-        if control.should_stop() {
+        if stop() {
             termination = Termination::Cancelled;
             break;
         }
         let rep = solve(&mut problem, &mut x, &settings.lm, ws, &mut |info| {
             if info.accepted {
-                control.progress(iterations + info.iteration, info.cost);
+                control
+                    .borrow_mut()
+                    .progress(iterations + info.iteration, info.cost);
             }
-            !control.should_stop()
+            !stop()
         });
         iterations += rep.iterations;
-        termination = rep.termination;
+        // An evaluation cut short by the stop ends the LM with a rejected (NaN) trial, a
+        // non-finite start or gradient: cancelled all the same.
+        termination = if stopped.get() {
+            Termination::Cancelled
+        } else {
+            rep.termination
+        };
         problem.profile.factorizations += rep.factorizations;
         problem.profile.factor_ms += rep.factor_ms;
         passes.push(rep);
@@ -562,7 +645,7 @@ pub fn solve_joint_trajectory(
             break;
         }
         let t = std::time::Instant::now();
-        let checked = problem.add_segment_samples(&x, control);
+        let checked = problem.add_segment_samples(&x);
         problem.profile.dense_ms += ms_since(t);
         let Some((added, _)) = checked else {
             termination = Termination::Cancelled;
@@ -571,21 +654,32 @@ pub fn solve_joint_trajectory(
         // The weight rises only for a collision of the meshes (the verdict's check): the
         // proxies overlap where the meshes are centimetres apart, and a rise for those had
         // traded the wrists' tracking for nothing.
-        if robot
-            .check_path(&x, crate::robot::verdict::DEFAULT_MAX_STEP)
-            .colliding_segments
-            > 0
-        {
+        let Some(verdict) =
+            robot.check_path_until(&x, crate::robot::verdict::DEFAULT_MAX_STEP, &mut || stop())
+        else {
+            termination = Termination::Cancelled;
+            break;
+        };
+        if verdict.colliding_segments > 0 {
             problem.settings.weights.collision *= 4.0;
         } else if added == 0 {
             break;
         }
     }
     let (lower, upper) = (robot.lower(), robot.upper());
+    let unclamped = x.clone();
     for (i, v) in x.iter_mut().enumerate() {
         *v = v.clamp(lower[i % dof], upper[i % dof]);
     }
-    let terms = problem.evaluate(&x, None);
+    // The final evaluation answers a stop too (it is a whole trajectory's).
+    let mut terms = CostTerms::default();
+    if termination != Termination::Cancelled {
+        terms = problem.evaluate(&x, None);
+    }
+    if termination == Termination::Cancelled || problem.interrupted {
+        termination = Termination::Cancelled;
+        terms = problem.known_terms(&unclamped);
+    }
     JointSolution {
         x,
         terms,
