@@ -60,7 +60,8 @@ impl Observer for StopAfter {
 
 /// A stop is honoured inside the baselines' solves, not only at their ends (issue #16: a long
 /// baseline job ignored cancel): the per-point IK asks before every path point and the affine fit
-/// before every LM iteration, so a stop asked for after a few questions leaves the rest undone.
+/// before every frame of its human arm fit (and inside its LM, `cancel.rs`), so a stop asked for
+/// after a few questions leaves the rest undone.
 #[test]
 fn a_stop_is_honoured_within_a_path_point_or_an_lm_iteration() {
     let robot = Robot::builtin("yumi-inspire").unwrap();
@@ -84,9 +85,10 @@ fn a_stop_is_honoured_within_a_path_point_or_an_lm_iteration() {
                 "{method:?}: {}",
                 report.termination
             ),
-            // Three LM iterations of the first arm; the second arm is not fitted after the stop.
+            // Three frames of the first arm's human fit, which asks before every frame; no LM
+            // iteration, and the second arm is not fitted after the stop.
             _ => assert!(
-                report.iterations == 3 && report.termination.contains("stopped"),
+                report.iterations == 0 && report.termination.contains("stopped in the human fit"),
                 "{method:?}: {} iterations, {}",
                 report.iterations,
                 report.termination

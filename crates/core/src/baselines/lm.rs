@@ -47,8 +47,37 @@ where
     minimise_until(x, settings, eval, &mut || false)
 }
 
-/// [`minimise`], asking `stop` before every iteration: a stop ends it at once with the best `x`
-/// so far and the termination "stopped".
+/// Rows of the Jacobian per block of `J^T J` ([`normal_equations`]).
+const BLOCK_ROWS: usize = 2048;
+
+/// `J^T J` and `J^T r`, the former summed over blocks of [`BLOCK_ROWS`] rows with `stop` asked
+/// between them: `None` when it said stop. The affine fit's Jacobian at 3000 path points has 39000
+/// rows, and its product took most of an iteration (0.3-0.9 s on a loaded machine). A Jacobian of
+/// one block gives `J^T J` as a single product, bit for bit.
+fn normal_equations(
+    jac: &DMatrix<f64>,
+    r: &DVector<f64>,
+    stop: &mut dyn FnMut() -> bool,
+) -> Option<(DMatrix<f64>, DVector<f64>)> {
+    let n = jac.ncols();
+    let mut jtj = DMatrix::zeros(n, n);
+    let mut start = 0;
+    while start < jac.nrows() {
+        if start > 0 && stop() {
+            return None;
+        }
+        let len = BLOCK_ROWS.min(jac.nrows() - start);
+        let b = jac.rows(start, len);
+        jtj += b.tr_mul(&b);
+        start += len;
+    }
+    Some((jtj, jac.tr_mul(r)))
+}
+
+/// [`minimise`], asking `stop` before every iteration, and within one after the trial's residuals,
+/// after the accepted point's Jacobian and between the blocks of its normal equations (at 3000
+/// path points of the affine fit an iteration took 0.3-0.9 s): a stop ends it at once with the
+/// best `x` so far and the termination "stopped".
 pub fn minimise_until<F>(
     x: &mut DVector<f64>,
     settings: &LmSettings,
@@ -71,8 +100,14 @@ where
         };
     }
     let n = x.len();
-    let mut jtj = jac.tr_mul(&jac);
-    let mut g = jac.tr_mul(&r);
+    let Some((mut jtj, mut g)) = normal_equations(&jac, &r, stop) else {
+        return LmReport {
+            cost,
+            initial_cost,
+            iterations: 0,
+            termination: "stopped",
+        };
+    };
     let mut lambda = settings.initial_damping * (0..n).map(|i| jtj[(i, i)]).fold(1e-12, f64::max);
     let mut termination = "iteration limit";
     let mut iterations = 0;
@@ -98,6 +133,14 @@ where
         let candidate = &*x + &step;
         let (rc, _) = eval(&candidate, false);
         let cc = 0.5 * rc.norm_squared();
+        if stop() {
+            termination = "stopped";
+            if cc.is_finite() && cc < cost {
+                *x = candidate;
+                cost = cc;
+            }
+            break;
+        }
         if cc.is_finite() && cc < cost {
             let decrease = (cost - cc) / cost.max(1e-300);
             *x = candidate;
@@ -105,8 +148,15 @@ where
             r = r2;
             jac = j2.expect("eval must return a Jacobian when asked");
             cost = 0.5 * r.norm_squared();
-            jtj = jac.tr_mul(&jac);
-            g = jac.tr_mul(&r);
+            if stop() {
+                termination = "stopped";
+                break;
+            }
+            let Some((a, b)) = normal_equations(&jac, &r, stop) else {
+                termination = "stopped";
+                break;
+            };
+            (jtj, g) = (a, b);
             lambda = (lambda / 3.0).max(1e-15);
             if step.norm() < settings.step_tolerance {
                 termination = "step below tolerance";

@@ -196,7 +196,7 @@ fn solve_affine(
     let mut stopped = false;
     for (s, side) in Side::BOTH.into_iter().enumerate() {
         // A stop during the first arm's fit skips the second arm's (its human fit alone takes
-        // 0.2 s at 5000 points): that arm stays at the start.
+        // 0.2 s at 5000 points, and asks before every frame): that arm stays at the start.
         if stopped {
             break;
         }
@@ -222,7 +222,11 @@ fn solve_affine(
                 hand: quat_from_wxyz(hand[k]).to_rotation_matrix().into_inner(),
             })
             .collect::<Vec<_>>();
-        let fits = human.fit_motion(&poses, &FitWeights::default());
+        let Some(fits) = human.fit_motion_until(&poses, &FitWeights::default(), stop) else {
+            notes.push(format!("{side:?}: stopped in the human fit"));
+            stopped = true;
+            break;
+        };
         let hq: Vec<[f64; human_arm::DOF]> = fits.iter().map(|f| f.q).collect();
         let worst_elbow = fits.iter().map(|f| f.elbow_error).fold(0.0, f64::max);
         // Initial map: the correspondence, signs from the joint axes at the start.
