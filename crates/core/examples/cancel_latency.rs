@@ -14,6 +14,9 @@ use signmotion_core::demo::mocap::{import_csv, MocapOptions};
 use signmotion_core::retarget::{retarget, Method, Observer, Options, Progress, Stage};
 use signmotion_core::robot::Robot;
 
+/// Round and stage of the last progress report.
+type At = (usize, Stage);
+
 struct Timed {
     start: Instant,
     stop_after: Option<Duration>,
@@ -25,7 +28,7 @@ struct Timed {
     max_gap: (Duration, (usize, Stage), (usize, Stage)),
     polls: usize,
     /// Every interval over 100 ms: (ms, iteration reported before it, stage before, stage after).
-    long_gaps: Vec<(f64, usize, (usize, Stage), (usize, Stage))>,
+    long_gaps: Vec<(f64, usize, At, At)>,
     iteration: usize,
 }
 
