@@ -268,7 +268,13 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, Api
                 }),
                 Category::Data => Err(ApiError::InvalidBody {
                     frame: frame_of(&path),
-                    path: if path == "." { "$".into() } else { path },
+                    // The document itself: "." from serde_path_to_error, or "" under an empty key
+                    // at the top (`{"": ...`).
+                    path: if path == "." || path.is_empty() {
+                        "$".into()
+                    } else {
+                        path
+                    },
                     message: strip_position(&inner.to_string()),
                 }),
             }
@@ -325,6 +331,24 @@ mod tests {
                 assert_eq!(path, "frames[1].t");
                 assert_eq!(frame, Some(1));
             }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[derive(Debug, serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Strict {
+        t: f64,
+    }
+
+    /// Found by fuzzing (fuzz/README.md): the error of a value under an empty key at the top had
+    /// the empty path.
+    #[test]
+    fn an_error_under_an_empty_top_level_key_is_at_the_document() {
+        let e = parse_json::<Strict>(br#"{"": 1}"#).unwrap_err();
+        match e {
+            ApiError::InvalidBody { path, .. } => assert_eq!(path, "$"),
             other => panic!("{other:?}"),
         }
     }

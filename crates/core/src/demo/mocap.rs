@@ -49,6 +49,7 @@
 //! the robot's workspace, per their README).
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use std::collections::HashMap;
 
 use super::validate::DemoError;
 use super::{
@@ -238,9 +239,10 @@ pub fn import_csv(text: &str, opts: &MocapOptions) -> Result<Imported, DemoError
         .next()
         .ok_or_else(|| DemoError::new("line 1", "empty file: no header line"))?;
     let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
-    let find = |n: &str| names.iter().position(|c| c == n);
+    // Looked up by name (a header of many columns must not take quadratic time).
+    let mut index: HashMap<&str, usize> = HashMap::with_capacity(names.len());
     for (i, n) in names.iter().enumerate() {
-        if names[..i].contains(n) {
+        if index.insert(n, i).is_some() {
             return Err(col_err(hline, n, "column appears twice in the header"));
         }
         if (n.starts_with("l_") || n.starts_with("r_")) && !known_column(n) {
@@ -251,6 +253,7 @@ pub fn import_csv(text: &str, opts: &MocapOptions) -> Result<Imported, DemoError
             ));
         }
     }
+    let find = |n: &str| index.get(n).copied();
     let rows: Vec<(usize, Vec<&str>)> = lines
         .map(|(i, l)| (i, l.split(',').map(str::trim).collect()))
         .collect();

@@ -74,7 +74,12 @@ pub fn fit_sphere(points: &[Vector3<f64>], opts: &SphereFitOptions) -> Option<Sh
         cov += d * d.transpose();
     }
     cov /= n;
-    let eig = SymmetricEigen::new(cov);
+    // An infinite or NaN covariance (points beyond what f64 squares) is degenerate; nalgebra's
+    // eigen-decomposition of it would iterate forever, so it gets a bounded iteration count too.
+    if !cov.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let eig = SymmetricEigen::try_new(cov, f64::EPSILON, 1000)?;
     let min_var = eig.eigenvalues.min();
     if !(min_var.max(0.0).sqrt() >= opts.min_spread) {
         return None;

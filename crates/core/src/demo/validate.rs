@@ -8,7 +8,8 @@
 //! (`frames[12].left.wrist_quat`) and the frame index.
 //!
 //! Checks, in order: format tag; frame count (at least 2, at most [`ValidationLimits::max_frames`]);
-//! body measurements, placement and glove calibration; per frame: finite numbers, time strictly
+//! body measurements, placement and glove calibration; per frame: finite numbers (positions and
+//! lengths within [`MAX_COORDINATE`] m, glove values within [`MAX_GLOVE_VALUE`]), time strictly
 //! increasing, quaternion norm within [`ValidationLimits::quat_norm_tolerance`] of 1, shoulder present
 //! in all frames of an arm or in none, glove array length equal to the calibration's, hand closures in
 //! [0, 1]; per arm through the motion: forearm (elbow to wrist) and upper-arm (shoulder to elbow)
@@ -96,6 +97,16 @@ impl Default for ValidationLimits {
     }
 }
 
+/// Largest distance (m) of a position coordinate, or length, accepted: far beyond any arm, yet small
+/// enough that squares and sums of squares stay finite (with 1e200 m an arm's length overflows to
+/// infinity, its deviation from the median is NaN and passes every check, and the shoulder fit's
+/// eigen-decomposition of an infinite covariance never converges).
+pub const MAX_COORDINATE: f64 = 1000.0;
+
+/// Largest magnitude of a glove angle or calibration bound accepted (any unit: degrees, radians,
+/// raw sensor counts), so that Eq. 8's differences stay finite.
+pub const MAX_GLOVE_VALUE: f64 = 1e100;
+
 /// Parses the native JSON document. Errors carry the JSON path of the offending value (e.g.
 /// `frames[3].left.wrist_quat`), the frame index when inside `frames`, and the line and column in
 /// the message.
@@ -112,7 +123,13 @@ pub fn parse_json(text: &str) -> Result<Demonstration, DemoError> {
         );
         let frame = frame_of_path(&path);
         DemoError {
-            path: if path == "." { "$".into() } else { path },
+            // The document itself: "." from serde_path_to_error, or "" when the failing value is
+            // under an empty key at the top (`{"": ...`).
+            path: if path == "." || path.is_empty() {
+                "$".into()
+            } else {
+                path
+            },
             message,
             frame,
         }
@@ -180,17 +197,19 @@ pub fn validate(
             ("forearm_length", body.forearm_length),
         ] {
             if let Some(v) = v {
-                if !(v.is_finite() && v > 0.0) {
+                if !(v.is_finite() && v > 0.0 && v <= MAX_COORDINATE) {
                     return Err(DemoError::new(
                         format!("body.{name}"),
-                        format!("must be a positive length in metres, got {v}"),
+                        format!(
+                            "must be a positive length in metres (at most {MAX_COORDINATE}), got {v}"
+                        ),
                     ));
                 }
             }
         }
     }
     if let Some(pl) = &demo.placement {
-        check_finite(&pl.translation, "placement.translation", None)?;
+        check_position(&pl.translation, "placement.translation", None)?;
         if let Some(q) = pl.rotation {
             let qn = normalise_quat(q, limits.quat_norm_tolerance, "placement.rotation", None)?;
             out.placement.as_mut().unwrap().rotation = Some(qn);
@@ -212,11 +231,15 @@ pub fn validate(
                 return Err(DemoError::new("glove_calibration.min", "no angles"));
             }
             for (i, (lo, hi)) in cal.min.iter().zip(&cal.max).enumerate() {
-                if !(lo.is_finite() && hi.is_finite()) {
-                    return Err(DemoError::new(
-                        format!("glove_calibration.min[{i}]"),
-                        "not a finite number",
-                    ));
+                for (bound, v) in [("min", lo), ("max", hi)] {
+                    if !(v.is_finite() && v.abs() <= MAX_GLOVE_VALUE) {
+                        return Err(DemoError::new(
+                            format!("glove_calibration.{bound}[{i}]"),
+                            format!(
+                                "not a finite number of magnitude at most {MAX_GLOVE_VALUE} ({v})"
+                            ),
+                        ));
+                    }
                 }
                 if !(hi > lo) {
                     return Err(DemoError::new(
@@ -328,6 +351,23 @@ fn check_finite(v: &[f64], path: &str, frame: Option<usize>) -> Result<(), DemoE
     Ok(())
 }
 
+/// A position (m): finite, each coordinate within [`MAX_COORDINATE`] of the origin.
+fn check_position(v: &[f64], path: &str, frame: Option<usize>) -> Result<(), DemoError> {
+    check_finite(v, path, frame)?;
+    for (i, x) in v.iter().enumerate() {
+        if x.abs() > MAX_COORDINATE {
+            return Err(DemoError {
+                path: format!("{path}[{i}]"),
+                message: format!(
+                    "{x} m from the origin, more than {MAX_COORDINATE} m (positions are in metres)"
+                ),
+                frame,
+            });
+        }
+    }
+    Ok(())
+}
+
 fn normalise_quat(
     q: [f64; 4],
     tol: f64,
@@ -362,13 +402,23 @@ fn check_arm(
 ) -> Result<(), DemoError> {
     let _ = limits;
     let p = |field: &str| format!("frames[{k}].{name}.{field}");
-    check_finite(&arm.wrist, &p("wrist"), Some(k))?;
-    check_finite(&arm.elbow, &p("elbow"), Some(k))?;
+    check_position(&arm.wrist, &p("wrist"), Some(k))?;
+    check_position(&arm.elbow, &p("elbow"), Some(k))?;
     if let Some(s) = &arm.shoulder {
-        check_finite(s, &p("shoulder"), Some(k))?;
+        check_position(s, &p("shoulder"), Some(k))?;
     }
     if let Some(g) = &arm.glove {
         check_finite(g, &p("glove"), Some(k))?;
+        if let Some(i) = g.iter().position(|v| v.abs() > MAX_GLOVE_VALUE) {
+            return Err(DemoError {
+                path: format!("{}[{i}]", p("glove")),
+                message: format!(
+                    "glove angle {} has a magnitude above {MAX_GLOVE_VALUE}",
+                    g[i]
+                ),
+                frame: Some(k),
+            });
+        }
         match glove_len {
             None => {
                 return Err(DemoError::in_frame(

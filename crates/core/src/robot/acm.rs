@@ -78,7 +78,12 @@ pub fn parse_srdf(xml: &str) -> Result<Vec<DisabledPair>, RobotError> {
 pub fn write_srdf(robot_name: &str, pairs: &[DisabledPair], comment: &str) -> String {
     let mut s = String::from("<?xml version=\"1.0\" ?>\n");
     for line in comment.lines() {
-        let _ = writeln!(s, "<!-- {} -->", line.replace("--", "- -"));
+        // No "--" inside a comment ("---" needs two passes).
+        let mut line = line.replace("--", "- -");
+        while line.contains("--") {
+            line = line.replace("--", "- -");
+        }
+        let _ = writeln!(s, "<!-- {line} -->");
     }
     let _ = writeln!(s, "<robot name=\"{}\">", xml_escape(robot_name));
     for p in pairs {
@@ -94,11 +99,16 @@ pub fn write_srdf(robot_name: &str, pairs: &[DisabledPair], comment: &str) -> St
     s
 }
 
+/// Escapes an attribute value. Tabs and line breaks too: a reader normalises them to spaces
+/// (XML attribute-value normalisation), so a link name holding one would not read back.
 fn xml_escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
         .replace('"', "&quot;")
+        .replace('\t', "&#9;")
+        .replace('\n', "&#10;")
+        .replace('\r', "&#13;")
 }
 
 /// Which pairs sampling may declare `Never` colliding.

@@ -15,6 +15,8 @@ use std::path::{Path, PathBuf};
 pub const MAX_MESH_BYTES: usize = 64 << 20;
 /// Most triangles accepted in one mesh file.
 pub const MAX_TRIANGLES: usize = 1_000_000;
+/// Largest coordinate (m) of a mesh vertex in its link's frame, after the URDF's scale and origin.
+pub const MAX_LINK_EXTENT: f64 = 1000.0;
 
 /// A triangle mesh in its link's frame.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -204,6 +206,18 @@ pub fn read_stl(bytes: &[u8], what: &str) -> Result<LinkMesh, RobotError> {
             )));
         }
     }
+    // stl_io takes any file whose first line starts with "solid " for ASCII, and exporters write
+    // "solid <name>" into binary headers too: a binary file (its size matches its count) is
+    // handed over with that word changed, so it is read as the binary it is.
+    let renamed;
+    let bytes = if !ascii && bytes.len() >= 84 && bytes.starts_with(b"solid") {
+        let mut b = bytes.to_vec();
+        b[..5].copy_from_slice(b"SOLID");
+        renamed = b;
+        &renamed[..]
+    } else {
+        bytes
+    };
     let mut cur = std::io::Cursor::new(bytes);
     let m = stl_io::read_stl(&mut cur).map_err(|e| bad(format!("not a readable STL: {e}")))?;
     if m.faces.is_empty() {
@@ -361,8 +375,25 @@ pub(crate) fn load_link_mesh(
             file: r.filename.clone(),
             message: format!("link '{link}': {m}"),
         })?;
-        let m = read_stl(&bytes, &r.filename)?;
-        out.append(&m.transformed(&r.pose, &r.scale));
+        let m = read_stl(&bytes, &r.filename)?.transformed(&r.pose, &r.scale);
+        // The fit's covariance and the collision checks square these coordinates: an absurd scale
+        // (or an origin) must not carry them to infinity.
+        if let Some((i, v)) = m
+            .vertices
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !v.coords.iter().all(|x| x.abs() <= MAX_LINK_EXTENT))
+        {
+            return Err(RobotError::Mesh {
+                file: r.filename.clone(),
+                message: format!(
+                    "link '{link}': vertex {i} is at ({}, {}, {}) m in the link frame (scale and \
+                     origin applied), beyond the {MAX_LINK_EXTENT} m allowed",
+                    v.x, v.y, v.z
+                ),
+            });
+        }
+        out.append(&m);
     }
     Ok(out)
 }
