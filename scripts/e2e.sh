@@ -38,7 +38,15 @@ PORT=$(node -e 'const s=require("net").createServer().listen(0,"127.0.0.1",()=>{
 DATA=$(mktemp -d -t signmotion-e2e-XXXXXX)
 LOG=$DATA.server.log
 SERVER_PID=
+KEYED_PID=
+KEYED_DATA=
 cleanup() {
+  if [ -n "$KEYED_PID" ] && kill -0 "$KEYED_PID" 2>/dev/null; then
+    kill -TERM "$KEYED_PID" 2>/dev/null || true
+    for _ in $(seq 50); do kill -0 "$KEYED_PID" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "$KEYED_PID" 2>/dev/null || true
+  fi
+  [ -n "$KEYED_DATA" ] && rm -rf "$KEYED_DATA" "$KEYED_DATA.log"
   if [ -n "$SERVER_PID" ] && kill -0 "$SERVER_PID" 2>/dev/null; then
     kill -TERM "$SERVER_PID" 2>/dev/null || true
     for _ in $(seq 50); do kill -0 "$SERVER_PID" 2>/dev/null || break; sleep 0.1; done
@@ -50,6 +58,13 @@ trap cleanup EXIT
 
 SIGNMOTION_STATIC="$ROOT/static" "$BIN" serve --addr "127.0.0.1:$PORT" --data "$DATA" >"$LOG" 2>&1 &
 SERVER_PID=$!
+# A second server with an API key, for the page's keyed writes (keyed.test.mjs).
+KEYED_PORT=$(node -e 'const s=require("net").createServer().listen(0,"127.0.0.1",()=>{console.log(s.address().port);s.close()})')
+KEYED_DATA=$(mktemp -d -t signmotion-e2e-keyed-XXXXXX)
+KEY="e2e-$(od -An -N8 -tx1 /dev/urandom | tr -d ' \n')"
+SIGNMOTION_STATIC="$ROOT/static" "$BIN" serve --addr "127.0.0.1:$KEYED_PORT" --data "$KEYED_DATA" --api-key "$KEY" >"$KEYED_DATA.log" 2>&1 &
+KEYED_PID=$!
+KEYED_URL="http://127.0.0.1:$KEYED_PORT"
 URL="http://127.0.0.1:$PORT"
 for i in $(seq 300); do
   if node -e 'fetch(process.argv[1]).then((r) => process.exit(r.ok ? 0 : 1), () => process.exit(1))' "$URL/readyz"; then break; fi
@@ -59,13 +74,21 @@ for i in $(seq 300); do
   sleep 0.1
   if [ "$i" = 300 ]; then echo "e2e: the server was not ready after 30 s:"; cat "$LOG"; exit 1; fi
 done
-echo "e2e: server $URL (data $DATA)"
+for i in $(seq 300); do
+  if node -e 'fetch(process.argv[1]).then((r) => process.exit(r.ok ? 0 : 1), () => process.exit(1))' "$KEYED_URL/readyz"; then break; fi
+  if ! kill -0 "$KEYED_PID" 2>/dev/null; then
+    echo "e2e: the keyed server exited before it was ready:"; cat "$KEYED_DATA.log"; exit 1
+  fi
+  sleep 0.1
+  if [ "$i" = 300 ]; then echo "e2e: the keyed server was not ready after 30 s:"; cat "$KEYED_DATA.log"; exit 1; fi
+done
+echo "e2e: server $URL (data $DATA), keyed server $KEYED_URL"
 if ! node -e 'fetch(process.argv[1]).then(async (r) => process.exit(r.ok && (await r.text()).includes("signmotion") ? 0 : 1), () => process.exit(1))' "$URL/"; then
   echo "e2e: the server does not serve the page (static/) at $URL/"; exit 1
 fi
 
 status=0
-(cd tests/e2e && SIGNMOTION_URL=$URL node --test --test-reporter=spec --test-concurrency=1 series.test.mjs kinematics.test.mjs pose.test.mjs page.test.mjs) || status=$?
+(cd tests/e2e && SIGNMOTION_URL=$URL SIGNMOTION_KEYED_URL=$KEYED_URL SIGNMOTION_KEY=$KEY node --test --test-reporter=spec --test-concurrency=1 series.test.mjs kinematics.test.mjs pose.test.mjs page.test.mjs keyed.test.mjs) || status=$?
 if [ "$status" != 0 ]; then echo "e2e: server log (last 60 lines):"; tail -60 "$LOG"; fi
 echo "e2e: screenshots in tests/e2e/screenshots/"
 exit "$status"

@@ -29,11 +29,43 @@ async function parseError(res) {
   return new ApiError(res.status, problem);
 }
 
-/** Fetches `path` and returns `{status, headers, body}` for 2xx answers; throws ApiError otherwise. */
+/** Where the page keeps the API key the user gave (this browser only). */
+const KEY_STORE = 'signmotion.apiKey';
+
+function storedKey() {
+  try {
+    return localStorage.getItem(KEY_STORE) || '';
+  } catch (_) {
+    return ''; // storage disabled: no key
+  }
+}
+
+/** The API key writes are sent with ('' for none). */
+export function apiKey() {
+  return storedKey();
+}
+
+/** Keeps `key` for later writes (trimmed; '' forgets it). */
+export function setApiKey(key) {
+  const k = String(key || '').trim();
+  try {
+    if (k) localStorage.setItem(KEY_STORE, k);
+    else localStorage.removeItem(KEY_STORE);
+  } catch (_) {
+    // storage disabled: the key lasts as long as the field
+  }
+  memoryKey = k;
+}
+
+let memoryKey = storedKey();
+
+/** Fetches `path` and returns `{status, headers, body}` for 2xx answers; throws ApiError otherwise.
+ *  Writes (every method but GET) carry the API key, when one is set, as `Authorization: Bearer`. */
 export async function request(path, { method = 'GET', body, headers = {}, accept = 'application/json' } = {}) {
   let res;
+  const auth = method !== 'GET' && memoryKey ? { Authorization: `Bearer ${memoryKey}` } : {};
   try {
-    res = await fetch(path, { method, body, headers: { Accept: accept, ...headers } });
+    res = await fetch(path, { method, body, headers: { Accept: accept, ...auth, ...headers } });
   } catch (e) {
     throw new ApiError(0, { title: 'The service cannot be reached', detail: String(e.message || e) });
   }

@@ -1,6 +1,6 @@
 // The page: dictionary, submission, job progress, plots, 3D view, downloads.
 
-import { api, ApiError, followJob, jobOf, listItems } from './api.js';
+import { api, ApiError, apiKey, followJob, jobOf, listItems, setApiKey } from './api.js';
 import { drawDemonstration, drawJoints, drawTrajectories, fitAll, setPlayhead } from './plots.js';
 import { jointGroups, jointLimits, outcomeCsv, similarityGroups } from './series.js';
 import { View3D } from './view3d.js';
@@ -69,6 +69,9 @@ function showProblem(err, context) {
     el('h2', {}, p.title || 'Error'),
     context ? el('p', { class: 'muted small' }, context) : null,
     p.detail ? el('p', { class: 'detail' }, String(p.detail)) : null,
+    err instanceof ApiError && err.status === 401
+      ? el('p', { class: 'hint' }, 'This service needs an API key for uploads and jobs: enter yours in the "API key" field at the top, then try again.')
+      : null,
     el(
       'dl',
       {},
@@ -643,6 +646,8 @@ async function main() {
   });
   $('sign-language').addEventListener('change', loadSigns);
   $('upload-form').addEventListener('submit', submitUpload);
+  $('api-key').value = apiKey();
+  $('api-key').addEventListener('input', () => setApiKey($('api-key').value));
   $('compute').addEventListener('click', loadResults);
   $('method').addEventListener('change', loadResults);
   $('method-b').addEventListener('change', loadResults);
