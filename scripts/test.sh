@@ -6,6 +6,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 export SIGNMOTION_SHARED="${SIGNMOTION_SHARED:-$(cd .. && pwd)/shared}"
 [ -d "$SIGNMOTION_SHARED" ] || echo "notice: shared data not found at $SIGNMOTION_SHARED; tests that need it are skipped"
+# cargo-nextest runs the Rust tests; a machine without it gets it from crates.io (a few minutes).
+if ! cargo nextest --version >/dev/null 2>&1; then
+  echo "test.sh: installing cargo-nextest (cargo install --locked cargo-nextest)"
+  cargo install --locked cargo-nextest
+fi
 status=0
 cargo nextest run --workspace --no-fail-fast "$@" || status=$?
 # The e2e test reuses the test-profile binary nextest just built (the integration tests run it as
