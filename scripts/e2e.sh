@@ -34,54 +34,54 @@ else
   BIN=$TARGET/debug/signmotion
 fi
 
-PORT=$(node -e 'const s=require("net").createServer().listen(0,"127.0.0.1",()=>{console.log(s.address().port);s.close()})')
+free_port() {
+  node -e 'const s=require("net").createServer().listen(0,"127.0.0.1",()=>{console.log(s.address().port);s.close()})'
+}
+# stop PID: SIGTERM, up to 5 s to exit, then SIGKILL.
+stop() {
+  if [ -n "$1" ] && kill -0 "$1" 2>/dev/null; then
+    kill -TERM "$1" 2>/dev/null || true
+    for _ in $(seq 50); do kill -0 "$1" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "$1" 2>/dev/null || true
+  fi
+}
+# wait_ready NAME URL PID LOG: until URL/readyz answers, at most 30 s; the log if it never does.
+wait_ready() {
+  for i in $(seq 300); do
+    if node -e 'fetch(process.argv[1]).then((r) => process.exit(r.ok ? 0 : 1), () => process.exit(1))' "$2/readyz"; then return 0; fi
+    if ! kill -0 "$3" 2>/dev/null; then
+      echo "e2e: the $1 exited before it was ready:"; cat "$4"; exit 1
+    fi
+    sleep 0.1
+  done
+  echo "e2e: the $1 was not ready after 30 s:"; cat "$4"; exit 1
+}
+
+PORT=$(free_port)
 DATA=$(mktemp -d -t signmotion-e2e-XXXXXX)
 LOG=$DATA.server.log
+# A second server with an API key, for the page's keyed writes (keyed.test.mjs).
+KEYED_PORT=$(free_port)
+KEYED_DATA=$(mktemp -d -t signmotion-e2e-keyed-XXXXXX)
+KEYED_LOG=$KEYED_DATA.server.log
+KEY="e2e-$(od -An -N8 -tx1 /dev/urandom | tr -d ' \n')"
 SERVER_PID=
 KEYED_PID=
-KEYED_DATA=
 cleanup() {
-  if [ -n "$KEYED_PID" ] && kill -0 "$KEYED_PID" 2>/dev/null; then
-    kill -TERM "$KEYED_PID" 2>/dev/null || true
-    for _ in $(seq 50); do kill -0 "$KEYED_PID" 2>/dev/null || break; sleep 0.1; done
-    kill -KILL "$KEYED_PID" 2>/dev/null || true
-  fi
-  [ -n "$KEYED_DATA" ] && rm -rf "$KEYED_DATA" "$KEYED_DATA.log"
-  if [ -n "$SERVER_PID" ] && kill -0 "$SERVER_PID" 2>/dev/null; then
-    kill -TERM "$SERVER_PID" 2>/dev/null || true
-    for _ in $(seq 50); do kill -0 "$SERVER_PID" 2>/dev/null || break; sleep 0.1; done
-    kill -KILL "$SERVER_PID" 2>/dev/null || true
-  fi
-  rm -rf "$DATA" "$LOG"
+  stop "$KEYED_PID"
+  stop "$SERVER_PID"
+  rm -rf "$DATA" "$LOG" "$KEYED_DATA" "$KEYED_LOG"
 }
 trap cleanup EXIT
 
 SIGNMOTION_STATIC="$ROOT/static" "$BIN" serve --addr "127.0.0.1:$PORT" --data "$DATA" >"$LOG" 2>&1 &
 SERVER_PID=$!
-# A second server with an API key, for the page's keyed writes (keyed.test.mjs).
-KEYED_PORT=$(node -e 'const s=require("net").createServer().listen(0,"127.0.0.1",()=>{console.log(s.address().port);s.close()})')
-KEYED_DATA=$(mktemp -d -t signmotion-e2e-keyed-XXXXXX)
-KEY="e2e-$(od -An -N8 -tx1 /dev/urandom | tr -d ' \n')"
-SIGNMOTION_STATIC="$ROOT/static" "$BIN" serve --addr "127.0.0.1:$KEYED_PORT" --data "$KEYED_DATA" --api-key "$KEY" >"$KEYED_DATA.log" 2>&1 &
+SIGNMOTION_STATIC="$ROOT/static" "$BIN" serve --addr "127.0.0.1:$KEYED_PORT" --data "$KEYED_DATA" --api-key "$KEY" >"$KEYED_LOG" 2>&1 &
 KEYED_PID=$!
-KEYED_URL="http://127.0.0.1:$KEYED_PORT"
 URL="http://127.0.0.1:$PORT"
-for i in $(seq 300); do
-  if node -e 'fetch(process.argv[1]).then((r) => process.exit(r.ok ? 0 : 1), () => process.exit(1))' "$URL/readyz"; then break; fi
-  if ! kill -0 "$SERVER_PID" 2>/dev/null; then
-    echo "e2e: the server exited before it was ready:"; cat "$LOG"; exit 1
-  fi
-  sleep 0.1
-  if [ "$i" = 300 ]; then echo "e2e: the server was not ready after 30 s:"; cat "$LOG"; exit 1; fi
-done
-for i in $(seq 300); do
-  if node -e 'fetch(process.argv[1]).then((r) => process.exit(r.ok ? 0 : 1), () => process.exit(1))' "$KEYED_URL/readyz"; then break; fi
-  if ! kill -0 "$KEYED_PID" 2>/dev/null; then
-    echo "e2e: the keyed server exited before it was ready:"; cat "$KEYED_DATA.log"; exit 1
-  fi
-  sleep 0.1
-  if [ "$i" = 300 ]; then echo "e2e: the keyed server was not ready after 30 s:"; cat "$KEYED_DATA.log"; exit 1; fi
-done
+KEYED_URL="http://127.0.0.1:$KEYED_PORT"
+wait_ready server "$URL" "$SERVER_PID" "$LOG"
+wait_ready "keyed server" "$KEYED_URL" "$KEYED_PID" "$KEYED_LOG"
 echo "e2e: server $URL (data $DATA), keyed server $KEYED_URL"
 if ! node -e 'fetch(process.argv[1]).then(async (r) => process.exit(r.ok && (await r.text()).includes("signmotion") ? 0 : 1), () => process.exit(1))' "$URL/"; then
   echo "e2e: the server does not serve the page (static/) at $URL/"; exit 1

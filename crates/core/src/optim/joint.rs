@@ -569,7 +569,8 @@ impl Problem for JointProblem<'_> {
     /// at x) - margin / 10`: to the linear estimate, between the two distances, of where it meets
     /// that bound, up to three times (the distance is not linear in the joints).
     fn limit_step(&mut self, x: &[f64], step: &mut [f64]) -> bool {
-        if !self.settings.collision || !self.settings.trust_region {
+        // After a stop nothing more is measured (the solve ends at its next question).
+        if !self.settings.collision || !self.settings.trust_region || self.interrupted {
             return false;
         }
         let robot = self.robot;
@@ -585,15 +586,22 @@ impl Problem for JointProblem<'_> {
                 for j in 0..dof {
                     self.qs[j] = q[j] + h[j];
                 }
-                robot.fk(&self.qs, &mut self.st);
-                robot.distances(&self.st, 0.5 * margin, &mut self.pds);
-                if self.pds.is_empty() {
+                // The trial point's pose and pairs within the margin, cached as the cost's own
+                // evaluation would make them: a point left unshortened is not measured again.
+                let st = &mut self.states[k];
+                robot.fk(&self.qs, st);
+                self.cached[k * dof..(k + 1) * dof].copy_from_slice(&self.qs);
+                let td = std::time::Instant::now();
+                robot.distances(st, margin, &mut self.point_pds[k]);
+                self.profile.distance_queries += 1;
+                self.profile.distance_ms += ms_since(td);
+                if self.point_pds[k].iter().all(|pd| view(pd) >= 0.5 * margin) {
                     break;
                 }
                 // Each pair within half the margin at the trial against its distance at x.
                 robot.fk(q, &mut self.st);
                 let mut t = 1.0f64;
-                for pd in &self.pds {
+                for pd in &self.point_pds[k] {
                     let d1 = view(pd);
                     if d1 >= 0.5 * margin {
                         continue;
