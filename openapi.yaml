@@ -13,7 +13,8 @@ info:
     demonstration, queueing, cancelling or deleting a job, changing the dictionary; reads stay open
     to everyone. A demonstration and a job belong to the key that created them: another key may
     read and use them but not cancel or delete them (403). Rows created without a key (before keys were
-    configured) belong to no key, and any key may change them. With no keys configured, writes to
+    configured) belong to no key, and any key may change them; so may rows of a key since removed
+    from the configuration (rotated keys). With no keys configured, writes to
     demonstrations and jobs are anonymous and the sign dictionary is read-only (403); such an
     instance listens on loopback only, unless its operator started it with `--allow-anonymous`.
   license:
@@ -863,7 +864,11 @@ components:
       description: |
         Options of a run (crates/core/src/retarget.rs); every field has a default, and a request with a
         field the engine does not know, or a value outside its bounds, is rejected at submission (422,
-        `path` naming the field, e.g. `options.joint.elbow`).
+        `path` naming the field, e.g. `options.joint.elbow`). The work the options allow, `points ×
+        max_rounds × joint.dense_passes × joint.max_iterations` path-point iterations, must not exceed
+        the service's ceiling (`--max-work`, default 20,000,000; the defaults ask for 180,000): a job
+        asking for more is rejected at submission (422, `path` `options`), since fields each within
+        their bounds may still multiply to hours.
       properties:
         method: { $ref: '#/components/schemas/Method' }
         points: { type: integer, minimum: 3, maximum: 5000, description: Path points the demonstration is resampled to (default 50). }

@@ -126,7 +126,7 @@ def submit(demo, n, options):
     return [post("/v1/jobs", body) for _ in range(n)]
 
 SHORT = lambda: {"points": int(sys.argv[-1])}
-LONG = {"points": 400, "max_rounds": 30, "joint": {"cost_tolerance": 1e-12, "max_iterations": 10000}}
+LONG = {"points": 400, "max_rounds": 30, "joint": {"cost_tolerance": 1e-12, "max_iterations": 250}}
 
 if cmd == "demo":  # demo FILE -> id
     print(post("/v1/demonstrations", open(sys.argv[3], "rb").read()))

@@ -3,6 +3,9 @@
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
+/// Default of [`Config::max_work`]: the default options' work at 5000 points, with room.
+pub const DEFAULT_MAX_WORK: u64 = 20_000_000;
+
 /// Flags of `signmotion serve`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct Config {
@@ -67,6 +70,12 @@ pub struct Config {
     /// cancel stops it) and ends `failed`, saying it exceeded its time budget.
     #[arg(long, env = "SIGNMOTION_JOB_TIMEOUT", default_value_t = 900, value_parser = clap::value_parser!(u64).range(1..))]
     pub job_timeout: u64,
+    /// Largest work a job may ask for, in path-point iterations (`points × max_rounds ×
+    /// joint.dense_passes × joint.max_iterations`): a job asking for more is refused with 422 at
+    /// submission. The default admits the default options at up to 5000 points (18 million);
+    /// the job's time budget (`--job-timeout`) bounds what it actually takes.
+    #[arg(long, env = "SIGNMOTION_MAX_WORK", default_value_t = DEFAULT_MAX_WORK, value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_work: u64,
     /// Folder of the web page served at `/` (HTML, CSS, ES modules; see `static/`).
     #[arg(long = "static", env = "SIGNMOTION_STATIC", default_value = "static")]
     pub static_dir: PathBuf,
@@ -95,6 +104,7 @@ impl Config {
             request_timeout: 30,
             header_timeout: 10,
             job_timeout: 900,
+            max_work: DEFAULT_MAX_WORK,
             max_attempts: 2,
             max_concurrency: 512,
             static_dir: PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/static")),

@@ -240,13 +240,28 @@ pub struct NewJob {
 }
 
 /// Whether `caller` (a key's owner id; `None` on an instance without API keys, where every request
-/// may) may cancel or delete a row created by `owner`: only its owner may, except that a row no key
-/// owns (made without keys configured, or before rows had owners) any key may.
-pub fn may_change(owner: Option<&str>, caller: Option<&str>) -> bool {
+/// may) may cancel or delete a row created by `owner`: only its owner may, except that a row no
+/// configured key owns any key may: made without keys, before rows had owners, or by a key the
+/// operator has since removed from the configuration (`owner_configured` false: a team that
+/// rotates its keys can still clear what the old ones made).
+pub fn may_change(owner: Option<&str>, caller: Option<&str>, owner_configured: bool) -> bool {
     match (owner, caller) {
-        (Some(o), Some(c)) => o == c,
+        (Some(o), Some(c)) => o == c || !owner_configured,
         _ => true,
     }
+}
+
+/// Whether the owner id `owner` is one of the configured keys' (the `api_keys` table holds their
+/// digests; an owner id is the digest in lower-case hex).
+fn owner_configured(conn: &Connection, owner: Option<&str>) -> rusqlite::Result<bool> {
+    let Some(owner) = owner else {
+        return Ok(false);
+    };
+    conn.query_row(
+        "SELECT EXISTS (SELECT 1 FROM api_keys WHERE lower(hex(hash)) = ?1)",
+        [owner],
+        |r| r.get(0),
+    )
 }
 
 /// The outcome of [`Store::create_job`].
@@ -801,7 +816,8 @@ impl Store {
         else {
             return Ok(JobDeletion::NotFound);
         };
-        if !may_change(row.owner.as_deref(), caller) {
+        let configured = owner_configured(&tx, row.owner.as_deref())?;
+        if !may_change(row.owner.as_deref(), caller, configured) {
             return Ok(JobDeletion::NotOwner(row));
         }
         let result = match row.status {
@@ -865,7 +881,8 @@ impl Store {
         else {
             return Ok(DemoDeletion::NotFound);
         };
-        if !may_change(owner.as_deref(), caller) {
+        let configured = owner_configured(&tx, owner.as_deref())?;
+        if !may_change(owner.as_deref(), caller, configured) {
             return Ok(DemoDeletion::NotOwner);
         }
         let sign: Option<String> = tx

@@ -156,7 +156,7 @@ async fn a_key_cannot_cancel_another_keys_job() {
         &app,
         KEY_A,
         &json!({"demonstration_id": demo_id, "options": {"points": 400, "max_rounds": 30,
-                 "joint": {"cost_tolerance": 1e-12, "max_iterations": 10000}}}),
+                 "joint": {"cost_tolerance": 1e-12, "max_iterations": 250}}}),
     )
     .await;
     let id = job["id"].as_str().unwrap();
@@ -219,6 +219,45 @@ async fn another_key_cannot_delete_a_demonstration_or_a_finished_job() {
     }
 }
 
+/// What a key made stays deletable after the operator removes that key from the configuration
+/// (a team rotating its keys): a row whose owner is no configured key any key may cancel or delete,
+/// while rows of keys still configured stay their owners' alone.
+#[tokio::test]
+async fn rows_of_a_removed_key_can_be_deleted_by_a_remaining_key() {
+    let mut app = keyed_app().await;
+    let demo_id = post_demo_as(&app, KEY_A, &demo(8)).await;
+    let job = post_job_as(
+        &app,
+        KEY_A,
+        &json!({"demonstration_id": demo_id, "options": {"points": 10}}),
+    )
+    .await;
+    let job_id = job["id"].as_str().unwrap().to_string();
+    let done = app.wait_job(&job_id, Duration::from_secs(120)).await;
+    assert_eq!(done["status"], "succeeded", "{done}");
+    let b_demo = post_demo_as(&app, KEY_B, &demo(8)).await;
+
+    // KEY_A rotated out, a new key in: KEY_B and the new key remain.
+    const KEY_C: &str = "team-c-secret";
+    app.restart(|c| c.api_keys = vec![KEY_B.into(), KEY_C.into()])
+        .await;
+    let job_url = app.url(&format!("/v1/jobs/{job_id}"));
+    let demo_url = app.url(&format!("/v1/demonstrations/{demo_id}"));
+    assert_unauthorized(&app.send(app.client.delete(&job_url).bearer_auth(KEY_A)).await);
+    for url in [&job_url, &demo_url] {
+        let d = app.send(app.client.delete(url).bearer_auth(KEY_C)).await;
+        assert_eq!(d.status, 204, "{url}: {}", d.text);
+        app.send(app.client.get(url)).await.problem(404);
+    }
+    // KEY_B is still configured: its demonstration is still its own.
+    let b_url = app.url(&format!("/v1/demonstrations/{b_demo}"));
+    app.send(app.client.delete(&b_url).bearer_auth(KEY_C))
+        .await
+        .problem(403);
+    let d = app.send(app.client.delete(&b_url).bearer_auth(KEY_B)).await;
+    assert_eq!(d.status, 204, "{}", d.text);
+}
+
 /// A key with `--max-jobs-per-key` jobs queued or running gets 429 with Retry-After for one more;
 /// another key is not held back by it, and a slot freed (a cancel) is a slot to use again.
 #[tokio::test]
@@ -231,7 +270,7 @@ async fn a_key_over_its_job_quota_gets_429_with_retry_after() {
     // The first job is seconds of work on the one worker: the second waits behind it.
     let long_demo = post_demo_as(&app, KEY_A, &crossing_demo(400)).await;
     let long = json!({"demonstration_id": long_demo, "options": {"points": 400, "max_rounds": 30,
-                      "joint": {"cost_tolerance": 1e-12, "max_iterations": 10000}}});
+                      "joint": {"cost_tolerance": 1e-12, "max_iterations": 250}}});
     post_job_as(&app, KEY_A, &long).await;
     let second = post_job_as(&app, KEY_A, &long).await;
     let third = app

@@ -156,7 +156,7 @@ async fn deleted_demonstrations_and_their_jobs_stay_deleted_after_a_restart() {
     let blocker = post_job(
         &app,
         &json!({"demonstration_id": blocker_demo, "options": {"points": 400, "max_rounds": 30,
-                 "joint": {"cost_tolerance": 1e-12, "max_iterations": 10000}}}),
+                 "joint": {"cost_tolerance": 1e-12, "max_iterations": 250}}}),
     )
     .await;
     let waiting = post_job(&app, &json!({"demonstration_id": gone})).await;

@@ -11,7 +11,7 @@ use serde_json::{json, Value};
 /// Options that make a job run for seconds (a 400-point solve to a 1e-12 relative cost decrease), so
 /// a cancel or a shutdown lands while it runs.
 static LONG_OPTIONS: std::sync::LazyLock<Value> = std::sync::LazyLock::new(
-    || json!({"points": 400, "max_rounds": 30, "joint": {"cost_tolerance": 1e-12, "max_iterations": 10000}}),
+    || json!({"points": 400, "max_rounds": 30, "joint": {"cost_tolerance": 1e-12, "max_iterations": 250}}),
 );
 
 async fn post_demo(app: &TestApp, n: usize) -> String {
@@ -515,6 +515,51 @@ async fn out_of_bounds_options_are_refused_at_the_door() {
     }
     let jobs = app.get("/v1/jobs").await.json();
     assert_eq!(jobs["total"], 0, "no job was created: {jobs}");
+}
+
+/// Options each within its bounds may still multiply to hours of work (issue #16 row 3: 5000
+/// points, the most rounds, passes and iterations): a job asking for more path-point iterations
+/// than the service's ceiling (`--max-work`) is refused at submission, naming the ceiling; the
+/// same options under a raised ceiling are accepted, and the defaults pass the default ceiling.
+#[tokio::test]
+async fn a_job_asking_for_more_work_than_the_ceiling_is_refused_at_the_door() {
+    let heavy = json!({"points": 5000, "max_rounds": 100,
+        "joint": {"max_iterations": 10000, "dense_passes": 20, "cost_tolerance": 1e-300}});
+    let app = spawn_app().await;
+    let demo_id = post_demo(&app, 5).await;
+    for method in ["dmp", "pure-ik"] {
+        let p = app
+            .post_json(
+                "/v1/jobs",
+                &json!({"demonstration_id": demo_id, "method": method, "options": heavy}),
+            )
+            .await
+            .problem(422);
+        assert_eq!(p["path"], "options", "{method}: {p}");
+        let detail = p["detail"].as_str().unwrap_or_default();
+        assert!(
+            detail.contains("100000000000") && detail.contains("20000000"),
+            "the work asked for and the ceiling: {p}"
+        );
+    }
+    let jobs = app.get("/v1/jobs").await.json();
+    assert_eq!(jobs["total"], 0, "no job was created: {jobs}");
+    // The defaults are well within the default ceiling.
+    post_job(&app, &json!({"demonstration_id": demo_id})).await;
+
+    // A ceiling is the operator's: lowered, it refuses the defaults (50 × 10 × 6 × 60 = 180,000).
+    let strict = spawn_app_with(|c| c.max_work = 100_000).await;
+    let demo_id = post_demo(&strict, 5).await;
+    let p = strict
+        .post_json("/v1/jobs", &json!({"demonstration_id": demo_id}))
+        .await
+        .problem(422);
+    assert!(p["detail"].as_str().unwrap_or_default().contains("180000"), "{p}");
+    post_job(
+        &strict,
+        &json!({"demonstration_id": demo_id, "options": {"points": 20}}),
+    )
+    .await;
 }
 
 /// A job still running when its wall-clock budget (`--job-timeout`) is spent is stopped through the

@@ -155,7 +155,7 @@ async fn sigterm_during_a_long_job_exits_within_5_s_and_the_job_runs_again() {
         .await
         .unwrap();
     let options = json!({"points": 400, "max_rounds": 30,
-        "joint": {"cost_tolerance": 1e-12, "max_iterations": 10000}});
+        "joint": {"cost_tolerance": 1e-12, "max_iterations": 250}});
     let res = client
         .post(format!("{}/v1/jobs", server.base))
         .json(&json!({"demonstration_id": d["id"], "method": "dmp", "options": options}))

@@ -154,6 +154,21 @@ async fn create(
             },
             other => ApiError::from(anyhow::anyhow!("{other}")),
         })?;
+        // The work a job may ask for is bounded too: each field within its bounds may still
+        // multiply to hours.
+        let work = options.work();
+        if work > st.config.max_work {
+            return Err(ApiError::InvalidBody {
+                path: "options".into(),
+                message: format!(
+                    "asks for {work} path-point iterations (points × max_rounds × \
+                     joint.dense_passes × joint.max_iterations), above this service's ceiling of \
+                     {} (--max-work); lower one of them",
+                    st.config.max_work
+                ),
+                frame: None,
+            });
+        }
         let demonstration_id = match (&req.demonstration_id, &req.demonstration) {
             (Some(id), None) => id.clone(),
             (None, Some(demo)) => {

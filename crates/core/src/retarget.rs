@@ -504,6 +504,22 @@ impl Options {
         self.joint.validate()
     }
 
+    /// The most work these options allow a run, in path-point iterations: `points × max_rounds ×
+    /// joint.dense_passes × joint.max_iterations`, the bound of step 1's LM iterations over all
+    /// rounds and passes times the path points each one evaluates (the baselines' solves are
+    /// bounded by the same fields). A service compares it with its ceiling before accepting a
+    /// job; the defaults ask for 180,000, the defaults at 5000 points for 18 million.
+    pub fn work(&self) -> u64 {
+        [
+            self.points,
+            self.max_rounds,
+            self.joint.dense_passes,
+            self.joint.max_iterations,
+        ]
+        .iter()
+        .fold(1u64, |w, &f| w.saturating_mul(f as u64))
+    }
+
     /// The validation limits these options imply (frame limit, strictness).
     pub fn validation_limits(&self) -> crate::demo::validate::ValidationLimits {
         crate::demo::validate::ValidationLimits {
