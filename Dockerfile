@@ -25,12 +25,12 @@ RUN groupadd --system --gid 10001 signmotion \
       --shell /usr/sbin/nologin signmotion \
  && mkdir -p /data \
  && chown signmotion:signmotion /data
+# 0.0.0.0: every interface of the container, so that a published port (`-p`) reaches the service;
+# which host addresses then reach it is up to `-p` (`-p 8080:8080` is every interface of the host,
+# `-p 127.0.0.1:8080:8080` this host only). The web page is built into the binary.
 ENV SIGNMOTION_ADDR=0.0.0.0:8080 \
     SIGNMOTION_DATA=/data \
-    SIGNMOTION_HEALTHCHECK_URL=http://127.0.0.1:8080/readyz \
-    SIGNMOTION_STATIC=/usr/share/signmotion/static
-# The web page served at `/`.
-COPY static /usr/share/signmotion/static
+    SIGNMOTION_HEALTHCHECK_URL=http://127.0.0.1:8080/readyz
 VOLUME ["/data"]
 EXPOSE 8080
 # Slim images have no curl: the binary probes its own readiness (SIGNMOTION_HEALTHCHECK_URL).

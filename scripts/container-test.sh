@@ -8,7 +8,8 @@
 #   4. checks that the image refuses to start without an API key (it listens on 0.0.0.0), then
 #      starts the container with a key (SIGNMOTION_API_KEYS) and a named volume on /data and waits
 #      for its HEALTHCHECK to say healthy;
-#   5. runs one job through the API with curl: a write without the key is refused (401), then with
+#   5. checks the web page is served (built into the binary), then runs one job through the API
+#      with curl: a write without the key is refused (401), then with
 #      it: POST a demonstration from assets/signs, POST a job, poll it until it is done, GET the
 #      trajectory (JSON and CSV);
 #   6. stops the container (SIGTERM; checks that it exits by itself, not killed after the grace
@@ -236,12 +237,11 @@ else
   "$BIN" --version >/dev/null || fail "$BIN --version failed"
   lap "host release binary"
 
-  # A small build context: the Dockerfile, the binary and the web page, not the repository's build
-  # products.
+  # A small build context: the Dockerfile and the binary (the web page is built into it), not the
+  # repository's build products.
   # The plain `docker build` (legacy builder too) works: the prebuilt target precedes the builder.
   mkdir -p "$WORK/ctx"
   cp "$BIN" "$WORK/ctx/signmotion"
-  cp -a "$ROOT/static" "$WORK/ctx/static"   # the web page, served by the image
   docker build --target prebuilt --build-arg "RUNTIME_IMAGE=$BASE_IMAGE" --build-arg BINARY=signmotion \
     -f "$ROOT/Dockerfile" -t "$IMAGE" "$WORK/ctx" >"$WORK/build.log" 2>&1 \
     || { tail -30 "$WORK/build.log" >&2; fail "docker build failed"; }
@@ -297,6 +297,11 @@ location_id() {
   echo "${loc##*/}"
 }
 json_field() { python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); print(d.get(sys.argv[2], ""))' "$WORK/body" "$1"; }
+
+# The web page, built into the binary: the image has no copy of static/.
+code=$(request GET /)
+expect 200 "$code" "GET / (the web page)"
+grep -qi '^content-type: text/html' "$WORK/headers" || fail "GET /: not text/html"
 
 sign_file=$ROOT/assets/signs/$SIGN.json
 [ -f "$sign_file" ] || fail "no sign $sign_file"

@@ -74,9 +74,10 @@ cleanup() {
 }
 trap cleanup EXIT
 
-SIGNMOTION_STATIC="$ROOT/static" "$BIN" serve --addr "127.0.0.1:$PORT" --data "$DATA" >"$LOG" 2>&1 &
+# The page the binary was built with (static/ is built into it), as a user gets it.
+"$BIN" serve --addr "127.0.0.1:$PORT" --data "$DATA" >"$LOG" 2>&1 &
 SERVER_PID=$!
-SIGNMOTION_STATIC="$ROOT/static" "$BIN" serve --addr "127.0.0.1:$KEYED_PORT" --data "$KEYED_DATA" --api-key "$KEY" >"$KEYED_LOG" 2>&1 &
+"$BIN" serve --addr "127.0.0.1:$KEYED_PORT" --data "$KEYED_DATA" --api-key "$KEY" >"$KEYED_LOG" 2>&1 &
 KEYED_PID=$!
 URL="http://127.0.0.1:$PORT"
 KEYED_URL="http://127.0.0.1:$KEYED_PORT"
@@ -84,7 +85,7 @@ wait_ready server "$URL" "$SERVER_PID" "$LOG"
 wait_ready "keyed server" "$KEYED_URL" "$KEYED_PID" "$KEYED_LOG"
 echo "e2e: server $URL (data $DATA), keyed server $KEYED_URL"
 if ! node -e 'fetch(process.argv[1]).then(async (r) => process.exit(r.ok && (await r.text()).includes("signmotion") ? 0 : 1), () => process.exit(1))' "$URL/"; then
-  echo "e2e: the server does not serve the page (static/) at $URL/"; exit 1
+  echo "e2e: the server does not serve the page (built into the binary from static/) at $URL/"; exit 1
 fi
 
 status=0

@@ -59,7 +59,7 @@ cleanup() {
 trap cleanup EXIT
 
 "$BIN" serve --addr "127.0.0.1:$PORT" --data "$DATA" --api-key "$KEY" --workers 1 --job-timeout 10 \
-  --static "$ROOT/static" >"$LOG" 2>&1 &
+  >"$LOG" 2>&1 &
 SERVER_PID=$!
 URL="http://127.0.0.1:$PORT"
 for i in $(seq 300); do

@@ -67,9 +67,11 @@ pub struct Config {
     /// cancel stops it) and ends `failed`, saying it exceeded its time budget.
     #[arg(long, env = "SIGNMOTION_JOB_TIMEOUT", default_value_t = 900, value_parser = clap::value_parser!(u64).range(1..))]
     pub job_timeout: u64,
-    /// Folder of the web page served at `/` (HTML, CSS, ES modules; see `static/`).
-    #[arg(long = "static", env = "SIGNMOTION_STATIC", default_value = "static")]
-    pub static_dir: PathBuf,
+    /// Serve the web page at `/` from this folder instead of the copy built into the binary (for
+    /// working on the page without rebuilding: `--static static`). It must exist and hold
+    /// `index.html`, or the start is refused.
+    #[arg(long = "static", env = "SIGNMOTION_STATIC")]
+    pub static_dir: Option<PathBuf>,
     /// Times a worker may start a job: a job that was running when the process died this many
     /// times ends `failed` at the next start instead of running again (a job that kills the
     /// process would otherwise kill every restart). A run that a graceful shutdown (SIGTERM) stops
@@ -97,7 +99,7 @@ impl Config {
             job_timeout: 900,
             max_attempts: 2,
             max_concurrency: 512,
-            static_dir: PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/static")),
+            static_dir: None,
         }
     }
 

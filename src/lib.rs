@@ -12,6 +12,7 @@
 //! - [`signs`]: the sign dictionary's entry format and the built-in signs.
 //! - [`engine`]: the one place that calls `signmotion-core`.
 //! - [`metrics`]: Prometheus text exposition.
+//! - [`web`]: the web page, built into the binary (or a `--static` folder).
 
 pub mod api;
 pub mod cli;
@@ -24,3 +25,4 @@ pub mod metrics;
 pub mod server;
 pub mod signs;
 pub mod store;
+pub mod web;

@@ -51,7 +51,7 @@ pub fn app(state: AppState) -> Router {
             .layer(HandleErrorLayer::new(layer_error))
             .timeout(Duration::from_secs(config.request_timeout.max(1)))
     };
-    let limited = Router::new()
+    let routed = Router::new()
         .merge(
             plain
                 .layer(timeout())
@@ -59,19 +59,23 @@ pub fn app(state: AppState) -> Router {
         )
         .merge(streams)
         // A known path with an unknown method: a problem document too (axum adds the Allow header).
-        .method_not_allowed_fallback(method_not_allowed)
-        // The web page: files of `static/` at `/`; anything else is a problem document 404.
-        .fallback_service(
-            ServeDir::new(&config.static_dir).not_found_service(fallback.into_service()),
-        )
-        .layer(
-            ServiceBuilder::new()
-                .layer(HandleErrorLayer::new(layer_error))
-                .load_shed()
-                .layer(GlobalConcurrencyLimitLayer::new(
-                    config.max_concurrency.max(1),
-                )),
-        );
+        .method_not_allowed_fallback(method_not_allowed);
+    // The web page at `/`: the files built into the binary (`web`), or those of the `--static`
+    // folder; any other path is a problem document 404.
+    let routed = match &config.static_dir {
+        Some(dir) => {
+            routed.fallback_service(ServeDir::new(dir).not_found_service(fallback.into_service()))
+        }
+        None => routed.fallback(crate::web::embedded),
+    };
+    let limited = routed.layer(
+        ServiceBuilder::new()
+            .layer(HandleErrorLayer::new(layer_error))
+            .load_shed()
+            .layer(GlobalConcurrencyLimitLayer::new(
+                config.max_concurrency.max(1),
+            )),
+    );
     Router::new()
         // Outside the concurrency limit: health and readiness answer while the pool is full.
         .merge(
@@ -222,6 +226,9 @@ impl Server {
     pub async fn start(config: Config) -> anyhow::Result<Server> {
         let keys = config.all_api_keys()?;
         config.check_exposure(&keys)?;
+        if let Some(dir) = &config.static_dir {
+            crate::web::check_static_dir(dir)?;
+        }
         if keys.is_empty() && !config.addr.ip().is_loopback() {
             tracing::warn!(addr = %config.addr, "serving without API keys beyond loopback (--allow-anonymous)");
         }
