@@ -34,9 +34,13 @@ paths:
       tags: [demonstrations]
       summary: Store a demonstration
       description: >-
-        The native JSON format (`signmotion.demonstration/v1`), a mocap CSV (`text/csv`, the layout
-        of `signmotion import`) or a MediaPipe Holistic clip (`application/x-pose` or
-        `application/octet-stream`); other media types get 415. The query parameters are the input
+        The native JSON format (`signmotion.demonstration/v1`, `application/json`), a mocap CSV
+        (`text/csv`, the layout of `signmotion import`) or a MediaPipe Holistic clip
+        (`application/x-pose`, or `application/octet-stream` as a browser labels a file it does not
+        know); those four media types are the ones read (parameters such as `charset` aside), and
+        any other is a 415. A body the chosen importer cannot read is a 422 whose `path` says where
+        (for a CSV its line and column; for a `.pose` clip the frame, where one is concerned), or a
+        400 for malformed JSON. The query parameters are the input
         options of the command line's `import`, `retarget` and `evaluate`, one set defined once
         (src/input.rs): `--hand-offset` is `hand_offset` here, and so on. Where an estimate is ill
         conditioned the demonstration is stored with `warnings` saying what was assumed, unless
@@ -50,7 +54,7 @@ paths:
           schema: { type: string }
         - name: mirror
           in: query
-          description: CSV of one arm - build the other by mirroring it through the sagittal plane (y -> -y); a 400 for a `.pose` clip.
+          description: CSV of one arm - build the other by mirroring it through the sagittal plane (y -> -y); a 422 for a `.pose` clip.
           schema: { type: boolean, default: false }
         - name: rate_hz
           in: query
@@ -104,10 +108,51 @@ paths:
         content:
           application/json:
             schema: { $ref: '#/components/schemas/Demonstration' }
+            examples:
+              raise-right-hand:
+                summary: Three frames in the torso frame; the right hand rises and comes back down.
+                # The same demonstration is the example of createJob, createSign and putSign (YAML aliases).
+                value: &demonstration-example
+                  format: signmotion.demonstration/v1
+                  name: raise-right-hand
+                  frame: torso
+                  source: synthetic
+                  frames:
+                    - t: 0.0
+                      left: { wrist: [0.3087, 0.22, -0.2688], wrist_quat: [0.99875, 0.0, -0.049979, 0.0], elbow: [0.05, 0.22, -0.2948], shoulder: [0.0, 0.18, 0.0] }
+                      right: { wrist: [0.31, -0.22, -0.2948], wrist_quat: [1.0, 0.0, 0.0, 0.0], elbow: [0.05, -0.22, -0.2948], shoulder: [0.0, -0.18, 0.0] }
+                    - t: 1.0
+                      left: { wrist: [0.3087, 0.22, -0.2688], wrist_quat: [0.99875, 0.0, -0.049979, 0.0], elbow: [0.05, 0.22, -0.2948], shoulder: [0.0, 0.18, 0.0] }
+                      right: { wrist: [0.2646, -0.22, -0.148], wrist_quat: [0.955336, 0.0, -0.29552, 0.0], elbow: [0.05, -0.22, -0.2948], shoulder: [0.0, -0.18, 0.0] }
+                    - t: 2.0
+                      left: { wrist: [0.3087, 0.22, -0.2688], wrist_quat: [0.99875, 0.0, -0.049979, 0.0], elbow: [0.05, 0.22, -0.2948], shoulder: [0.0, 0.18, 0.0] }
+                      right: { wrist: [0.31, -0.22, -0.2948], wrist_quat: [1.0, 0.0, 0.0, 0.0], elbow: [0.05, -0.22, -0.2948], shoulder: [0.0, -0.18, 0.0] }
           text/csv:
             schema: { type: string }
+            examples:
+              wave:
+                summary: >-
+                  A mocap CSV of both arms, three frames with a time column (frames 0, 30 and 60
+                  of the repository's assets/samples/wave.csv, the right arm its mirror image).
+                value: |
+                  t,l_wrist_x,l_wrist_y,l_wrist_z,l_wrist_qw,l_wrist_qx,l_wrist_qy,l_wrist_qz,l_elbow_x,l_elbow_y,l_elbow_z,r_wrist_x,r_wrist_y,r_wrist_z,r_wrist_qw,r_wrist_qx,r_wrist_qy,r_wrist_qz,r_elbow_x,r_elbow_y,r_elbow_z
+                  0.000000,0.308701,0.220000,-0.268843,0.998750,0.000000,-0.049979,0.000000,0.050000,0.220000,-0.294800,0.308701,-0.220000,-0.268843,0.998750,0.000000,-0.049979,0.000000,0.050000,-0.220000,-0.294800
+                  1.000000,0.211619,0.220000,-0.091135,0.900447,0.000000,-0.434966,0.000000,0.050000,0.220000,-0.294800,0.211619,-0.220000,-0.091135,0.900447,0.000000,-0.434966,0.000000,0.050000,-0.220000,-0.294800
+                  2.000000,0.308701,0.220000,-0.268843,0.998750,0.000000,-0.049979,0.000000,0.050000,0.220000,-0.294800,0.308701,-0.220000,-0.268843,0.998750,0.000000,-0.049979,0.000000,0.050000,-0.220000,-0.294800
           application/x-pose:
             schema: { type: string, format: binary }
+            examples:
+              clip: &pose-example
+                summary: A `.pose` file (binary, so no literal value here).
+                description: >-
+                  The pose-format project's binary layout (crates/core/src/pose/format.rs), as its
+                  MediaPipe Holistic writer makes it: a header naming the components (such as
+                  `POSE_WORLD_LANDMARKS`) and their points, then the frames. Send the file's bytes as they are:
+                  `curl --data-binary @clip.pose -H 'Content-Type: application/x-pose'`.
+          application/octet-stream:
+            schema: { type: string, format: binary }
+            examples:
+              clip: *pose-example
       responses:
         '201':
           description: Stored.
@@ -193,6 +238,13 @@ paths:
         content:
           application/json:
             schema: { $ref: '#/components/schemas/JobRequest' }
+            examples:
+              stored:
+                summary: Retarget a stored demonstration (its id from `POST /v1/demonstrations`) with `dmp` at 100 path points.
+                value: { demonstration_id: 8f14e45f-ceea-467f-a0e6-c1b2a7f0c2d1, method: dmp, options: { points: 100 } }
+              inline:
+                summary: Send the demonstration itself (it is stored too); the defaults for the rest.
+                value: { demonstration: *demonstration-example }
       responses:
         '202':
           description: Queued (or the job of an earlier request with the same Idempotency-Key).
@@ -358,6 +410,18 @@ paths:
         content:
           application/json:
             schema: { $ref: '#/components/schemas/NewSign' }
+            examples:
+              raise-right-hand:
+                summary: A new entry of the dictionary.
+                value:
+                  slug: raise-right-hand
+                  gloss: RAISE-RIGHT-HAND
+                  language: ASL
+                  meaning: an example entry; the right hand rises and comes back down
+                  tags: [example, one-handed]
+                  provenance: synthetic
+                  description: The example demonstration of openapi.yaml.
+                  demonstration: *demonstration-example
       responses:
         '201':
           description: Added.
@@ -402,6 +466,16 @@ paths:
         content:
           application/json:
             schema: { $ref: '#/components/schemas/SignInput' }
+            examples:
+              raise-right-hand:
+                summary: An entry for the slug of the path (a `slug` here, if given, must be the same).
+                value:
+                  gloss: RAISE-RIGHT-HAND
+                  language: ASL
+                  meaning: an example entry; the right hand rises and comes back down
+                  tags: [example, one-handed]
+                  provenance: synthetic
+                  demonstration: *demonstration-example
       responses:
         '200':
           description: Replaced.
@@ -1016,7 +1090,7 @@ components:
       additionalProperties: false
       required: [gloss, language, meaning, provenance, demonstration]
       properties:
-        slug: { type: string, pattern: '^[a-z0-9][a-z0-9-]{0,63}$', description: Required in POST; in PUT it must match the path. }
+        slug: { type: [string, 'null'], pattern: '^[a-z0-9][a-z0-9-]{0,63}$', description: 'Required in POST; in PUT it must match the path, and null or absent means the path''s.' }
         gloss: { type: string, minLength: 1, pattern: '^[^\x00-\x1f\x7f-\x9f]*[^\x00-\x20\x7f-\xa0\u1680\u2000-\u200a\u2028\u2029\u202f\u205f\u3000][^\x00-\x1f\x7f-\x9f]*$', maxLength: 64, description: 'One line, not blank (so are language, meaning, provenance).' }
         language: { type: string, minLength: 1, pattern: '^[^\x00-\x1f\x7f-\x9f]*[^\x00-\x20\x7f-\xa0\u1680\u2000-\u200a\u2028\u2029\u202f\u205f\u3000][^\x00-\x1f\x7f-\x9f]*$', maxLength: 32, description: 'e.g. ASL, DGS, CSL' }
         meaning: { type: string, minLength: 1, pattern: '^[^\x00-\x1f\x7f-\x9f]*[^\x00-\x20\x7f-\xa0\u1680\u2000-\u200a\u2028\u2029\u202f\u205f\u3000][^\x00-\x1f\x7f-\x9f]*$', maxLength: 1000 }
@@ -1024,7 +1098,7 @@ components:
           type: array
           items: { type: string, minLength: 1, maxLength: 64, pattern: '[^\x09-\x0d\x20\x85\xa0\u1680\u2000-\u200a\u2028\u2029\u202f\u205f\u3000]', description: Not blank. }
         provenance: { type: string, minLength: 1, pattern: '^[^\x00-\x1f\x7f-\x9f]*[^\x00-\x20\x7f-\xa0\u1680\u2000-\u200a\u2028\u2029\u202f\u205f\u3000][^\x00-\x1f\x7f-\x9f]*$', maxLength: 1000, description: 'synthetic (authored), mocap, video, ...' }
-        description: { type: string, maxLength: 10000, pattern: '^[^\x00-\x08\x0b-\x1f\x7f-\x9f]*$', description: How it was made and what it simplifies (no control characters but line breaks and tabs). }
+        description: { type: [string, 'null'], maxLength: 10000, pattern: '^[^\x00-\x08\x0b-\x1f\x7f-\x9f]*$', description: How it was made and what it simplifies (no control characters but line breaks and tabs; null is none). }
         demonstration: { $ref: '#/components/schemas/Demonstration' }
     NewSign:
       description: A dictionary entry to add (`POST`), its slug given.

@@ -5,7 +5,8 @@
 has ended is deleted (204). Schemathesis's `use_after_free` takes every 2xx DELETE for a deletion.
 This check replaces it (scripts/schemathesis.sh runs every check but the built-in
 `use_after_free`): the same check on every operation, except that a job read after its
-cancellation that says it is `cancelled` is what the spec promises. Any other read of a deleted
+cancellation that says it is `cancelled` (or, for a running one still stopping, `cancel_requested`)
+is what the spec promises. Any other read of a deleted
 resource (a job deleted with 204 that still answers, a cancelled job that is not `cancelled`, a
 deleted demonstration or sign) fails as it would.
 """
@@ -28,9 +29,11 @@ def _says_cancelled(response) -> bool:
                 text = line[len("data:"):].strip()
                 break
     try:
-        return json.loads(text).get("status") == "cancelled"
+        job = json.loads(text)
     except (ValueError, AttributeError):
         return False
+    # A running job asked to stop (202) is `running` with `cancel_requested` until its method stops.
+    return isinstance(job, dict) and (job.get("status") == "cancelled" or job.get("cancel_requested") is True)
 
 
 @schemathesis.check

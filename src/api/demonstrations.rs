@@ -67,10 +67,14 @@ fn decode(
             Ok(state.engine.import_csv(text, &opts, &limits)?)
         }
         Some("application/octet-stream" | "application/x-pose") => {
+            // A well-formed option that this body cannot take: 422, as a CSV's inapplicable
+            // options are (and not a 400, which says the request itself is malformed).
             if query.mirror {
-                return Err(ApiError::BadRequest(
-                    "mirror: applies to one-armed mocap CSV files, not to .pose clips".into(),
-                ));
+                return Err(ApiError::InvalidBody {
+                    path: "mirror".into(),
+                    message: "applies to one-armed mocap CSV files, not to .pose clips".into(),
+                    frame: None,
+                });
             }
             let opts = PoseImportOptions { name: query.name.clone(), ..PoseImportOptions::default() };
             let demo = state.engine.import_pose(bytes, &opts).map_err(|e| {

@@ -86,8 +86,11 @@ pub fn content_type(headers: &HeaderMap) -> Option<String> {
         })
 }
 
+/// The JSON media type that request bodies are read as: `application/json` alone (it used to be
+/// any `+json` type too, which `openapi.yaml` could not list; the spec names every type a route
+/// reads, and `tests/api_media_types.rs` holds the two to each other).
 pub fn is_json(media: &str) -> bool {
-    media == "application/json" || media.ends_with("+json")
+    media == "application/json"
 }
 
 pub fn require_json(headers: &HeaderMap) -> Result<(), ApiError> {
