@@ -17,6 +17,9 @@ services:
       context: .
       target: runtime
     image: signmotion:latest
+    # Published on every interface of the host (what a team's shared instance is for): anyone who
+    # reaches the port reads everything, and writes need a key. "127.0.0.1:${SIGNMOTION_PORT:-8080}:8080"
+    # keeps it to this host.
     ports:
       - "${SIGNMOTION_PORT:-8080}:8080"
     volumes:

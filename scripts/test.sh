@@ -11,6 +11,14 @@ if ! cargo nextest --version >/dev/null 2>&1; then
   echo "test.sh: installing cargo-nextest (cargo install --locked cargo-nextest)"
   cargo install --locked cargo-nextest
 fi
+# The README's calls (the test readme_calls runs them) use curl and jq; that test is skipped, with
+# a notice, where they are missing.
+if ! command -v curl >/dev/null || ! command -v jq >/dev/null; then
+  echo "test.sh: installing curl and jq"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq curl jq >/dev/null
+fi
 status=0
 cargo nextest run --workspace --no-fail-fast "$@" || status=$?
 # The e2e test reuses the test-profile binary nextest just built (the integration tests run it as
