@@ -88,7 +88,7 @@ if ! node -e 'fetch(process.argv[1]).then(async (r) => process.exit(r.ok && (awa
 fi
 
 status=0
-(cd tests/e2e && SIGNMOTION_URL=$URL SIGNMOTION_KEYED_URL=$KEYED_URL SIGNMOTION_KEY=$KEY node --test --test-reporter=spec --test-concurrency=1 series.test.mjs kinematics.test.mjs pose.test.mjs page.test.mjs keyed.test.mjs) || status=$?
+(cd tests/e2e && SIGNMOTION_URL=$URL SIGNMOTION_KEYED_URL=$KEYED_URL SIGNMOTION_KEY=$KEY node --test --test-reporter=spec --test-concurrency=1 series.test.mjs kinematics.test.mjs pose.test.mjs page.test.mjs phone.test.mjs progress.test.mjs keyed.test.mjs) || status=$?
 if [ "$status" != 0 ]; then echo "e2e: server log (last 60 lines):"; tail -60 "$LOG"; fi
 echo "e2e: screenshots in tests/e2e/screenshots/"
 exit "$status"

@@ -7,6 +7,7 @@ import { View3D } from './view3d.js';
 import { checkAgainst, makeFk, robotModel } from './kinematics.js';
 import { readPose } from './pose.js';
 import { LandmarksPanel } from './landmarks.js';
+import { renderProgress } from './progress.js';
 
 /** The methods the engine offers (crates/core `Method::ALL`), with the labels shown. */
 const METHODS = [
@@ -180,13 +181,23 @@ function renderSigns(signs, body) {
     ),
   );
   const total = body && Number.isFinite(body.total) ? body.total : signs.length;
-  $('sign-count').textContent = `${signs.length} of ${total} sign(s)`;
+  $('sign-count').textContent = signCount(signs.length, total);
   for (const s of signs) {
     if (s.language && !languagesSeen.has(s.language)) {
       languagesSeen.add(s.language);
       $('sign-language').append(el('option', { value: s.language }, s.language));
     }
   }
+}
+
+/** What the dictionary's count line says: how many are listed, or that the search found none. */
+function signCount(shown, total) {
+  const q = $('sign-search').value.trim();
+  const language = $('sign-language').value;
+  const filter = [q ? `"${q}"` : '', language ? `in ${language}` : ''].filter(Boolean).join(' ');
+  if (!shown) return filter ? `No sign matches ${filter}.` : 'The dictionary has no signs.';
+  if (shown === total && !filter) return `${total} sign${total === 1 ? '' : 's'}`;
+  return `${shown} of ${total} sign${total === 1 ? '' : 's'}${filter ? ` matching ${filter}` : ''}`;
 }
 
 async function chooseSign(slug) {
@@ -201,6 +212,7 @@ async function chooseSign(slug) {
   state.subject = { kind: 'sign', slug, entry: sign };
   for (const b of $('sign-list').querySelectorAll('button')) b.setAttribute('aria-current', String(b.dataset.slug === slug));
   renderSignDetail(sign, entry.demonstration || sign.demonstration);
+  revealMain();
   await loadResults();
 }
 
@@ -259,17 +271,19 @@ function renderJobStatus() {
     ),
   );
   $('job-cancel').disabled = ![...state.jobs.values()].some((j) => j.status === 'queued' || j.status === 'running');
+  renderProgress($('job-progress'), [...state.jobs.values()]);
+  if (!state.jobs.size) jobPanel(false);
 }
 
 /** Follows a job to its end, with live progress; resolves with the result document or throws. */
 async function runJob(job, label, generation) {
   const id = job.id;
-  state.jobs.set(id, { id, label, status: job.status || 'queued', warnings: job.warnings || [] });
+  state.jobs.set(id, { id, label, status: job.status || 'queued', warnings: job.warnings || [], job });
   jobPanel(true);
   logJob(label, job, 'start');
   const final = await followJob(id, (j, how) => {
     if (generation !== state.generation) return;
-    state.jobs.set(id, { id, label, status: j.status, warnings: j.warnings || [] });
+    state.jobs.set(id, { id, label, status: j.status, warnings: j.warnings || [], job: j });
     logJob(label, j, how);
   });
   if (final.status !== 'succeeded') {
@@ -294,8 +308,24 @@ async function obtain(method, generation) {
   return runJob(jobOf(r.body), label, generation);
 }
 
+/** The robot and methods chosen, as one string (what a result shown was computed for). */
+const selectionKey = () => [$('robot').value, $('method').value, $('method-b').value === $('method').value ? '' : $('method-b').value].join('|');
+
+/**
+ * The "Retarget with the chosen method" button: enabled only when the chosen robot and methods are
+ * not what is shown or being computed already, so that it never starts a duplicate job.
+ */
+function syncCompute() {
+  const b = $('compute');
+  const busy = state.computing === selectionKey() && state.computingSubject === state.subject;
+  const shown = state.shownFor === selectionKey() && state.resultsSubject === state.subject && state.results.length > 0;
+  b.disabled = !state.subject || busy || shown;
+  b.title = busy ? 'Computing the chosen method now' : shown ? 'The result of the chosen method is shown' : '';
+}
+
 async function loadResults() {
   if (!state.subject) return;
+  const forKey = selectionKey();
   const generation = ++state.generation;
   clearProblem();
   if (state.resultsSubject !== state.subject) {
@@ -310,10 +340,13 @@ async function loadResults() {
   renderJobStatus();
   const wanted = [['a', $('method').value]];
   if ($('method-b').value && $('method-b').value !== $('method').value) wanted.push(['b', $('method-b').value]);
-  $('compute').disabled = true;
+  state.computing = forKey;
+  state.computingSubject = state.subject;
+  syncCompute();
   const settled = await Promise.allSettled(wanted.map(([, m]) => obtain(m, generation)));
-  $('compute').disabled = false;
   if (generation !== state.generation) return;
+  state.computing = null;
+  syncCompute();
   const results = [];
   settled.forEach((s, k) => {
     const [key, method] = wanted[k];
@@ -323,6 +356,8 @@ async function loadResults() {
   if (!results.length || results[0].key !== 'a') return;
   state.results = results;
   state.resultsSubject = state.subject;
+  state.shownFor = forKey;
+  syncCompute();
   showResults();
 }
 
@@ -379,12 +414,37 @@ async function submitUpload(ev) {
     }
     renderSignDetail({ gloss: summary.name || file.name, slug: id, provenance: `uploaded (${summary.source || type})` }, stored);
     $('sign-meta').prepend(el('div', {}, el('dt', {}, 'id'), el('dd', {}, String(id))));
+    revealMain();
     await loadResults();
   } catch (e) {
+    clearShown();
     showProblem(e, `Uploading ${file.name}`);
   } finally {
     $('upload-run').disabled = false;
   }
+}
+
+/** On a phone (one column) the result is below the dictionary: bring it into view. */
+function revealMain() {
+  if (window.matchMedia('(max-width: 700px)').matches) $('main').scrollIntoView({ block: 'start' });
+}
+
+/** Clears what is shown (after a failed upload: no earlier subject's result under its error). */
+function clearShown() {
+  state.generation++;
+  state.subject = null;
+  state.results = [];
+  state.resultsSubject = null;
+  view?.pause();
+  setPlayhead(null);
+  $('result').hidden = true;
+  $('sign-detail').hidden = true;
+  $('empty').hidden = false;
+  for (const b of $('sign-list').querySelectorAll('button')) b.setAttribute('aria-current', 'false');
+  state.jobs.clear();
+  $('job-log').replaceChildren();
+  renderJobStatus();
+  syncCompute();
 }
 
 // ---------- results ----------

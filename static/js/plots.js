@@ -3,13 +3,85 @@
 import uPlot from '../vendor/uplot/uPlot.esm.js';
 import { AXES, FAMILIES, familyComponents, jointGroups, normalisedTime, resample } from './series.js';
 
-const AXIS_COLOURS = { x: '#d62728', y: '#2ca02c', z: '#1f77b4', w: '#7f7f7f' };
+/** Axis colours from the Okabe-Ito palette (told apart with the common colour-vision deficiencies). */
+export const AXIS_COLOURS = { x: '#E69F00', y: '#0072B2', z: '#CC79A7', w: '#555555' };
+/** Joint plots: method A and B (Okabe-Ito blue and vermillion). */
+const METHOD_COLOURS = { a: '#0072B2', b: '#D55E00' };
 /** How each source is drawn: the human dashed, method A solid, method B dotted. */
 const SOURCES = {
   human: { label: 'human', dash: [6, 4], width: 1.5 },
   a: { label: 'A', dash: undefined, width: 2 },
   b: { label: 'B', dash: [2, 3], width: 2 },
 };
+/** The trajectory families spelled out (series.js FAMILIES keys). */
+export const FAMILY_TITLES = {
+  LW: 'LW — left wrist position, normalised',
+  RW: 'RW — right wrist position, normalised',
+  LE: 'LE — left elbow position, normalised',
+  RE: 'RE — right elbow position, normalised',
+  LRW: 'LRW — left wrist relative to right wrist',
+  LEW: 'LEW — left elbow relative to left wrist',
+  REW: 'REW — right elbow relative to right wrist',
+  LWO: 'LWO — left wrist orientation',
+  RWO: 'RWO — right wrist orientation',
+};
+/** The y axis of each family kind, with its unit. */
+const Y_LABELS = {
+  absolute: 'position (0–1)',
+  relative: 'offset (m)',
+  orientation: 'quaternion (unitless)',
+};
+const X_NORMALISED = 'normalised time (0 = start, 1 = end)';
+const AXIS_FONT = '11px system-ui, "DejaVu Sans", sans-serif';
+
+const SVG_NS = 'http://www.w3.org/2000/svg';
+/** A short line swatch drawn as the series is: colour, width and dash. */
+function lineSwatch(colour, width, dash) {
+  const svg = document.createElementNS(SVG_NS, 'svg');
+  svg.setAttribute('width', '26');
+  svg.setAttribute('height', '10');
+  svg.setAttribute('aria-hidden', 'true');
+  const line = document.createElementNS(SVG_NS, 'line');
+  for (const [k, v] of Object.entries({ x1: 1, y1: 5, x2: 25, y2: 5, stroke: colour, 'stroke-width': width })) line.setAttribute(k, String(v));
+  if (dash) line.setAttribute('stroke-dasharray', dash.join(' '));
+  svg.append(line);
+  return svg;
+}
+
+/**
+ * The chart's key under it: `items` [{swatch: [colour, width, dash], text, attrs}], groups split by
+ * {sep: true}. Replaces uPlot's legend (which listed every series, the x value included).
+ */
+function addKey(box, items) {
+  const key = document.createElement('div');
+  key.className = 'plot-key';
+  for (const it of items) {
+    if (it.sep) {
+      const s = document.createElement('span');
+      s.className = 'sep';
+      key.append(s);
+      continue;
+    }
+    const span = document.createElement('span');
+    for (const [k, v] of Object.entries(it.attrs || {})) span.dataset[k] = v;
+    span.append(lineSwatch(...it.swatch), it.text);
+    key.append(span);
+  }
+  box.append(key);
+  return key;
+}
+
+/** The key of a human-against-robot chart: who by line style, which axis by colour. */
+function sourceAxisKey(box, sources, axes) {
+  const items = sources.map((src) => ({
+    swatch: ['#333', SOURCES[src.key].width, SOURCES[src.key].dash],
+    text: src.key === 'human' ? 'human (dashed)' : `robot ${src.label} (${src.key === 'a' ? 'solid' : 'dotted'})`,
+    attrs: { source: src.key },
+  }));
+  items.push({ sep: true });
+  for (const ax of axes) items.push({ swatch: [AXIS_COLOURS[ax], 3, undefined], text: ax, attrs: { axis: ax } });
+  return addKey(box, items);
+}
 const SYNC = uPlot.sync('signmotion');
 
 /** The uPlot instances alive per container, so that a redraw destroys them and a resize fits them. */
@@ -65,7 +137,7 @@ export function setPlayhead(s) {
   });
 }
 
-function makeChart(container, title, xs, series, height, extraOpts = {}) {
+function makeChart(container, title, xs, series, height, yLabel, extraOpts = {}) {
   const box = document.createElement('figure');
   box.className = 'chart';
   container.appendChild(box);
@@ -76,10 +148,10 @@ function makeChart(container, title, xs, series, height, extraOpts = {}) {
     cursor: { sync: { key: SYNC.key }, drag: { x: false, y: false } },
     scales: { x: { time: false, range: [0, 1] } },
     axes: [
-      { size: 28, values: (u, v) => v.map((x) => x.toFixed(1)) },
-      { size: 48, values: (u, v) => v.map((x) => fmt(x)) },
+      { size: 28, values: (u, v) => v.map((x) => x.toFixed(1)), label: X_NORMALISED, labelSize: 16, labelFont: AXIS_FONT },
+      { size: 48, values: (u, v) => v.map((x) => fmt(x)), label: yLabel, labelSize: 16, labelFont: AXIS_FONT },
     ],
-    legend: { live: true },
+    legend: { show: false },
     series: [{ label: 's', value: (u, v) => (v == null ? '–' : v.toFixed(3)) }, ...series.map((s) => s.opts)],
     plugins: [playheadPlugin],
     ...extraOpts,
@@ -90,6 +162,8 @@ function makeChart(container, title, xs, series, height, extraOpts = {}) {
   keep(container, u);
   box.dataset.points = String(xs.length);
   box.dataset.series = String(series.length);
+  box.dataset.xLabel = X_NORMALISED;
+  box.dataset.yLabel = yLabel;
   return u;
 }
 
@@ -114,9 +188,11 @@ export function drawTrajectories(container, results) {
     const series = [];
     const sources = [{ key: 'human', label: 'human', arms: main.human }];
     for (const r of results) sources.push({ key: r.key, label: r.label, arms: r.outcome.achieved });
+    const drawn = [];
     for (const src of sources) {
       const comps = familyComponents(name, src.arms);
       if (!comps.length) continue;
+      drawn.push(src);
       const ts = normalisedTime(comps[0].length);
       comps.forEach((values, k) => {
         const data = ts.length === grid.length ? values : resample(ts, values, grid);
@@ -132,9 +208,9 @@ export function drawTrajectories(container, results) {
         });
       });
     }
-    const unit = fam.kind === 'absolute' ? 'normalised [0,1]' : fam.kind === 'relative' ? 'm' : 'quaternion';
-    const chart = makeChart(container, `${name} (${unit})`, grid, series, 170);
+    const chart = makeChart(container, FAMILY_TITLES[name] || name, grid, series, 210, Y_LABELS[fam.kind]);
     chart.root.parentElement.dataset.family = name;
+    sourceAxisKey(chart.root.parentElement, drawn, axes);
   }
 }
 
@@ -160,7 +236,7 @@ export function drawJoints(container, results, limits, groupId) {
         data: ts.length === grid.length ? values : resample(ts, values, grid),
         opts: {
           label: r.label,
-          stroke: r.key === 'a' ? '#1f77b4' : '#ff7f0e',
+          stroke: METHOD_COLOURS[r.key] || METHOD_COLOURS.a,
           dash: SOURCES[r.key].dash,
           width: 2,
           value: (u, v) => (v == null ? '–' : `${v.toFixed(3)} rad`),
@@ -179,8 +255,13 @@ export function drawJoints(container, results, limits, groupId) {
         });
       }
     }
-    const chart = makeChart(container, name, grid, series, 140);
+    const chart = makeChart(container, name, grid, series, 180, 'angle (rad)');
     chart.root.parentElement.dataset.joint = name;
+    const items = results
+      .filter((r) => r.outcome.joint_names.includes(name))
+      .map((r) => ({ swatch: [METHOD_COLOURS[r.key] || METHOD_COLOURS.a, 2, SOURCES[r.key].dash], text: `robot ${r.label}`, attrs: { source: r.key } }));
+    if (lim) items.push({ swatch: ['#555', 1, [4, 4]], text: `limits ${lim[0].toFixed(2)} … ${lim[1].toFixed(2)} rad`, attrs: { limits: 'true' } });
+    addKey(chart.root.parentElement, items);
   }
   return groups;
 }
@@ -228,12 +309,15 @@ export function drawDemonstration(container, demo) {
   container.appendChild(box);
   const u = new uPlot(
     {
-      title: `Demonstration (${demo.frame || 'torso'} frame, m; thick = left, thin = right, dashed = elbow)`,
+      title: `The demonstration: wrist and elbow positions (${demo.frame || 'torso'} frame)`,
       width: chartWidth(box),
-      height: 150,
+      height: 170,
       scales: { x: { time: false } },
-      axes: [{ size: 28, label: undefined }, { size: 48 }],
-      legend: { live: true, show: false },
+      axes: [
+        { size: 28, label: 'time (s)', labelSize: 16, labelFont: AXIS_FONT },
+        { size: 48, label: 'position (m)', labelSize: 16, labelFont: AXIS_FONT },
+      ],
+      legend: { show: false },
       series: [{ label: 't (s)' }, ...series.map((s) => s.opts)],
       // The result's path points are the demonstration resampled uniformly from its first to its
       // last frame time, so normalised time s is at t0 + s (t1 - t0) here.
@@ -244,4 +328,15 @@ export function drawDemonstration(container, demo) {
   );
   u.playhead = true;
   keep(container, u);
+  box.dataset.xLabel = 'time (s)';
+  box.dataset.yLabel = 'position (m)';
+  addKey(box, [
+    { swatch: ['#333', 2, undefined], text: 'left (thick)', attrs: { side: 'left' } },
+    { swatch: ['#333', 1, undefined], text: 'right (thin)', attrs: { side: 'right' } },
+    { sep: true },
+    { swatch: ['#333', 1.5, undefined], text: 'wrist (solid)', attrs: { part: 'wrist' } },
+    { swatch: ['#333', 1.5, [4, 3]], text: 'elbow (dashed)', attrs: { part: 'elbow' } },
+    { sep: true },
+    ...['x', 'y', 'z'].map((ax) => ({ swatch: [AXIS_COLOURS[ax], 3, undefined], text: ax, attrs: { axis: ax } })),
+  ]);
 }
