@@ -87,9 +87,9 @@ function jobBlock(entry) {
     bar = h('progress', { max: maxRounds, value: done, 'aria-label': `${entry.label}: ${done} of at most ${maxRounds} rounds done` });
     if (done > 0 && status === 'running') {
       const per = elapsed / done;
-      note = `at most ${maxRounds} rounds; it stops earlier once the trajectory is feasible. If it uses all of them, about ${fmtDuration(per * (maxRounds - done))} more.`;
+      note = `${done} of at most ${maxRounds} rounds done; it stops earlier once the trajectory is feasible. If it uses every round, about ${fmtDuration(per * (maxRounds - done))} more.`;
     } else {
-      note = `at most ${maxRounds} rounds; it stops earlier once the trajectory is feasible.`;
+      note = `${done} of at most ${maxRounds} rounds done; it stops earlier once the trajectory is feasible.`;
     }
   } else if (!final) {
     bar = h('progress', { 'aria-label': `${entry.label}: ${stage}` }); // indeterminate: no budget known
@@ -99,7 +99,7 @@ function jobBlock(entry) {
   return h(
     'div',
     { class: 'jp', 'data-job': entry.id, 'data-status': status, 'data-stage': p.stage || '' },
-    h('div', {}, h('span', { class: `badge ${status}` }, status), ' ', h('span', { class: 'jp-label' }, entry.label), ' · ', h('span', { class: 'jp-stage' }, stage)),
+    h('div', {}, h('span', { class: 'jp-label' }, entry.label), ' — ', h('span', { class: 'jp-stage' }, stage)),
     facts.length ? h('dl', { class: 'jp-facts' }, facts) : null,
     bar,
     note ? h('p', { class: 'jp-note muted small' }, note) : null,
