@@ -1,7 +1,7 @@
 // The page: dictionary, submission, job progress, plots, 3D view, downloads.
 
 import { api, ApiError, apiKey, followJob, jobOf, listItems, setApiKey } from './api.js';
-import { drawDemonstration, drawJoints, drawTrajectories, fitAll, setPlayhead } from './plots.js';
+import { FAMILY_TITLES, drawDemonstration, drawJoints, drawTrajectories, fitAll, setPlayhead } from './plots.js';
 import { jointGroups, jointLimits, outcomeCsv, similarityGroups } from './series.js';
 import { View3D } from './view3d.js';
 import { checkAgainst, makeFk, robotModel } from './kinematics.js';
@@ -567,7 +567,7 @@ function renderSimilarity() {
         el(
           'tr',
           {},
-          el('th', { scope: 'row' }, name),
+          el('th', { scope: 'row' }, name, FAMILY_TITLES[name] ? el('span', { class: 'muted small spelled' }, ` ${FAMILY_TITLES[name].split(' — ')[1].replace(/, normalised$/, '')}`) : null),
           vals.map((v) => el('td', { class: v === best ? 'best' : '' }, Number.isFinite(v) ? fmtNum(v) : '–')),
         ),
       );

@@ -215,6 +215,8 @@ describe('the page on a phone and on a desktop', { concurrency: false }, () => {
       return scrollers;
     });
     assert.deepEqual(sim, [], 'no box between the similarity table and the page scrolls');
+    const rows = await page.$$eval('#similarity-table tbody th[scope=row]', (ths) => ths.map((t) => t.textContent));
+    assert.ok(rows.includes('LW left wrist position') && rows.includes('LRW left wrist relative to right wrist'), `the similarity rows are spelled out: ${rows.slice(0, 6)}`);
     await page.screenshot({ path: path.join(DOCS, 'desktop.png'), fullPage: true });
     fs.copyFileSync(path.join(DOCS, 'desktop.png'), path.join(SHOTS, 'desktop.png'));
   });
