@@ -1431,24 +1431,28 @@ mod tests {
             .unwrap();
         }
         let store = Store::open(dir.path()).unwrap();
+        // Two configured keys; an owner id is its key's digest in hex.
+        let (ha, hb) = (crate::api::hash_key("key-a"), crate::api::hash_key("key-b"));
+        store.replace_api_keys(&[ha, hb]).unwrap();
+        let (key_a, key_b) = (crate::api::owner_id(&ha), crate::api::owner_id(&hb));
         assert!(store.get_demonstration("old").unwrap().is_some());
         let old = store.get_job("old-job").unwrap().unwrap();
         assert_eq!(old.owner, None);
         assert!(matches!(
-            store.delete_job("old-job", Some("key-a")).unwrap(),
+            store.delete_job("old-job", Some(key_a.as_str())).unwrap(),
             JobDeletion::Cancelled(_)
         ));
 
         let owned = NewJob {
-            owner: Some("key-a".into()),
+            owner: Some(key_a.clone()),
             ..new_job("old")
         };
         let Created::New(job) = store.create_job(&owned, None, 10, 10).unwrap() else {
             panic!("created")
         };
-        assert_eq!(job.owner.as_deref(), Some("key-a"));
+        assert_eq!(job.owner.as_deref(), Some(key_a.as_str()));
         assert!(matches!(
-            store.delete_job(&job.id, Some("key-b")).unwrap(),
+            store.delete_job(&job.id, Some(key_b.as_str())).unwrap(),
             JobDeletion::NotOwner(_)
         ));
         assert_eq!(
@@ -1457,7 +1461,17 @@ mod tests {
             "another key's cancel changed nothing"
         );
         assert!(matches!(
-            store.delete_job(&job.id, Some("key-a")).unwrap(),
+            store.delete_job(&job.id, Some(key_a.as_str())).unwrap(),
+            JobDeletion::Cancelled(_)
+        ));
+
+        // key-a rotated out of the configuration: what it made is any remaining key's to change.
+        let Created::New(job) = store.create_job(&owned, None, 10, 10).unwrap() else {
+            panic!("created")
+        };
+        store.replace_api_keys(&[hb]).unwrap();
+        assert!(matches!(
+            store.delete_job(&job.id, Some(key_b.as_str())).unwrap(),
             JobDeletion::Cancelled(_)
         ));
     }
