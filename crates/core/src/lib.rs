@@ -21,10 +21,13 @@
 //! - [`retarget`]: the one entry point shared by every method, its options, observer and outcome.
 //! - [`baselines`]: pure IK, position scaling and affine deformation (paper Section IV-A).
 //! - [`metrics`]: feasibility, discrete Fréchet distances, tracking errors, smoothness.
+//! - [`export`]: outputs a robot can run: the trajectory resampled for a controller within its
+//!   limits, as ROS 2 JointTrajectory (JSON, YAML), ABB RAPID for YuMi, Inspire-hand targets, CSV.
 
 pub mod baselines;
 pub mod demo;
 pub mod dmp;
+pub mod export;
 pub mod math;
 pub mod metrics;
 pub mod optim;
