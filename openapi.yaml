@@ -304,22 +304,168 @@ paths:
   /v1/jobs/{id}/trajectory:
     get:
       tags: [jobs]
-      summary: The result of a succeeded job
-      description: '`Accept: text/csv` gives the joint trajectory as CSV: `time`, then one column per joint (rad).'
+      summary: The result of a succeeded job, or an output a robot can run
+      description: |
+        The format is `format` when given (it wins over `Accept`), else the one `Accept` names
+        (`text/csv`, `application/yaml`, `application/zip`, `application/vnd.ros.joint-trajectory+json`,
+        `application/vnd.signmotion.inspire+json`; `application/json`, a wildcard or no `Accept` give
+        JSON):
+
+        - `json`: the result document; with `rate`, the samples (`signmotion.sampled/v1`).
+        - `csv`: `time`, then one column per joint (rad) at the path points; with `rate`, the samples
+          with `NAME.velocity` (rad/s) and `NAME.acceleration` (rad/s²) columns.
+        - `joint-trajectory`, `joint-trajectory-yaml`: ROS 2 `trajectory_msgs/msg/JointTrajectory`
+          (`group`: one message for all joints, one per arm and hand, or one group's), for
+          ros2_control's joint_trajectory_controller or a FollowJointTrajectory goal's `trajectory`.
+        - `rapid`: a zip of two ABB RAPID modules for YuMi, `T_ROB_L.mod` and `T_ROB_R.mod`:
+          jointtargets in degrees (`[[j1..j6],[eax_a = j7, 9E9 x5]]`), one `MoveAbsJ … \ID:=n, v1000
+          \T:=dt, z1, tool0;` per sample between `SyncMoveOn` and `SyncMoveOff`, the same sync ids in
+          both; limits checked in degrees before writing.
+        - `inspire`, `inspire-csv`: per hand the six actuators' targets (little, ring, middle, index,
+          thumb bend, thumb rotation) in command units 0-1000 (1000 open, 0 closed; each joint's URDF
+          range mapped linearly, an assumption the document states with its mapping).
+
+        Every format but the plain `json` and `csv` is sampled at `rate` Hz (default 100; 25 for
+        `rapid`) from a clamped cubic spline through the path points (zero end velocities;
+        shape-preserving PCHIP for a joint whose spline would leave a position limit), uniformly slowed
+        down when a velocity limit would be exceeded: `X-Signmotion-Time-Scale` says by how much (1:
+        not at all). The robot model has no acceleration limits; none are enforced.
       operationId: getJobTrajectory
       parameters:
         - $ref: '#/components/parameters/id'
+        - name: format
+          in: query
+          description: The output (see above); without it, `Accept` decides.
+          schema:
+            type: string
+            enum: [json, csv, joint-trajectory, joint-trajectory-yaml, rapid, inspire, inspire-csv]
+          example: joint-trajectory
+        - name: rate
+          in: query
+          description: Sampling rate (Hz). Default 100, 25 for `rapid`; `json` and `csv` are the path points without it.
+          schema: { type: number, minimum: 1, maximum: 1000 }
+          example: 100
+        - name: group
+          in: query
+          description: >-
+            Joints of the `joint-trajectory` formats (the others ignore it): `all` (default, one
+            message), `split` (an object of four messages, `left_arm`, `right_arm`, `left_hand`,
+            `right_hand`), or one of those groups.
+          schema: { type: string, enum: [all, split, left_arm, right_arm, left_hand, right_hand] }
+          example: split
       responses:
         '200':
-          description: The result document, or CSV.
+          description: The trajectory in the format asked.
+          headers:
+            X-Signmotion-Rate:
+              description: The sampling rate used (Hz); absent for the plain result document and CSV.
+              schema: { type: number }
+            X-Signmotion-Time-Scale:
+              description: >-
+                The uniform slow-down applied to keep within the velocity limits: the samples' times
+                are the path points' times times this (1: the trajectory's own timing).
+              schema: { type: number, minimum: 1 }
+            Content-Disposition:
+              description: A file name for the download (sampled formats).
+              schema: { type: string }
           content:
             application/json:
-              schema: { $ref: '#/components/schemas/Outcome' }
+              schema:
+                oneOf:
+                  - { $ref: '#/components/schemas/Outcome' }
+                  - { $ref: '#/components/schemas/SampledTrajectory' }
+              examples:
+                sampled:
+                  summary: '?format=json&rate=100 (abridged: 2 of 26 joints, 2 samples)'
+                  value:
+                    format: signmotion.sampled/v1
+                    robot: yumi-inspire
+                    interpolation: clamped cubic spline with zero end velocities (C2); the joints in shape_preserving by PCHIP (C1), their spline having left a position limit
+                    joint_names: [yumi_joint_1_l, yumi_joint_2_l]
+                    rate: 100
+                    time_scale: 1
+                    acceleration_limited: false
+                    shape_preserving: []
+                    knot_times: [0, 0.06]
+                    times: [0, 0.01]
+                    positions: [[-1.5, -1.5], [-1.4999, -1.4998]]
+                    velocities: [[0, 0], [0.0158, 0.0301]]
+                    accelerations: [[3.17, 6.02], [0.02, 0.01]]
             text/csv:
               schema: { type: string }
+              example: |
+                time,yumi_joint_1_l,yumi_joint_2_l,yumi_joint_7_l
+                0,-1.5,-1.5,1.5
+                0.06,-1.4961,-1.4925,1.4993
+            application/vnd.ros.joint-trajectory+json:
+              schema:
+                oneOf:
+                  - { $ref: '#/components/schemas/JointTrajectory' }
+                  - { $ref: '#/components/schemas/JointTrajectorySet' }
+              example:
+                header: { stamp: { sec: 0, nanosec: 0 }, frame_id: '' }
+                joint_names: [yumi_joint_1_l, yumi_joint_2_l]
+                points:
+                  - { positions: [-1.5, -1.5], velocities: [0, 0], accelerations: [3.17, 6.02], effort: [], time_from_start: { sec: 0, nanosec: 0 } }
+                  - { positions: [-1.4999, -1.4998], velocities: [0.0158, 0.0301], accelerations: [0.02, 0.01], effort: [], time_from_start: { sec: 0, nanosec: 10000000 } }
+            application/yaml:
+              schema: { type: string }
+              example: |
+                # trajectory_msgs/msg/JointTrajectory: signmotion, sign hello, job 0c7d…, robot yumi-inspire
+                header:
+                  stamp:
+                    sec: 0
+                    nanosec: 0
+                  frame_id: ''
+                joint_names: ['yumi_joint_1_l', 'yumi_joint_2_l']
+                points:
+                - positions: [-1.5, -1.5]
+                  velocities: [0.0, 0.0]
+                  accelerations: [3.17, 6.02]
+                  effort: []
+                  time_from_start:
+                    sec: 0
+                    nanosec: 0
+            application/zip:
+              schema: { type: string, contentMediaType: application/zip }
+              example: "(binary: T_ROB_L.mod, T_ROB_R.mod)"
+            application/vnd.signmotion.inspire+json:
+              schema: { $ref: '#/components/schemas/InspireTargets' }
+              example:
+                format: signmotion.inspire/v1
+                units: Inspire command units 0-1000, 1000 = open, 0 = closed
+                rate: 100
+                time_scale: 1
+                actuators: [little, ring, middle, index, thumb_bend, thumb_rotation]
+                times: [0, 0.01]
+                left:
+                  mapping:
+                    - { actuator: little, joint: link4, at_0: -1.6, at_1000: 0 }
+                    - { actuator: ring, joint: link3, at_0: -1.6, at_1000: 0 }
+                    - { actuator: middle, joint: link2, at_0: -1.6, at_1000: 0 }
+                    - { actuator: index, joint: link1, at_0: -1.6, at_1000: 0 }
+                    - { actuator: thumb_bend, joint: link51, at_0: 0.4, at_1000: 0 }
+                    - { actuator: thumb_rotation, joint: link5, at_0: -1, at_1000: 0.3 }
+                  targets: [[1000, 1000, 1000, 1000, 1000, 769], [1000, 1000, 1000, 1000, 1000, 769]]
+                right:
+                  mapping:
+                    - { actuator: little, joint: Link4, at_0: -1.6, at_1000: 0 }
+                    - { actuator: ring, joint: Link3, at_0: -1.6, at_1000: 0 }
+                    - { actuator: middle, joint: Link2, at_0: -1.6, at_1000: 0 }
+                    - { actuator: index, joint: Link1, at_0: -1.6, at_1000: 0 }
+                    - { actuator: thumb_bend, joint: Link51, at_0: 0.4, at_1000: 0 }
+                    - { actuator: thumb_rotation, joint: Link5, at_0: -1, at_1000: 0.3 }
+                  targets: [[1000, 1000, 1000, 1000, 1000, 769], [1000, 1000, 1000, 1000, 1000, 769]]
+        '400': { $ref: '#/components/responses/BadRequest' }
         '404': { $ref: '#/components/responses/NotFound' }
         '406': { $ref: '#/components/responses/NotAcceptable' }
-        '409': { $ref: '#/components/responses/Conflict' }
+        '409':
+          description: >-
+            The job has not succeeded, or its trajectory cannot be written as asked (a path point
+            outside a joint's limits, a RAPID target outside its limits in degrees).
+          content:
+            application/problem+json:
+              schema: { $ref: '#/components/schemas/Problem' }
 
   /v1/signs:
     get:
@@ -1130,3 +1276,89 @@ components:
       properties:
         status: { type: string, const: ready }
         workers: { type: integer }
+
+    SampledTrajectory:
+      type: object
+      description: The trajectory sampled for a controller (`?format=json&rate=`).
+      required: [format, robot, joint_names, rate, time_scale, acceleration_limited, shape_preserving, knot_times, times, positions, velocities, accelerations]
+      properties:
+        format: { type: string, const: signmotion.sampled/v1 }
+        robot: { type: string }
+        interpolation: { type: string }
+        joint_names: { type: array, items: { type: string } }
+        rate: { type: number, description: Hz }
+        time_scale: { type: number, minimum: 1, description: 'Uniform slow-down to the limits (1: none).' }
+        acceleration_limited: { type: boolean, description: Whether acceleration limits were enforced (the robot model has none). }
+        shape_preserving: { type: array, items: { type: string }, description: Joints interpolated by PCHIP (C1) because their spline left a position limit. }
+        knot_times: { type: array, items: { type: number }, description: The path points' retimed times (s). }
+        times: { type: array, items: { type: number }, description: Sample times from 0 (s), strictly increasing. }
+        positions: { type: array, items: { type: array, items: { type: number } }, description: rad }
+        velocities: { type: array, items: { type: array, items: { type: number } }, description: rad/s }
+        accelerations: { type: array, items: { type: array, items: { type: number } }, description: rad/s² }
+    RosTime:
+      type: object
+      required: [sec, nanosec]
+      properties:
+        sec: { type: integer }
+        nanosec: { type: integer, minimum: 0, maximum: 999999999 }
+    JointTrajectoryPoint:
+      type: object
+      required: [positions, velocities, accelerations, effort, time_from_start]
+      properties:
+        positions: { type: array, items: { type: number } }
+        velocities: { type: array, items: { type: number } }
+        accelerations: { type: array, items: { type: number } }
+        effort: { type: array, items: { type: number } }
+        time_from_start: { $ref: '#/components/schemas/RosTime' }
+    JointTrajectory:
+      type: object
+      description: ROS 2 trajectory_msgs/msg/JointTrajectory.
+      required: [header, joint_names, points]
+      properties:
+        header:
+          type: object
+          required: [stamp, frame_id]
+          properties:
+            stamp: { $ref: '#/components/schemas/RosTime' }
+            frame_id: { type: string }
+        joint_names: { type: array, items: { type: string } }
+        points: { type: array, items: { $ref: '#/components/schemas/JointTrajectoryPoint' } }
+    JointTrajectorySet:
+      type: object
+      description: One JointTrajectory per arm and per hand (`group=split`).
+      required: [left_arm, right_arm, left_hand, right_hand]
+      additionalProperties: false
+      properties:
+        left_arm: { $ref: '#/components/schemas/JointTrajectory' }
+        right_arm: { $ref: '#/components/schemas/JointTrajectory' }
+        left_hand: { $ref: '#/components/schemas/JointTrajectory' }
+        right_hand: { $ref: '#/components/schemas/JointTrajectory' }
+    InspireHand:
+      type: object
+      required: [mapping, targets]
+      properties:
+        mapping:
+          type: array
+          items:
+            type: object
+            required: [actuator, joint, at_0, at_1000]
+            properties:
+              actuator: { type: string }
+              joint: { type: string }
+              at_0: { type: number, description: Joint position (rad) at command 0 (closed). }
+              at_1000: { type: number, description: Joint position (rad) at command 1000 (open). }
+        targets:
+          type: array
+          items: { type: array, items: { type: integer, minimum: 0, maximum: 1000 }, minItems: 6, maxItems: 6 }
+    InspireTargets:
+      type: object
+      required: [format, units, rate, time_scale, actuators, times, left, right]
+      properties:
+        format: { type: string, const: signmotion.inspire/v1 }
+        units: { type: string }
+        rate: { type: number }
+        time_scale: { type: number, minimum: 1 }
+        actuators: { type: array, items: { type: string } }
+        times: { type: array, items: { type: number } }
+        left: { $ref: '#/components/schemas/InspireHand' }
+        right: { $ref: '#/components/schemas/InspireHand' }

@@ -11,6 +11,7 @@
 //! - [`jobs`]: the worker threads that run retargeting jobs, cancellation and progress events.
 //! - [`signs`]: the sign dictionary's entry format and the built-in signs.
 //! - [`engine`]: the one place that calls `signmotion-core`.
+//! - [`export`]: the outputs a robot can run (ROS, RAPID, Inspire, samples), by format name.
 //! - [`metrics`]: Prometheus text exposition.
 
 pub mod api;
@@ -18,6 +19,7 @@ pub mod cli;
 pub mod config;
 pub mod engine;
 pub mod error;
+pub mod export;
 pub mod input;
 pub mod jobs;
 pub mod metrics;

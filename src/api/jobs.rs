@@ -1,5 +1,6 @@
 //! `/v1/jobs`: queue a retargeting job, follow it (status, Server-Sent Events), cancel it, and get its
-//! trajectory (JSON result document or CSV).
+//! trajectory (the result document, CSV, or an output a robot can run: ROS 2 JointTrajectory, ABB RAPID,
+//! Inspire hand targets, samples at a controller's rate).
 
 use std::convert::Infallible;
 use std::sync::Arc;
@@ -15,12 +16,15 @@ use serde::Deserialize;
 use serde_json::{json, Value};
 use sha2::{Digest, Sha256};
 use signmotion_core::demo::Demonstration;
+use signmotion_core::export::ros::Selection;
+use signmotion_core::export::{self, sample, ExportError, Trajectory};
 use signmotion_core::retarget::{Method, Options, RetargetError};
 use tokio::sync::broadcast::error::RecvError;
 
-use super::{negotiate, require_json, AppQuery, AppState, Caller, Format, Paging, RawBody};
+use super::{require_json, AppQuery, AppState, Caller, Format, Paging, RawBody};
 use crate::engine::DEFAULT_ROBOT;
 use crate::error::{parse_json, ApiError};
+use crate::export::ExportFormat;
 use crate::jobs::JobEvent;
 use crate::store::{Created, JobDeletion, JobRow, JobStatus, NewJob};
 
@@ -356,29 +360,8 @@ pub async fn result_response(
 
 /// The joint trajectory as CSV: `time`, then one column per joint (radians).
 fn to_csv(result: &str) -> Result<String, ApiError> {
-    #[derive(Deserialize)]
-    struct Traj {
-        joint_names: Vec<String>,
-        times: Vec<f64>,
-        positions: Vec<Vec<f64>>,
-    }
-    let t: Traj = serde_json::from_str(result).map_err(anyhow::Error::from)?;
-    let mut out = String::with_capacity(t.times.len() * t.joint_names.len() * 12);
-    out.push_str("time");
-    for n in &t.joint_names {
-        out.push(',');
-        out.push_str(n);
-    }
-    out.push('\n');
-    for (time, row) in t.times.iter().zip(&t.positions) {
-        out.push_str(&time.to_string());
-        for v in row {
-            out.push(',');
-            out.push_str(&v.to_string());
-        }
-        out.push('\n');
-    }
-    Ok(out)
+    let t: Trajectory = serde_json::from_str(result).map_err(anyhow::Error::from)?;
+    Ok(export::csv::path_points(&t))
 }
 
 /// A job that has no trajectory (yet): why, as a problem.
@@ -401,17 +384,170 @@ pub fn not_ready(row: &JobRow) -> ApiError {
     }
 }
 
+/// `GET /v1/jobs/{id}/trajectory`: `format`, `rate` (Hz) and `group` (joint-trajectory only).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExportQuery {
+    format: Option<String>,
+    rate: Option<String>,
+    group: Option<String>,
+}
+
 async fn trajectory(
     State(state): State<AppState>,
     Path(id): Path<String>,
+    AppQuery(q): AppQuery<ExportQuery>,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
-    let format = negotiate(&headers)?;
+    let format = match q.format.as_deref() {
+        Some(name) => ExportFormat::from_name(name).ok_or_else(|| {
+            ApiError::BadRequest(format!(
+                "query parameter format: {name:?} is not one of {}",
+                ExportFormat::NAMES.join(", ")
+            ))
+        })?,
+        None => negotiate_export(&headers)?,
+    };
+    let rate = match q.rate.as_deref() {
+        None => None,
+        Some(r) => {
+            let v: f64 = r.trim().parse().map_err(|_| {
+                ApiError::BadRequest(format!(
+                    "query parameter rate: {r:?} is not a number (samples per second, {} to {})",
+                    sample::MIN_RATE,
+                    sample::MAX_RATE
+                ))
+            })?;
+            sample::check_rate(v).map_err(export_error)?;
+            Some(v)
+        }
+    };
+    let selection = match q.group.as_deref() {
+        None => Selection::All,
+        Some(g) => Selection::from_name(g).map_err(export_error)?,
+    };
     let row = get_job(&state, id).await?;
     if row.status != JobStatus::Succeeded {
         return Err(not_ready(&row));
     }
-    result_response(&state, &row, format).await
+    let plain = match (format, rate) {
+        (ExportFormat::Json, None) => Some(Format::Json),
+        (ExportFormat::Csv, None) => Some(Format::Csv),
+        _ => None,
+    };
+    if let Some(f) = plain {
+        return result_response(&state, &row, f).await;
+    }
+    let id = row.id.clone();
+    let body = state
+        .store
+        .call(move |s| Ok(s.get_result(&id)?))
+        .await?
+        .ok_or_else(|| {
+            ApiError::Internal(anyhow::anyhow!(
+                "job {} succeeded but has no result",
+                row.id
+            ))
+        })?;
+    let robot = state.engine.clone();
+    tokio::task::spawn_blocking(move || {
+        export_response(&robot, &row, &body, format, rate, selection)
+    })
+    .await
+    .map_err(|e| anyhow::anyhow!("task failed: {e}"))?
+}
+
+/// From `Accept` when no `format` is given: a specific type the client names (CSV, YAML, zip,
+/// the ROS or Inspire JSON types) before JSON; JSON for `application/json`, wildcards or no
+/// `Accept`; `406` when it allows none of them.
+pub fn negotiate_export(headers: &HeaderMap) -> Result<ExportFormat, ApiError> {
+    let Some(accept) = headers.get(header::ACCEPT).and_then(|v| v.to_str().ok()) else {
+        return Ok(ExportFormat::Json);
+    };
+    let types: Vec<String> = accept
+        .split(',')
+        .map(|t| {
+            t.split(';')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_ascii_lowercase()
+        })
+        .collect();
+    let has = |m: &str| types.iter().any(|t| t == m);
+    Ok(if has("text/csv") {
+        ExportFormat::Csv
+    } else if has("application/yaml") {
+        ExportFormat::JointTrajectoryYaml
+    } else if has("application/zip") {
+        ExportFormat::Rapid
+    } else if has(crate::export::JOINT_TRAJECTORY_JSON) {
+        ExportFormat::JointTrajectory
+    } else if has(crate::export::INSPIRE_JSON) {
+        ExportFormat::Inspire
+    } else if types
+        .iter()
+        .any(|t| t == "application/json" || t == "*/*" || t == "application/*" || t.is_empty())
+    {
+        ExportFormat::Json
+    } else {
+        return Err(ApiError::NotAcceptable(format!(
+            "can produce application/json, text/csv, application/yaml, application/zip, \
+             {} or {}, not {accept}",
+            crate::export::JOINT_TRAJECTORY_JSON,
+            crate::export::INSPIRE_JSON
+        )));
+    })
+}
+
+fn export_error(e: ExportError) -> ApiError {
+    match e {
+        ExportError::Parameter { parameter, message } => {
+            ApiError::BadRequest(format!("query parameter {parameter}: {message}"))
+        }
+        other => ApiError::Conflict(format!("this trajectory cannot be exported: {other}")),
+    }
+}
+
+/// Samples the job's trajectory and writes it in `format` (CPU-bound: a worker thread).
+fn export_response(
+    engine: &crate::engine::Engine,
+    row: &JobRow,
+    result: &str,
+    format: ExportFormat,
+    rate: Option<f64>,
+    selection: Selection,
+) -> Result<Response, ApiError> {
+    let traj: Trajectory = serde_json::from_str(result).map_err(anyhow::Error::from)?;
+    let robot = engine
+        .robot(&row.robot)
+        .map_err(|e| ApiError::Internal(anyhow::anyhow!("{e}")))?;
+    let label = match &row.sign_slug {
+        Some(slug) => format!("sign {slug}, job {}", row.id),
+        None => format!("job {}", row.id),
+    };
+    let stem = match &row.sign_slug {
+        Some(slug) => format!("{slug}-{}", row.method),
+        None => format!("job-{}", row.id),
+    };
+    let out = crate::export::render(&robot, &traj, format, rate, selection, &label)
+        .map_err(export_error)?;
+    let mut res = ([(header::CONTENT_TYPE, out.media)], out.body).into_response();
+    let h = res.headers_mut();
+    let value = |s: String| HeaderValue::from_str(&s).map_err(anyhow::Error::from);
+    h.insert("x-signmotion-rate", value(out.rate.to_string())?);
+    h.insert(
+        "x-signmotion-time-scale",
+        value(out.time_scale.to_string())?,
+    );
+    h.insert(
+        header::CONTENT_DISPOSITION,
+        value(format!(
+            "attachment; filename=\"{}\"",
+            crate::export::file_name(&stem, format, out.rate)
+        ))?,
+    );
+    Ok(res)
 }
 
 fn status_event(row: &JobRow) -> Event {

@@ -2,7 +2,7 @@
 //! A sign's trajectory for a robot and method is computed once (a job) and then served from the store.
 
 use axum::extract::{Path, State};
-use axum::http::{header, HeaderMap, StatusCode};
+use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use axum::{Json, Router};
@@ -257,7 +257,12 @@ async fn trajectory(
             Ok(accepted(&row))
         }
         Created::Existing(row) if row.status == JobStatus::Succeeded => {
-            result_response(&state, &row, format).await
+            // Where the same trajectory is, with its other formats (`?format=`): the job's.
+            let mut res = result_response(&state, &row, format).await?;
+            if let Ok(v) = HeaderValue::from_str(&format!("/v1/jobs/{}/trajectory", row.id)) {
+                res.headers_mut().insert(header::CONTENT_LOCATION, v);
+            }
+            Ok(res)
         }
         Created::Existing(row) if !row.status.is_terminal() => Ok(accepted(&row)),
         Created::Existing(row) => Err(not_ready(&row)),

@@ -1,4 +1,5 @@
-//! `signmotion retarget INPUT`: a demonstration (native JSON or mocap CSV) in, the result document out.
+//! `signmotion retarget INPUT`: a demonstration (native JSON or mocap CSV) in, the result document out,
+//! or (`--format`) an output a robot can run.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -6,8 +7,12 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::Args;
 use signmotion_core::demo::Demonstration;
+use signmotion_core::export::ros::Selection;
+use signmotion_core::export::{self, sample, Trajectory};
 use signmotion_core::retarget::{retarget, Method, Observer, Options, Progress};
 use signmotion_core::robot::Robot;
+
+use crate::export::ExportFormat;
 
 #[derive(Debug, Args)]
 pub struct RetargetArgs {
@@ -31,6 +36,19 @@ pub struct RetargetArgs {
     /// Where to write the result (default: standard output).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
+    /// What to write: json (the result document; with --rate the samples), csv (the path points;
+    /// with --rate the samples with velocities and accelerations), joint-trajectory,
+    /// joint-trajectory-yaml (ROS 2 trajectory_msgs/JointTrajectory), rapid (a zip of the YuMi
+    /// arm tasks' RAPID modules), inspire, inspire-csv (the hands' actuator targets, 0-1000).
+    #[arg(long, default_value = "json", value_parser = clap::builder::PossibleValuesParser::new(crate::export::ExportFormat::NAMES))]
+    pub format: String,
+    /// Sampling rate (Hz, 1-1000) of the robot formats; default 100 (25 for rapid).
+    #[arg(long)]
+    pub rate: Option<f64>,
+    /// Joints of the joint-trajectory formats: all (one message), split (one per arm and hand),
+    /// left_arm, right_arm, left_hand, right_hand.
+    #[arg(long, default_value = "all")]
+    pub group: String,
 }
 
 /// Prints progress on one terminal line.
@@ -59,6 +77,12 @@ pub fn load_demonstration(path: &Path, read: &crate::input::InputOptions) -> Res
 }
 
 pub fn run(args: RetargetArgs) -> Result<()> {
+    let format = ExportFormat::from_name(&args.format)
+        .ok_or_else(|| anyhow::anyhow!("--format {}: unknown format", args.format))?;
+    if let Some(rate) = args.rate {
+        sample::check_rate(rate).map_err(|e| anyhow::anyhow!("--{e}"))?;
+    }
+    let selection = Selection::from_name(&args.group).map_err(|e| anyhow::anyhow!("--{e}"))?;
     let robot = Robot::builtin(&args.robot).with_context(|| format!("--robot {}", args.robot))?;
     let mut options = match &args.options {
         Some(p) => {
@@ -98,12 +122,42 @@ pub fn run(args: RetargetArgs) -> Result<()> {
     for w in &outcome.warnings {
         eprintln!("warning ({}): {}", w.code.as_str(), w.message);
     }
-    let json = serde_json::to_string_pretty(&outcome)?;
-    match &args.output {
-        Some(p) => {
-            std::fs::write(p, json + "\n").with_context(|| format!("writing {}", p.display()))?
+    let bytes = match (format, args.rate) {
+        (ExportFormat::Json, None) => (serde_json::to_string_pretty(&outcome)? + "\n").into_bytes(),
+        (ExportFormat::Csv, None) => export::csv::path_points(&Trajectory {
+            joint_names: outcome.joint_names.clone(),
+            times: outcome.times.clone(),
+            positions: outcome.positions.clone(),
+        })
+        .into_bytes(),
+        _ => {
+            let traj = Trajectory {
+                joint_names: outcome.joint_names.clone(),
+                times: outcome.times.clone(),
+                positions: outcome.positions.clone(),
+            };
+            let label = format!(
+                "{}, method {}",
+                args.input.display(),
+                outcome.method.as_str()
+            );
+            let out = crate::export::render(&robot, &traj, format, args.rate, selection, &label)
+                .map_err(|e| anyhow::anyhow!("--format {}: {e}", args.format))?;
+            eprintln!(
+                "{}: {} Hz, time scale {} (1: the trajectory's own timing)",
+                args.format, out.rate, out.time_scale
+            );
+            out.body
         }
-        None => println!("{json}"),
+    };
+    match &args.output {
+        Some(p) => std::fs::write(p, bytes).with_context(|| format!("writing {}", p.display()))?,
+        None => {
+            use std::io::Write;
+            let mut out = std::io::stdout().lock();
+            out.write_all(&bytes)?;
+            out.flush()?;
+        }
     }
     Ok(())
 }

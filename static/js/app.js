@@ -288,7 +288,10 @@ async function obtain(method, generation) {
   if (s.kind === 'sign') {
     const r = await api.signTrajectory(s.slug, robot, method);
     if (r.status === 202) return runJob(jobOf(r.body), label, generation);
-    return { outcome: r.body, jobId: r.body?.job_id || null };
+    // The stored result names its job in Content-Location (/v1/jobs/{id}/trajectory): the job's
+    // route has the robot formats.
+    const m = /\/v1\/jobs\/([^/]+)\/trajectory/.exec(r.headers?.get('content-location') || '');
+    return { outcome: r.body, jobId: m ? decodeURIComponent(m[1]) : r.body?.job_id || null };
   }
   const r = await api.postJob({ demonstration_id: s.id, method, ...(robot ? { robot } : {}) });
   return runJob(jobOf(r.body), label, generation);
@@ -572,9 +575,40 @@ function renderDownloads() {
         },
         `${r.label} CSV`,
       ),
+      // Outputs a robot can run, straight from the service (GET /v1/jobs/{id}/trajectory?format=).
+      ...(r.jobId ? ROBOT_FORMATS.map(([format, label, ext]) =>
+        el(
+          'a',
+          {
+            class: 'button secondary',
+            'data-format': format,
+            href: `/v1/jobs/${encodeURIComponent(r.jobId)}/trajectory?format=${format}`,
+            download: `${base}-${r.method}-${ext}`,
+            title: ROBOT_FORMAT_TITLES[format],
+          },
+          `${r.label} ${label}`,
+        )) : []),
     ]),
   );
 }
+
+/** The robot formats of the downloads: [format, button label, file name end]. */
+const ROBOT_FORMATS = [
+  ['joint-trajectory', 'ROS JointTrajectory', 'joint-trajectory.json'],
+  ['joint-trajectory-yaml', 'ROS YAML', 'joint-trajectory.yaml'],
+  ['rapid', 'RAPID (YuMi, zip)', 'rapid.zip'],
+  ['inspire-csv', 'Inspire hands CSV', 'inspire.csv'],
+  ['inspire', 'Inspire hands JSON', 'inspire.json'],
+  ['csv&rate=100', 'samples 100 Hz CSV', '100hz.csv'],
+];
+const ROBOT_FORMAT_TITLES = {
+  'joint-trajectory': 'trajectory_msgs/JointTrajectory (ROS 2), 100 Hz, positions, velocities, accelerations',
+  'joint-trajectory-yaml': 'trajectory_msgs/JointTrajectory (ROS 2) as YAML, 100 Hz',
+  rapid: 'ABB RAPID modules T_ROB_L and T_ROB_R, synchronised MoveAbsJ at 25 Hz',
+  'inspire-csv': 'Inspire hand actuator targets 0-1000 (1000 = open), 100 Hz',
+  inspire: 'Inspire hand actuator targets 0-1000 (1000 = open), 100 Hz, with the mapping',
+  'csv&rate=100': 'The trajectory sampled at 100 Hz with velocities and accelerations',
+};
 
 // ---------- wiring ----------
 

@@ -234,6 +234,14 @@ describe('signmotion web page against the real server', { concurrency: false }, 
     assert.match(verdict.feasible, /^(yes|no)$/);
     assert.ok(Number.isFinite(Number(verdict['min distance (mm)'])), `min distance: ${verdict['min distance (mm)']}`);
 
+    // The outputs a robot can run are download links to the service, and each answers 200.
+    const links = await page.$$eval('#downloads a[data-format]', (as) => as.map((a) => ({ format: a.dataset.format, href: a.href })));
+    assert.ok(['joint-trajectory', 'rapid', 'inspire-csv'].every((f) => links.some((l) => l.format === f)), `robot download links: ${JSON.stringify(links)}`);
+    for (const l of links) {
+      const res = await page.request.get(l.href);
+      assert.equal(res.status(), 200, `${l.format}: ${l.href} answers ${res.status()}`);
+    }
+
     // The 3D view moves: play, and both the frame counter and the canvas pixels change.
     const ok = await page.evaluate(() => window.__signmotion.view.ok);
     assert.ok(ok, 'WebGL is available to the 3D view');

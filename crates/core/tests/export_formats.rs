@@ -4,7 +4,9 @@
 
 use signmotion_core::demo::Side;
 use signmotion_core::export::ros::{self, Messages, Selection};
-use signmotion_core::export::{self, inspire, rapid, ExportError, Group, Limits, Sampled, Trajectory};
+use signmotion_core::export::{
+    self, inspire, rapid, ExportError, Group, Limits, Sampled, Trajectory,
+};
 use signmotion_core::robot::Robot;
 
 fn robot() -> Robot {
@@ -32,8 +34,9 @@ fn synthetic(robot: &Robot, secs: f64) -> Trajectory {
         for side in Side::BOTH {
             for (i, v) in robot.arm_joints(side).enumerate() {
                 let amp = 0.25 * (hi[v] - lo[v]) * 0.5;
-                row[v] = (home[v] + amp * (std::f64::consts::TAU * u * (1.0 + i as f64 * 0.3)).sin())
-                    .clamp(lo[v], hi[v]);
+                row[v] = (home[v]
+                    + amp * (std::f64::consts::TAU * u * (1.0 + i as f64 * 0.3)).sin())
+                .clamp(lo[v], hi[v]);
             }
             let open = robot.hand_neutral(side);
             let closed = robot.hand_closed(side);
@@ -66,7 +69,11 @@ fn check_sampled(s: &Sampled, limits: &Limits) {
     for (i, w) in s.times.windows(2).enumerate() {
         assert!(w[1] > w[0], "times not strictly increasing at {i}");
         if i + 2 < s.times.len() {
-            assert!((w[1] - w[0] - h).abs() < 1e-9, "not on the {} Hz grid at {i}", s.rate);
+            assert!(
+                (w[1] - w[0] - h).abs() < 1e-9,
+                "not on the {} Hz grid at {i}",
+                s.rate
+            );
         } else {
             assert!(w[1] - w[0] <= h + 1e-9);
         }
@@ -80,10 +87,22 @@ fn check_sampled(s: &Sampled, limits: &Limits) {
         for j in 0..dof {
             let (p, v, a) = (s.positions[i][j], s.velocities[i][j], s.accelerations[i][j]);
             assert!(p.is_finite() && v.is_finite() && a.is_finite());
-            assert!(p >= limits.lower[j] && p <= limits.upper[j], "{} outside its limits", s.joint_names[j]);
-            assert!(v.abs() <= limits.velocity[j] * (1.0 + 1e-9), "{} too fast: {v}", s.joint_names[j]);
+            assert!(
+                p >= limits.lower[j] && p <= limits.upper[j],
+                "{} outside its limits",
+                s.joint_names[j]
+            );
+            assert!(
+                v.abs() <= limits.velocity[j] * (1.0 + 1e-9),
+                "{} too fast: {v}",
+                s.joint_names[j]
+            );
             if let Some(al) = &limits.acceleration {
-                assert!(a.abs() <= al[j] * (1.0 + 1e-9), "{} accelerates too much: {a}", s.joint_names[j]);
+                assert!(
+                    a.abs() <= al[j] * (1.0 + 1e-9),
+                    "{} accelerates too much: {a}",
+                    s.joint_names[j]
+                );
             }
         }
     }
@@ -131,7 +150,10 @@ fn check_derivatives(s: &Sampled) {
             checked += 1;
         }
     }
-    assert!(checked > n * dof / 2, "most samples were compared ({checked})");
+    assert!(
+        checked > n * dof / 2,
+        "most samples were compared ({checked})"
+    );
 }
 
 #[test]
@@ -143,7 +165,10 @@ fn samples_are_on_the_grid_within_limits_and_agree_with_their_derivatives() {
         check_sampled(&s, &limits);
         check_derivatives(&s);
         assert!(s.time_scale >= 1.0);
-        assert!(!s.acceleration_limited, "the built-in robot has no acceleration limits");
+        assert!(
+            !s.acceleration_limited,
+            "the built-in robot has no acceleration limits"
+        );
     }
 }
 
@@ -155,12 +180,17 @@ fn a_fast_trajectory_is_slowed_down_to_its_velocity_limit_and_says_so() {
     let traj = synthetic(&r, 1.2);
     let s = export::sample(&traj, &limits, 1000.0).unwrap();
     assert!(s.time_scale > 1.05, "retimed by {}", s.time_scale);
-    assert!((s.times.last().unwrap() - (traj.times[49] - traj.times[0]) * s.time_scale).abs() < 1e-9);
+    assert!(
+        (s.times.last().unwrap() - (traj.times[49] - traj.times[0]) * s.time_scale).abs() < 1e-9
+    );
     // The fastest joint is at its limit (sampled at 1 kHz: within 0.1 %).
     let peak = (0..r.dof())
         .map(|j| max_abs(s.velocities.iter().map(|row| row[j])) / limits.velocity[j])
         .fold(0.0, f64::max);
-    assert!(peak > 0.999 && peak <= 1.0 + 1e-9, "peak velocity ratio {peak}");
+    assert!(
+        peak > 0.999 && peak <= 1.0 + 1e-9,
+        "peak velocity ratio {peak}"
+    );
     // A slow one is not retimed.
     let slow = export::sample(&synthetic(&r, 30.0), &limits, 100.0).unwrap();
     assert_eq!(slow.time_scale, 1.0);
@@ -174,7 +204,12 @@ fn acceleration_limits_are_enforced_when_the_limits_give_them() {
     limits.acceleration = Some(vec![0.5; r.dof()]);
     let s = export::sample(&synthetic(&r, 6.0), &limits, 250.0).unwrap();
     assert!(s.acceleration_limited);
-    assert!(s.time_scale > free.time_scale, "{} vs {}", s.time_scale, free.time_scale);
+    assert!(
+        s.time_scale > free.time_scale,
+        "{} vs {}",
+        s.time_scale,
+        free.time_scale
+    );
     check_sampled(&s, &limits);
     check_derivatives(&s);
 }
@@ -226,7 +261,10 @@ fn bad_rates_and_points_outside_the_limits_are_refused_with_their_name() {
     let mut short = traj.clone();
     short.times.truncate(1);
     short.positions.truncate(1);
-    assert!(matches!(export::sample(&short, &limits, 100.0), Err(ExportError::Trajectory(_))));
+    assert!(matches!(
+        export::sample(&short, &limits, 100.0),
+        Err(ExportError::Trajectory(_))
+    ));
 }
 
 fn sampled(r: &Robot) -> Sampled {
@@ -282,7 +320,11 @@ fn ros_joint_trajectory_json_and_yaml_read_back() {
                 (Selection::Split, Messages::Split(map)) => {
                     assert_eq!(map.len(), 4);
                     for g in Group::ALL {
-                        assert_message_matches(&map[g.as_str()], &s, &g.joints(&r).collect::<Vec<_>>());
+                        assert_message_matches(
+                            &map[g.as_str()],
+                            &s,
+                            &g.joints(&r).collect::<Vec<_>>(),
+                        );
                     }
                 }
                 other => panic!("unexpected shape {other:?}"),
@@ -291,7 +333,10 @@ fn ros_joint_trajectory_json_and_yaml_read_back() {
     }
     assert!(matches!(
         Selection::from_name("both"),
-        Err(ExportError::Parameter { parameter: "group", .. })
+        Err(ExportError::Parameter {
+            parameter: "group",
+            ..
+        })
     ));
 }
 
@@ -328,8 +373,15 @@ fn read_rapid(text: &str) -> Rapid {
             r.syncidents.push(rest.trim_end_matches(';').to_string());
         } else if let Some(rest) = line.strip_prefix("CONST jointtarget p") {
             let (idx, value) = rest.split_once(" := ").expect("name := value");
-            assert_eq!(idx.parse::<usize>().unwrap(), r.targets.len() + 1, "targets numbered in order");
-            let v = value.trim_end_matches(';').trim_start_matches("[[").trim_end_matches("]]");
+            assert_eq!(
+                idx.parse::<usize>().unwrap(),
+                r.targets.len() + 1,
+                "targets numbered in order"
+            );
+            let v = value
+                .trim_end_matches(';')
+                .trim_start_matches("[[")
+                .trim_end_matches("]]");
             let (robax, extax) = v.split_once("],[").expect("[[robax],[extax]]");
             let robax: Vec<f64> = robax.split(',').map(|x| x.parse().unwrap()).collect();
             let extax: Vec<&str> = extax.split(',').collect();
@@ -352,9 +404,16 @@ fn read_rapid(text: &str) -> Rapid {
                     Some((t, id)) => (t, Some(id.parse::<u32>().unwrap())),
                     None => (parts[0], None),
                 };
-                let time = parts[1].split_once(" \\T:=").map(|(_, t)| t.parse::<f64>().unwrap());
+                let time = parts[1]
+                    .split_once(" \\T:=")
+                    .map(|(_, t)| t.parse::<f64>().unwrap());
                 assert_eq!(parts[3], "tool0");
-                r.moves.push((id, time, parts[2].to_string(), target.parse::<usize>().unwrap()));
+                r.moves.push((
+                    id,
+                    time,
+                    parts[2].to_string(),
+                    target.parse::<usize>().unwrap(),
+                ));
             } else if let Some(rest) = stmt.strip_prefix("SyncMoveOn ") {
                 r.sync_on.push(rest.to_string());
             } else if let Some(rest) = stmt.strip_prefix("SyncMoveOff ") {
@@ -418,17 +477,27 @@ fn rapid_modules_read_back_and_move_in_sync() {
     assert_eq!(entries[0].1, mods[0].text.as_bytes());
     let n = s.times.len();
     for (p, side) in parsed.iter().zip(Side::BOTH) {
-        assert_eq!(p.task_list.as_deref(), Some("task_list{2} := [[\"T_ROB_L\"],[\"T_ROB_R\"]]"));
+        assert_eq!(
+            p.task_list.as_deref(),
+            Some("task_list{2} := [[\"T_ROB_L\"],[\"T_ROB_R\"]]")
+        );
         assert_eq!(p.targets.len(), n);
         // Joint mapping: URDF order 1, 2, 7, 3, 4, 5, 6 -> robax 1-6, eax_a = joint 7.
         let vars: Vec<usize> = r.arm_joints(side).collect();
         let names: Vec<&str> = vars.iter().map(|&v| r.joint_names()[v].as_str()).collect();
         assert!(names[2].contains("joint_7"));
-        let order = [vars[0], vars[1], vars[3], vars[4], vars[5], vars[6], vars[2]];
+        let order = [
+            vars[0], vars[1], vars[3], vars[4], vars[5], vars[6], vars[2],
+        ];
         for (i, t) in p.targets.iter().enumerate() {
             for (ax, &v) in order.iter().enumerate() {
                 let want = s.positions[i][v].to_degrees();
-                assert!((t[ax] - want).abs() <= 0.5e-4 + 1e-9, "axis {} at {i}: {} vs {want}", ax + 1, t[ax]);
+                assert!(
+                    (t[ax] - want).abs() <= 0.5e-4 + 1e-9,
+                    "axis {} at {i}: {} vs {want}",
+                    ax + 1,
+                    t[ax]
+                );
                 let (lo, hi) = (r.lower()[v].to_degrees(), r.upper()[v].to_degrees());
                 assert!(t[ax] >= lo && t[ax] <= hi, "within limits in degrees");
             }
@@ -443,7 +512,10 @@ fn rapid_modules_read_back_and_move_in_sync() {
             let dt = m.1.expect("\\T");
             assert!(dt > 0.0);
             t += dt;
-            assert!((t - s.times[k + 1]).abs() <= 1e-6 * (k + 1) as f64, "move times follow the samples");
+            assert!(
+                (t - s.times[k + 1]).abs() <= 1e-6 * (k + 1) as f64,
+                "move times follow the samples"
+            );
             assert_eq!(m.2, if k + 2 == n { "fine" } else { "z1" });
         }
         // Velocities in degrees per second from the written targets, within the limits.
@@ -503,7 +575,9 @@ fn inspire_targets_read_back_in_csv_and_json() {
     assert_eq!(header[0], "time");
     assert_eq!(header[1], "left_little");
     assert_eq!(header[12], "right_thumb_rotation");
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
     assert_eq!(rows.len(), s.times.len());
     for (side, hand, col) in [(Side::Left, &t.left, 1), (Side::Right, &t.right, 7)] {
         let vars: Vec<usize> = r.hand_joints(side).collect();
@@ -554,7 +628,10 @@ fn csvs_read_back() {
     let dof = r.dof();
     assert_eq!(header.len(), 1 + 3 * dof);
     assert_eq!(header[1 + dof], format!("{}.velocity", r.joint_names()[0]));
-    assert_eq!(header[1 + 2 * dof], format!("{}.acceleration", r.joint_names()[0]));
+    assert_eq!(
+        header[1 + 2 * dof],
+        format!("{}.acceleration", r.joint_names()[0])
+    );
     let mut count = 0;
     for (i, l) in lines.enumerate() {
         let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();

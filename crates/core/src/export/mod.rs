@@ -86,7 +86,9 @@ pub enum ExportError {
         unit: &'static str,
     },
     /// A joint faster than its velocity limit (in the robot's own unit for RAPID).
-    #[error("joint {joint} moves at {value} {unit} at t = {time} s, beyond its limit {limit} {unit}")]
+    #[error(
+        "joint {joint} moves at {value} {unit} at t = {time} s, beyond its limit {limit} {unit}"
+    )]
     VelocityLimit {
         joint: String,
         time: f64,
@@ -193,7 +195,10 @@ impl Trajectory {
 /// Seconds as ROS `builtin_interfaces/Duration` `{sec, nanosec}` (rounded to the nanosecond).
 pub fn duration_parts(t: f64) -> (i64, u32) {
     let ns = (t * 1e9).round() as i64;
-    (ns.div_euclid(1_000_000_000), ns.rem_euclid(1_000_000_000) as u32)
+    (
+        ns.div_euclid(1_000_000_000),
+        ns.rem_euclid(1_000_000_000) as u32,
+    )
 }
 
 /// Format tag of the sampled trajectory's JSON document ([`sampled_document`]).

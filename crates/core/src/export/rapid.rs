@@ -98,8 +98,14 @@ pub fn modules(s: &Sampled, robot: &Robot, label: &str) -> Result<[Module; 2], E
                 a
             })
             .collect();
-        let lo: Vec<f64> = by_axis.iter().map(|&v| robot.lower()[v].to_degrees()).collect();
-        let hi: Vec<f64> = by_axis.iter().map(|&v| robot.upper()[v].to_degrees()).collect();
+        let lo: Vec<f64> = by_axis
+            .iter()
+            .map(|&v| robot.lower()[v].to_degrees())
+            .collect();
+        let hi: Vec<f64> = by_axis
+            .iter()
+            .map(|&v| robot.upper()[v].to_degrees())
+            .collect();
         let vmax: Vec<f64> = by_axis
             .iter()
             .map(|&v| robot.velocity_limits()[v].to_degrees())
@@ -170,7 +176,10 @@ pub fn modules(s: &Sampled, robot: &Robot, label: &str) -> Result<[Module; 2], E
             t,
             "    ! Load with the other arm's module in its task and start both: they move in sync."
         );
-        let _ = writeln!(t, "    PERS tasks task_list{{2}} := [[\"T_ROB_L\"],[\"T_ROB_R\"]];");
+        let _ = writeln!(
+            t,
+            "    PERS tasks task_list{{2}} := [[\"T_ROB_L\"],[\"T_ROB_R\"]];"
+        );
         let _ = writeln!(t, "    VAR syncident sync_start;");
         let _ = writeln!(t, "    VAR syncident sync_on;");
         let _ = writeln!(t, "    VAR syncident sync_off;");

@@ -58,12 +58,14 @@ impl Selection {
         match s {
             "all" => Ok(Selection::All),
             "split" => Ok(Selection::Split),
-            _ => Group::from_name(s).map(Selection::One).ok_or_else(|| ExportError::Parameter {
-                parameter: "group",
-                message: format!(
+            _ => Group::from_name(s)
+                .map(Selection::One)
+                .ok_or_else(|| ExportError::Parameter {
+                    parameter: "group",
+                    message: format!(
                     "{s:?} is not one of all, split, left_arm, right_arm, left_hand, right_hand"
                 ),
-            }),
+                }),
         }
     }
 }
