@@ -13,6 +13,7 @@
 //! - [`engine`]: the one place that calls `signmotion-core`.
 //! - [`export`]: the outputs a robot can run (ROS, RAPID, Inspire, samples), by format name.
 //! - [`metrics`]: Prometheus text exposition.
+//! - [`web`]: the web page, built into the binary (or a `--static` folder).
 
 pub mod api;
 pub mod cli;
@@ -26,3 +27,4 @@ pub mod metrics;
 pub mod server;
 pub mod signs;
 pub mod store;
+pub mod web;
