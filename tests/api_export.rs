@@ -315,3 +315,74 @@ async fn bad_export_parameters_are_problems_that_name_them() {
         .await
         .problem(404);
 }
+
+#[test]
+fn the_cli_writes_the_robot_formats_and_refuses_a_bad_rate() {
+    let dir = tempfile::tempdir().unwrap();
+    let sign: Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/assets/signs/hello.json"
+        ))
+        .unwrap(),
+    )
+    .unwrap();
+    let demo = dir.path().join("hello.json");
+    std::fs::write(&demo, sign["demonstration"].to_string()).unwrap();
+    let bin = env!("CARGO_BIN_EXE_signmotion");
+    let yaml = dir.path().join("hello.yaml");
+    let out = std::process::Command::new(bin)
+        .args([
+            "retarget",
+            demo.to_str().unwrap(),
+            "--method",
+            "pure-ik",
+            "--format",
+            "joint-trajectory-yaml",
+            "--sample-rate",
+            "50",
+            "--group",
+            "split",
+            "-o",
+        ])
+        .arg(&yaml)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("joint-trajectory-yaml: 50 Hz, time scale")
+    );
+    let doc: Value = serde_yaml::from_str(&std::fs::read_to_string(&yaml).unwrap()).unwrap();
+    let t: Vec<f64> = doc["left_arm"]["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            p["time_from_start"]["sec"].as_f64().unwrap()
+                + p["time_from_start"]["nanosec"].as_f64().unwrap() * 1e-9
+        })
+        .collect();
+    assert_increasing(&t);
+    assert!((t[1] - 0.02).abs() < 1e-9);
+    let bad = std::process::Command::new(bin)
+        .args([
+            "retarget",
+            demo.to_str().unwrap(),
+            "--format",
+            "rapid",
+            "--sample-rate",
+            "0",
+        ])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(
+        String::from_utf8_lossy(&bad.stderr).contains("rate"),
+        "{}",
+        String::from_utf8_lossy(&bad.stderr)
+    );
+}

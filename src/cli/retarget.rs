@@ -36,15 +36,16 @@ pub struct RetargetArgs {
     /// Where to write the result (default: standard output).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
-    /// What to write: json (the result document; with --rate the samples), csv (the path points;
-    /// with --rate the samples with velocities and accelerations), joint-trajectory,
+    /// What to write: json (the result document; with --sample-rate the samples), csv (the path points;
+    /// with --sample-rate the samples with velocities and accelerations), joint-trajectory,
     /// joint-trajectory-yaml (ROS 2 trajectory_msgs/JointTrajectory), rapid (a zip of the YuMi
     /// arm tasks' RAPID modules), inspire, inspire-csv (the hands' actuator targets, 0-1000).
     #[arg(long, default_value = "json", value_parser = clap::builder::PossibleValuesParser::new(crate::export::ExportFormat::NAMES))]
     pub format: String,
-    /// Sampling rate (Hz, 1-1000) of the robot formats; default 100 (25 for rapid).
-    #[arg(long)]
-    pub rate: Option<f64>,
+    /// Sampling rate (Hz, 1-1000) of the robot formats; default 100 (25 for rapid). (`--rate` is
+    /// the input's, a mocap CSV's rate.)
+    #[arg(long = "sample-rate")]
+    pub sample_rate: Option<f64>,
     /// Joints of the joint-trajectory formats: all (one message), split (one per arm and hand),
     /// left_arm, right_arm, left_hand, right_hand.
     #[arg(long, default_value = "all")]
@@ -79,8 +80,8 @@ pub fn load_demonstration(path: &Path, read: &crate::input::InputOptions) -> Res
 pub fn run(args: RetargetArgs) -> Result<()> {
     let format = ExportFormat::from_name(&args.format)
         .ok_or_else(|| anyhow::anyhow!("--format {}: unknown format", args.format))?;
-    if let Some(rate) = args.rate {
-        sample::check_rate(rate).map_err(|e| anyhow::anyhow!("--{e}"))?;
+    if let Some(rate) = args.sample_rate {
+        sample::check_rate(rate).map_err(|e| anyhow::anyhow!("--sample-{e}"))?;
     }
     let selection = Selection::from_name(&args.group).map_err(|e| anyhow::anyhow!("--{e}"))?;
     let robot = Robot::builtin(&args.robot).with_context(|| format!("--robot {}", args.robot))?;
@@ -122,7 +123,7 @@ pub fn run(args: RetargetArgs) -> Result<()> {
     for w in &outcome.warnings {
         eprintln!("warning ({}): {}", w.code.as_str(), w.message);
     }
-    let bytes = match (format, args.rate) {
+    let bytes = match (format, args.sample_rate) {
         (ExportFormat::Json, None) => (serde_json::to_string_pretty(&outcome)? + "\n").into_bytes(),
         (ExportFormat::Csv, None) => export::csv::path_points(&Trajectory {
             joint_names: outcome.joint_names.clone(),
@@ -141,8 +142,9 @@ pub fn run(args: RetargetArgs) -> Result<()> {
                 args.input.display(),
                 outcome.method.as_str()
             );
-            let out = crate::export::render(&robot, &traj, format, args.rate, selection, &label)
-                .map_err(|e| anyhow::anyhow!("--format {}: {e}", args.format))?;
+            let out =
+                crate::export::render(&robot, &traj, format, args.sample_rate, selection, &label)
+                    .map_err(|e| anyhow::anyhow!("--format {}: {e}", args.format))?;
             eprintln!(
                 "{}: {} Hz, time scale {} (1: the trajectory's own timing)",
                 args.format, out.rate, out.time_scale

@@ -108,8 +108,8 @@ fn check_sampled(s: &Sampled, limits: &Limits) {
     }
     // At rest at both ends (clamped spline, zero end slopes).
     for j in 0..dof {
-        assert!(s.velocities[0][j].abs() < 1e-12);
-        assert!(s.velocities.last().unwrap()[j].abs() < 1e-12);
+        assert_eq!(s.velocities[0][j], 0.0);
+        assert_eq!(s.velocities.last().unwrap()[j], 0.0);
     }
 }
 

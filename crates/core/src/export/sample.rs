@@ -354,6 +354,13 @@ pub fn sample(traj: &Trajectory, limits: &Limits, rate: f64) -> Result<Sampled, 
         velocities.push(v);
         accelerations.push(a);
     }
+    // At rest at both ends: exactly (the spline's end slopes are 0 up to rounding, 1e-17).
+    if let Some(row) = velocities.first_mut() {
+        row.fill(0.0);
+    }
+    if let Some(row) = velocities.last_mut() {
+        row.fill(0.0);
+    }
     Ok(Sampled {
         joint_names: traj.joint_names.clone(),
         rate,
