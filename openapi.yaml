@@ -462,23 +462,18 @@ paths:
                   - { positions: [-1.5, -1.5], velocities: [0, 0], accelerations: [3.17, 6.02], effort: [], time_from_start: { sec: 0, nanosec: 0 } }
                   - { positions: [-1.4999, -1.4998], velocities: [0.0158, 0.0301], accelerations: [0.02, 0.01], effort: [], time_from_start: { sec: 0, nanosec: 10000000 } }
             application/yaml:
-              schema: { type: string }
-              example: |
-                # trajectory_msgs/msg/JointTrajectory: signmotion, sign hello, job 0c7d…, robot yumi-inspire
-                header:
-                  stamp:
-                    sec: 0
-                    nanosec: 0
-                  frame_id: ''
-                joint_names: ['yumi_joint_1_l', 'yumi_joint_2_l']
+              schema:
+                description: >-
+                  The same message(s) as YAML (after `#` comment lines saying the job, the rate and
+                  the time scale): block mappings, flow sequences of numbers.
+                oneOf:
+                  - { $ref: '#/components/schemas/JointTrajectory' }
+                  - { $ref: '#/components/schemas/JointTrajectorySet' }
+              example:
+                header: { stamp: { sec: 0, nanosec: 0 }, frame_id: '' }
+                joint_names: [yumi_joint_1_l, yumi_joint_2_l]
                 points:
-                - positions: [-1.5, -1.5]
-                  velocities: [0.0, 0.0]
-                  accelerations: [3.17, 6.02]
-                  effort: []
-                  time_from_start:
-                    sec: 0
-                    nanosec: 0
+                  - { positions: [-1.5, -1.5], velocities: [0.0, 0.0], accelerations: [3.17, 6.02], effort: [], time_from_start: { sec: 0, nanosec: 0 } }
             application/zip:
               schema: { type: string, contentMediaType: application/zip }
               example: "(binary: T_ROB_L.mod, T_ROB_R.mod)"
