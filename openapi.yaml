@@ -672,6 +672,12 @@ paths:
       responses:
         '200':
           description: The result document, or CSV.
+          headers:
+            Content-Location:
+              description: >-
+                The trajectory route of the job that computed it (`/v1/jobs/{id}/trajectory`), where
+                the same trajectory is served in the robot formats (`?format=`).
+              schema: { type: string }
           content:
             application/json:
               schema: { $ref: '#/components/schemas/Outcome' }
@@ -865,7 +871,7 @@ components:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }
     NotAcceptable:
-      description: The Accept header allows neither application/json nor text/csv.
+      description: The Accept header allows none of the media types the route can produce (listed in the problem's detail).
       content:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }

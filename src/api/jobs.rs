@@ -345,14 +345,10 @@ async fn delete(
     }
 }
 
-/// The stored result document of a succeeded job, as JSON or CSV.
-pub async fn result_response(
-    state: &AppState,
-    row: &JobRow,
-    format: Format,
-) -> Result<Response, ApiError> {
+/// The stored result document of a succeeded job.
+async fn stored_result(state: &AppState, row: &JobRow) -> Result<String, ApiError> {
     let id = row.id.clone();
-    let body = state
+    state
         .store
         .call(move |s| Ok(s.get_result(&id)?))
         .await?
@@ -361,7 +357,16 @@ pub async fn result_response(
                 "job {} succeeded but has no result",
                 row.id
             ))
-        })?;
+        })
+}
+
+/// The stored result document of a succeeded job, as JSON or CSV.
+pub async fn result_response(
+    state: &AppState,
+    row: &JobRow,
+    format: Format,
+) -> Result<Response, ApiError> {
+    let body = stored_result(state, row).await?;
     match format {
         Format::Json => Ok(([(header::CONTENT_TYPE, "application/json")], body).into_response()),
         Format::Csv => {
@@ -453,17 +458,7 @@ async fn trajectory(
     if let Some(f) = plain {
         return result_response(&state, &row, f).await;
     }
-    let id = row.id.clone();
-    let body = state
-        .store
-        .call(move |s| Ok(s.get_result(&id)?))
-        .await?
-        .ok_or_else(|| {
-            ApiError::Internal(anyhow::anyhow!(
-                "job {} succeeded but has no result",
-                row.id
-            ))
-        })?;
+    let body = stored_result(&state, &row).await?;
     let robot = state.engine.clone();
     tokio::task::spawn_blocking(move || {
         export_response(&robot, &row, &body, format, rate, selection)
@@ -476,19 +471,9 @@ async fn trajectory(
 /// the ROS or Inspire JSON types) before JSON; JSON for `application/json`, wildcards or no
 /// `Accept`; `406` when it allows none of them.
 pub fn negotiate_export(headers: &HeaderMap) -> Result<ExportFormat, ApiError> {
-    let Some(accept) = headers.get(header::ACCEPT).and_then(|v| v.to_str().ok()) else {
+    let Some((types, accept)) = super::accepted_types(headers) else {
         return Ok(ExportFormat::Json);
     };
-    let types: Vec<String> = accept
-        .split(',')
-        .map(|t| {
-            t.split(';')
-                .next()
-                .unwrap_or("")
-                .trim()
-                .to_ascii_lowercase()
-        })
-        .collect();
     let has = |m: &str| types.iter().any(|t| t == m);
     Ok(if has("text/csv") {
         ExportFormat::Csv
@@ -500,10 +485,7 @@ pub fn negotiate_export(headers: &HeaderMap) -> Result<ExportFormat, ApiError> {
         ExportFormat::JointTrajectory
     } else if has(crate::export::INSPIRE_JSON) {
         ExportFormat::Inspire
-    } else if types
-        .iter()
-        .any(|t| t == "application/json" || t == "*/*" || t == "application/*" || t.is_empty())
-    {
+    } else if super::accepts_json(&types) {
         ExportFormat::Json
     } else {
         return Err(ApiError::NotAcceptable(format!(

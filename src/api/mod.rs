@@ -242,12 +242,11 @@ pub enum Format {
     Csv,
 }
 
-/// `Accept: text/csv` gives CSV; JSON otherwise; an `Accept` allowing neither is `406`.
-pub fn negotiate(headers: &HeaderMap) -> Result<Format, ApiError> {
-    let Some(accept) = headers.get(header::ACCEPT).and_then(|v| v.to_str().ok()) else {
-        return Ok(Format::Json);
-    };
-    let types: Vec<String> = accept
+/// The media types an `Accept` header names (lower case, parameters dropped) and the header
+/// itself; `None` without one.
+pub fn accepted_types(headers: &HeaderMap) -> Option<(Vec<String>, &str)> {
+    let accept = headers.get(header::ACCEPT).and_then(|v| v.to_str().ok())?;
+    let types = accept
         .split(',')
         .map(|t| {
             t.split(';')
@@ -257,12 +256,24 @@ pub fn negotiate(headers: &HeaderMap) -> Result<Format, ApiError> {
                 .to_ascii_lowercase()
         })
         .collect();
-    if types.iter().any(|t| t == "text/csv") {
-        Ok(Format::Csv)
-    } else if types
+    Some((types, accept))
+}
+
+/// Whether `types` accept JSON: `application/json`, a wildcard, or an empty entry.
+pub fn accepts_json(types: &[String]) -> bool {
+    types
         .iter()
         .any(|t| t == "application/json" || t == "*/*" || t == "application/*" || t.is_empty())
-    {
+}
+
+/// `Accept: text/csv` gives CSV; JSON otherwise; an `Accept` allowing neither is `406`.
+pub fn negotiate(headers: &HeaderMap) -> Result<Format, ApiError> {
+    let Some((types, accept)) = accepted_types(headers) else {
+        return Ok(Format::Json);
+    };
+    if types.iter().any(|t| t == "text/csv") {
+        Ok(Format::Csv)
+    } else if accepts_json(&types) {
         Ok(Format::Json)
     } else {
         Err(ApiError::NotAcceptable(format!(
