@@ -243,7 +243,10 @@ async fn rows_of_a_removed_key_can_be_deleted_by_a_remaining_key() {
         .await;
     let job_url = app.url(&format!("/v1/jobs/{job_id}"));
     let demo_url = app.url(&format!("/v1/demonstrations/{demo_id}"));
-    assert_unauthorized(&app.send(app.client.delete(&job_url).bearer_auth(KEY_A)).await);
+    assert_unauthorized(
+        &app.send(app.client.delete(&job_url).bearer_auth(KEY_A))
+            .await,
+    );
     for url in [&job_url, &demo_url] {
         let d = app.send(app.client.delete(url).bearer_auth(KEY_C)).await;
         assert_eq!(d.status, 204, "{url}: {}", d.text);

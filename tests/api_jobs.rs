@@ -554,7 +554,10 @@ async fn a_job_asking_for_more_work_than_the_ceiling_is_refused_at_the_door() {
         .post_json("/v1/jobs", &json!({"demonstration_id": demo_id}))
         .await
         .problem(422);
-    assert!(p["detail"].as_str().unwrap_or_default().contains("180000"), "{p}");
+    assert!(
+        p["detail"].as_str().unwrap_or_default().contains("180000"),
+        "{p}"
+    );
     post_job(
         &strict,
         &json!({"demonstration_id": demo_id, "options": {"points": 20}}),
