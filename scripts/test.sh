@@ -7,7 +7,12 @@ cd "$(dirname "$0")/.."
 export SIGNMOTION_SHARED="${SIGNMOTION_SHARED:-$(cd .. && pwd)/shared}"
 [ -d "$SIGNMOTION_SHARED" ] || echo "notice: shared data not found at $SIGNMOTION_SHARED; tests that need it are skipped"
 # cargo-nextest runs the Rust tests; a machine without it gets it from crates.io (a few minutes).
+# SIGNMOTION_NO_INSTALL=1 stops instead, saying what to install (the test test_script checks both).
 if ! cargo nextest --version >/dev/null 2>&1; then
+  if [ -n "${SIGNMOTION_NO_INSTALL:-}" ]; then
+    echo "test.sh: cargo-nextest is missing; install it with: cargo install --locked cargo-nextest" >&2
+    exit 2
+  fi
   echo "test.sh: installing cargo-nextest (cargo install --locked cargo-nextest)"
   cargo install --locked cargo-nextest
 fi
