@@ -24,7 +24,11 @@ fn fake_cargo(dir: &Path) -> PathBuf {
 }
 
 fn run_test_sh(dir: &Path, no_install: bool) -> Output {
-    let path = format!("{}:{}", dir.display(), std::env::var("PATH").unwrap_or_default());
+    let path = format!(
+        "{}:{}",
+        dir.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
     let mut cmd = Command::new("bash");
     cmd.arg(concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/test.sh"))
         .env("PATH", path)
