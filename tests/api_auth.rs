@@ -51,6 +51,21 @@ async fn post_job_as(app: &TestApp, key: &str, body: &Value) -> Value {
 }
 
 /// Asserts a 401 problem document with the `WWW-Authenticate` challenge.
+/// A demonstration stored by `key` and a job of it that has succeeded: their ids.
+async fn finished_job_of(app: &TestApp, key: &str) -> (String, String) {
+    let demo_id = post_demo_as(app, key, &demo(8)).await;
+    let job = post_job_as(
+        app,
+        key,
+        &json!({"demonstration_id": demo_id, "options": {"points": 10}}),
+    )
+    .await;
+    let job_id = job["id"].as_str().unwrap().to_string();
+    let done = app.wait_job(&job_id, Duration::from_secs(120)).await;
+    assert_eq!(done["status"], "succeeded", "{done}");
+    (demo_id, job_id)
+}
+
 fn assert_unauthorized(r: &common::Resp) {
     r.problem(401);
     assert_eq!(r.header("www-authenticate"), Some("Bearer"), "{}", r.text);
@@ -188,16 +203,7 @@ async fn a_key_cannot_cancel_another_keys_job() {
 #[tokio::test]
 async fn another_key_cannot_delete_a_demonstration_or_a_finished_job() {
     let app = keyed_app().await;
-    let demo_id = post_demo_as(&app, KEY_A, &demo(8)).await;
-    let job = post_job_as(
-        &app,
-        KEY_A,
-        &json!({"demonstration_id": demo_id, "options": {"points": 10}}),
-    )
-    .await;
-    let job_id = job["id"].as_str().unwrap();
-    let done = app.wait_job(job_id, Duration::from_secs(120)).await;
-    assert_eq!(done["status"], "succeeded", "{done}");
+    let (demo_id, job_id) = finished_job_of(&app, KEY_A).await;
 
     let job_url = app.url(&format!("/v1/jobs/{job_id}"));
     let demo_url = app.url(&format!("/v1/demonstrations/{demo_id}"));
@@ -225,16 +231,7 @@ async fn another_key_cannot_delete_a_demonstration_or_a_finished_job() {
 #[tokio::test]
 async fn rows_of_a_removed_key_can_be_deleted_by_a_remaining_key() {
     let mut app = keyed_app().await;
-    let demo_id = post_demo_as(&app, KEY_A, &demo(8)).await;
-    let job = post_job_as(
-        &app,
-        KEY_A,
-        &json!({"demonstration_id": demo_id, "options": {"points": 10}}),
-    )
-    .await;
-    let job_id = job["id"].as_str().unwrap().to_string();
-    let done = app.wait_job(&job_id, Duration::from_secs(120)).await;
-    assert_eq!(done["status"], "succeeded", "{done}");
+    let (demo_id, job_id) = finished_job_of(&app, KEY_A).await;
     let b_demo = post_demo_as(&app, KEY_B, &demo(8)).await;
 
     // KEY_A rotated out, a new key in: KEY_B and the new key remain.

@@ -32,6 +32,17 @@ fn numbers(v: &Value) -> Vec<f64> {
         .collect()
 }
 
+/// The `time_from_start` of each JointTrajectory point, in seconds.
+fn times_from_start(points: &[Value]) -> Vec<f64> {
+    points
+        .iter()
+        .map(|p| {
+            p["time_from_start"]["sec"].as_f64().unwrap()
+                + p["time_from_start"]["nanosec"].as_f64().unwrap() * 1e-9
+        })
+        .collect()
+}
+
 fn assert_increasing(times: &[f64]) {
     assert!(times.len() > 2);
     assert!(
@@ -187,13 +198,7 @@ async fn a_dictionary_sign_in_every_output_format() {
     let jt = jt.json();
     assert_eq!(jt["joint_names"].as_array().unwrap().len(), 26);
     let pts = jt["points"].as_array().unwrap();
-    let t: Vec<f64> = pts
-        .iter()
-        .map(|p| {
-            p["time_from_start"]["sec"].as_f64().unwrap()
-                + p["time_from_start"]["nanosec"].as_f64().unwrap() * 1e-9
-        })
-        .collect();
+    let t = times_from_start(pts);
     assert_increasing(&t);
     assert!((t[1] - 0.01).abs() < 1e-9);
     let split = app
@@ -357,15 +362,7 @@ fn the_cli_writes_the_robot_formats_and_refuses_a_bad_rate() {
         String::from_utf8_lossy(&out.stderr).contains("joint-trajectory-yaml: 50 Hz, time scale")
     );
     let doc: Value = serde_yaml::from_str(&std::fs::read_to_string(&yaml).unwrap()).unwrap();
-    let t: Vec<f64> = doc["left_arm"]["points"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|p| {
-            p["time_from_start"]["sec"].as_f64().unwrap()
-                + p["time_from_start"]["nanosec"].as_f64().unwrap() * 1e-9
-        })
-        .collect();
+    let t = times_from_start(doc["left_arm"]["points"].as_array().unwrap());
     assert_increasing(&t);
     assert!((t[1] - 0.02).abs() < 1e-9);
     let bad = std::process::Command::new(bin)
